@@ -1,0 +1,140 @@
+"""LightningDataModule over one dataset on disk: index, splits, loaders.
+
+Split (the community's protocol): the first ``train_fraction`` of the annotated frames (in frame
+order) are for training, the rest for testing. ``val_fraction`` of the training part (its last
+frames) is held out for validation and checkpoint selection; ``val_fraction=0`` validates on the
+test frames, as MVDet does, which selects checkpoints on the test set (say so when reporting).
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import lightning as L
+from torch.utils.data import DataLoader
+
+from pvhdet.data.augment import Augmentation
+from pvhdet.data.dataset import MultiviewFrames, TargetSpec
+from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
+from pvhdet.errors import ConfigError
+from pvhdet.geometry import WorldGrid
+
+log = logging.getLogger(__name__)
+
+
+def split_frames(frames: list[int], train_fraction: float, val_fraction: float) -> tuple[list[int], list[int], list[int]]:
+    """(train, val, test) frame lists from frame-ordered ``frames``; val is empty when val_fraction=0."""
+    if not 0 < train_fraction < 1 or not 0 <= val_fraction < 1:
+        raise ConfigError(f"train_fraction must be in (0, 1) and val_fraction in [0, 1), got {train_fraction}, {val_fraction}")
+    frames = sorted(frames)
+    n_train = int(round(len(frames) * train_fraction))
+    if n_train < 1 or n_train >= len(frames):
+        raise ConfigError(f"{len(frames)} frames cannot be split {train_fraction:.0%} / {1 - train_fraction:.0%}")
+    trainval, test = frames[:n_train], frames[n_train:]
+    n_val = int(round(len(trainval) * val_fraction))
+    if val_fraction > 0 and n_val < 1:
+        n_val = 1
+    return trainval[: len(trainval) - n_val], trainval[len(trainval) - n_val :], test
+
+
+class MultiviewDataModule(L.LightningDataModule):
+    """Train/val/test/predict loaders over the dataset at ``root`` (format wildtrack|multiviewx|generic)."""
+
+    def __init__(
+        self,
+        root: str,
+        format: str = "generic",
+        num_views: int | None = None,
+        input_size: tuple[int, int] = (720, 1280),
+        bev_cell: float = 0.1,
+        train_fraction: float = 0.9,
+        val_fraction: float = 0.1,
+        max_frames: int | None = None,
+        batch_size: int = 1,
+        num_workers: int = 0,
+        scale_range: tuple[float, float] = (0.8, 1.2),
+        translation_noise_m: float = 0.0,
+        augment: bool = True,
+        silhouettes: str | None = None,
+        mask_errors=None,
+        bev_sigma_cells: float = 1.0,
+        image_sigma: float = 1.0,
+        max_objects: int = 128,
+        seed: int = 0,
+    ) -> None:
+        super().__init__()
+        self.root = Path(root)
+        self.format = format
+        self.num_views = num_views
+        self.input_size = (int(input_size[0]), int(input_size[1]))
+        self.bev_cell = bev_cell
+        self.train_fraction, self.val_fraction = train_fraction, val_fraction
+        self.max_frames = max_frames
+        self.batch_size, self.num_workers = batch_size, num_workers
+        self.augmentation = Augmentation(tuple(scale_range), translation_noise_m) if augment else None
+        self.silhouettes = silhouettes
+        self.mask_errors = mask_errors
+        self.bev_sigma_cells, self.image_sigma, self.max_objects = bev_sigma_cells, image_sigma, max_objects
+        self.seed = seed
+        self.index: DatasetIndex | None = None
+        self.datasets: dict[str, MultiviewFrames] = {}
+
+    # --- geometry the model needs before it is built -------------------------------------------
+    def load(self) -> DatasetIndex:
+        """Index the dataset (cheap, idempotent); raises DatasetError on structural problems."""
+        if self.index is None:
+            self.index = load_index(self.root, resolve_layout(self.root, self.format), num_views=self.num_views)
+            for problem in self.index.problems:
+                log.warning("%s: %s", self.root, problem)
+        return self.index
+
+    @property
+    def bev_grid(self) -> WorldGrid:
+        return self.load().layout.grid.with_cell(self.bev_cell)
+
+    @property
+    def position_grid(self) -> WorldGrid:
+        return self.load().layout.grid
+
+    # --- Lightning hooks ---------------------------------------------------------------------
+    def setup(self, stage: str | None = None) -> None:
+        index = self.load()
+        frames = index.frames[: self.max_frames] if self.max_frames else index.frames
+        train, val, test = split_frames(frames, self.train_fraction, self.val_fraction)
+        spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, 4, self.image_sigma, self.max_objects)
+
+        def make(split: list[int], augment: bool) -> MultiviewFrames:
+            return MultiviewFrames(
+                index,
+                split,
+                self.input_size,
+                spec,
+                augmentation=self.augmentation if augment else None,
+                silhouette_source=self.silhouettes,
+                mask_errors=self.mask_errors,
+                seed=self.seed,
+            )
+
+        self.datasets = {"train": make(train, True), "val": make(val or test, False), "test": make(test, False), "predict": make(frames, False)}
+
+    def _loader(self, split: str, shuffle: bool) -> DataLoader:
+        return DataLoader(
+            self.datasets[split],
+            batch_size=self.batch_size,
+            shuffle=shuffle,
+            num_workers=self.num_workers,
+            persistent_workers=self.num_workers > 0,
+        )
+
+    def train_dataloader(self) -> DataLoader:
+        return self._loader("train", True)
+
+    def val_dataloader(self) -> DataLoader:
+        return self._loader("val", False)
+
+    def test_dataloader(self) -> DataLoader:
+        return self._loader("test", False)
+
+    def predict_dataloader(self) -> DataLoader:
+        return self._loader("predict", False)

@@ -1,0 +1,148 @@
+"""The per-frame multi-view sample: images, cameras, silhouettes and targets as one dict.
+
+Shapes for V views and network input H x W (``M = max_objects``, BEV grid Y x X, stride s)::
+
+    images              V x 3 x H x W   float32 in [0, 1]
+    K                   V x 3 x 3       intrinsics of the network input (after augmentation)
+    cam_T_world         V x 3 x 4       extrinsics, metres (translation noise when augmenting)
+    depth_sign          V               +1 / -1 (see geometry.camera)
+    silhouettes         V x 1 x H x W   in [0, 1], only when a silhouette source is configured
+    heatmap             1 x Y x X       BEV centre heatmap (Gaussians)
+    offset, offset_index, offset_mask   M x 2, M, M   sub-cell offsets of the BEV centres
+    img_center_heatmap  V x 1 x H/s x W/s   box-centre heatmaps
+    img_foot_heatmap    V x 1 x H/s x W/s   foot (bottom-centre) heatmaps
+    world_xy, world_mask                M x 2, M      ground-truth positions, metres
+    frame               ()              frame number
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from pvhdet.data.augment import Augmentation, ViewTransform, identity_transform
+from pvhdet.data.formats import DatasetIndex
+from pvhdet.data.targets import encode_bev_targets, encode_image_targets
+from pvhdet.errors import DatasetError
+from pvhdet.geometry import WorldGrid
+
+
+@dataclass(frozen=True)
+class TargetSpec:
+    """How targets are drawn. ``bev`` is the BEV grid the model predicts on."""
+
+    bev: WorldGrid
+    bev_sigma_cells: float = 1.0
+    image_stride: int = 4
+    image_sigma: float = 1.0
+    max_objects: int = 128
+
+
+class MultiviewFrames(Dataset):
+    """Frames ``frames`` of ``index`` as network samples (see the module docstring for the dict)."""
+
+    def __init__(
+        self,
+        index: DatasetIndex,
+        frames: list[int],
+        input_size: tuple[int, int],
+        targets: TargetSpec,
+        augmentation: Augmentation | None = None,
+        silhouette_source: str | None = None,
+        mask_errors=None,
+        seed: int = 0,
+    ) -> None:
+        if index.image_paths is None:
+            raise DatasetError(index.root / "Image_subsets", "this dataset has no images; training and inference need them")
+        if input_size[0] % 16 or input_size[1] % 16:
+            raise ValueError(f"input_size {input_size} must be divisible by 16")
+        self.index = index
+        self.frames = list(frames)
+        self.input_size = (int(input_size[0]), int(input_size[1]))
+        self.targets = targets
+        self.augmentation = augmentation
+        self.silhouette_source = silhouette_source
+        self.mask_errors = mask_errors
+        self.seed = seed
+        if silhouette_source is not None:
+            from pvhdet.silhouettes.store import silhouette_path
+
+            missing = silhouette_path(index.root, index.layout, silhouette_source, 0, self.frames[0])
+            if not missing.is_file():
+                raise DatasetError(
+                    missing,
+                    f"silhouettes '{silhouette_source}' are missing; run `pvhdet silhouettes source={silhouette_source}` first",
+                )
+
+    def __len__(self) -> int:
+        return len(self.frames)
+
+    def _rng(self, i: int) -> np.random.Generator:
+        """Augmentation randomness: drawn from torch's RNG (seeded per worker and epoch by the
+        DataLoader, reproducible under ``seed_everything``), mixed with the frame number."""
+        draw = int(torch.randint(0, 2**31 - 1, ()).item()) if self.augmentation else 0
+        return np.random.default_rng([self.seed, draw, self.frames[i]])
+
+    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        frame = self.frames[i]
+        rng = self._rng(i)
+        index, spec = self.index, self.targets
+        ann = index.annotation(frame)
+        calib_size = index.layout.calibration_size
+        images, Ks, exts, signs, sils, centers, feet = [], [], [], [], [], [], []
+        for v, path in enumerate(index.image_paths[frame]):
+            image = cv2.imread(str(path), cv2.IMREAD_COLOR)
+            if image is None:
+                raise DatasetError(path, "not a readable image")
+            tf = self.augmentation.sample(self.input_size, rng) if self.augmentation else identity_transform(self.input_size)
+            images.append(tf.apply_image(cv2.cvtColor(image, cv2.COLOR_BGR2RGB)))
+            cam = tf.apply_camera(index.cameras[v])
+            t = cam.t
+            if self.augmentation and self.augmentation.translation_noise_m > 0:
+                t = t + rng.normal(0.0, self.augmentation.translation_noise_m, size=3)
+            Ks.append(cam.K)
+            exts.append(np.concatenate([cam.R, t[:, None]], axis=1))
+            signs.append(cam.depth_sign)
+            boxes = tf.apply_boxes(ann.boxes[:, v], calib_size)  # N x 4 network pixels, NaN = not visible
+            img_t = encode_image_targets(boxes, self.input_size, spec.image_stride, spec.image_sigma)
+            centers.append(img_t["img_center_heatmap"])
+            feet.append(img_t["img_foot_heatmap"])
+            if self.silhouette_source is not None:
+                sils.append(self._silhouette(v, frame, image.shape[:2], tf, ann.boxes[:, v], rng))
+        sample = {
+            "images": torch.from_numpy(np.stack(images)).permute(0, 3, 1, 2).float().div_(255.0),
+            "K": torch.tensor(np.stack(Ks), dtype=torch.float32),
+            "cam_T_world": torch.tensor(np.stack(exts), dtype=torch.float32),
+            "depth_sign": torch.tensor(signs, dtype=torch.float32),
+            "img_center_heatmap": torch.stack(centers),
+            "img_foot_heatmap": torch.stack(feet),
+            "frame": torch.tensor(frame, dtype=torch.int64),
+        }
+        if sils:
+            sample["silhouettes"] = torch.from_numpy(np.stack(sils))[:, None].float()
+        inside = spec.bev.contains(ann.xy)
+        sample.update(encode_bev_targets(ann.xy[inside], spec.bev, spec.bev_sigma_cells, spec.max_objects))
+        world = np.zeros((spec.max_objects, 2), dtype=np.float32)
+        mask = np.zeros(spec.max_objects, dtype=bool)
+        world[: int(inside.sum())] = ann.xy[inside]
+        mask[: int(inside.sum())] = True
+        sample["world_xy"] = torch.from_numpy(world)
+        sample["world_mask"] = torch.from_numpy(mask)
+        return sample
+
+    def _silhouette(
+        self, view: int, frame: int, stored_size: tuple[int, int], tf: ViewTransform, calib_boxes: np.ndarray, rng: np.random.Generator
+    ) -> np.ndarray:
+        """The view's mask (H x W float in [0, 1]) with the mask-error model applied, then transformed."""
+        from pvhdet.silhouettes.store import read_mask, silhouette_path
+
+        index = self.index
+        mask = read_mask(silhouette_path(index.root, index.layout, self.silhouette_source, view, frame), stored_size)
+        if self.mask_errors is not None:
+            scale = np.array([stored_size[1], stored_size[0]] * 2) / np.array(index.layout.calibration_size[::-1] * 2)
+            mask = self.mask_errors(mask, calib_boxes * scale, rng)
+        return tf.apply_image(mask.astype(np.float32), interpolation=cv2.INTER_AREA)

@@ -1,0 +1,129 @@
+"""Training targets: the BEV centre heatmap with sub-cell offsets, and the image-view heatmaps.
+
+BEV (CenterNet style, on a :class:`~pvhdet.geometry.WorldGrid` ``bev``): a person at world ``xy``
+has continuous cell coordinate ``c = bev.cell_from_world(xy)`` = (ix, iy); its centre cell is
+``floor(c)`` and its offset ``c - floor(c)`` in [0, 1), channel order (dx, dy). A Gaussian with peak
+exactly 1.0 is drawn at the centre cell; decoding inverts this with
+``bev.world_from_cell(floor_cell + offset)`` (see :func:`pvhdet.metrics.decode_bev`).
+
+Image view: Gaussians at each box's centre and at its foot, the bottom centre
+``((xmin + xmax) / 2, ymax)`` (``ymax`` is the foot; EarlyBird's ``ymin`` is the head).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+from torch import Tensor
+
+from pvhdet.geometry import WorldGrid
+
+
+def draw_gaussian(heatmap: Tensor, centre_ix: int, centre_iy: int, sigma: float) -> None:
+    """Max-combine ``exp(-d^2 / (2 sigma^2))`` around cell (centre_iy, centre_ix) into ``heatmap``.
+
+    ``heatmap`` is Y x X and is modified in place; ``d`` is the distance in cells to the centre, so
+    the centre cell gets exactly 1.0. Cells with ``d > 3 sigma`` are left untouched (truncation).
+    The part of the Gaussian that falls outside the map is dropped, so a centre off the map only
+    draws its visible tail.
+    """
+    if heatmap.ndim != 2:
+        raise ValueError(f"heatmap must be Y x X, got shape {tuple(heatmap.shape)}")
+    if not sigma > 0:
+        raise ValueError(f"sigma must be > 0, got {sigma}")
+    ny, nx = heatmap.shape
+    radius = int(math.floor(3.0 * sigma))
+    x0, x1 = max(centre_ix - radius, 0), min(centre_ix + radius + 1, nx)
+    y0, y1 = max(centre_iy - radius, 0), min(centre_iy + radius + 1, ny)
+    if x0 >= x1 or y0 >= y1:
+        return
+    dx = torch.arange(x0, x1, dtype=heatmap.dtype, device=heatmap.device) - centre_ix  # w
+    dy = torch.arange(y0, y1, dtype=heatmap.dtype, device=heatmap.device) - centre_iy  # h
+    d2 = dy[:, None] ** 2 + dx[None, :] ** 2  # h x w
+    gaussian = torch.exp(-d2 / (2.0 * sigma**2))
+    gaussian = torch.where(d2 <= (3.0 * sigma) ** 2, gaussian, torch.zeros_like(gaussian))
+    heatmap[y0:y1, x0:x1] = torch.maximum(heatmap[y0:y1, x0:x1], gaussian)
+
+
+def encode_bev_targets(xy: np.ndarray, bev: WorldGrid, sigma_cells: float, max_objects: int) -> dict[str, Tensor]:
+    """Encode the people at world ``xy`` (N x 2 metres) as BEV targets on ``bev``.
+
+    Returns (M = ``max_objects``, Y x X = ``bev.shape``):
+      - ``heatmap``       1 x Y x X float32, Gaussians (``sigma_cells`` in cells) at the centre cells;
+      - ``offset``        M x 2 float32, (dx, dy) = c - floor(c) in [0, 1) for the first entries;
+      - ``offset_index``  M int64, ``iy * X + ix`` of the centre cell (0 where unused);
+      - ``offset_mask``   M bool, True for the entries that hold a person.
+    People whose centre cell ``floor(c)`` is off the grid (and rows containing NaN) are skipped.
+    Raises ValueError when more than ``max_objects`` people remain.
+    """
+    xy = np.asarray(xy, dtype=np.float64)
+    if xy.ndim != 2 or xy.shape[1] != 2:
+        raise ValueError(f"xy must be N x 2 world metres, got shape {xy.shape}")
+    if max_objects < 0:
+        raise ValueError(f"max_objects must be >= 0, got {max_objects}")
+    cell = bev.cell_from_world(xy)  # N x 2 (ix, iy), continuous
+    centre = np.floor(cell)  # N x 2
+    inside = (centre[:, 0] >= 0) & (centre[:, 0] < bev.nx) & (centre[:, 1] >= 0) & (centre[:, 1] < bev.ny)
+    cell, centre = cell[inside], centre[inside].astype(np.int64)
+    if len(centre) > max_objects:
+        raise ValueError(f"{len(centre)} people on the BEV grid exceed max_objects={max_objects}")
+
+    heatmap = torch.zeros(bev.ny, bev.nx, dtype=torch.float32)  # Y x X
+    for ix, iy in centre:
+        draw_gaussian(heatmap, int(ix), int(iy), sigma_cells)
+    n = len(centre)
+    offset = torch.zeros(max_objects, 2, dtype=torch.float32)
+    offset[:n] = torch.from_numpy(cell - centre).float()
+    offset_index = torch.zeros(max_objects, dtype=torch.int64)
+    offset_index[:n] = torch.from_numpy(centre[:, 1] * bev.nx + centre[:, 0])
+    offset_mask = torch.zeros(max_objects, dtype=torch.bool)
+    offset_mask[:n] = True
+    return {"heatmap": heatmap[None], "offset": offset, "offset_index": offset_index, "offset_mask": offset_mask}
+
+
+def feature_pixel(uv: np.ndarray, stride: int) -> np.ndarray:
+    """Image pixel coordinates N x 2 -> nearest feature-map pixel N x 2 (int64) at ``stride``.
+
+    Half-pixel convention (pixel centres at integers on both maps): ``u_f = (u + 0.5) / stride - 0.5``,
+    then rounded half up.
+    """
+    uv_f = (np.asarray(uv, dtype=np.float64) + 0.5) / stride - 0.5
+    return np.floor(uv_f + 0.5).astype(np.int64)
+
+
+def encode_image_targets(
+    boxes: np.ndarray, image_size: tuple[int, int], stride: int, sigma: float
+) -> dict[str, Tensor]:
+    """Encode one view's person boxes as image-view heatmaps on the stride-``stride`` feature map.
+
+    ``boxes`` is N x 4 (xmin, ymin, xmax, ymax) in input-image pixels of an image of ``image_size``
+    (H, W). Returns ``img_center_heatmap`` and ``img_foot_heatmap``, each 1 x ceil(H/stride) x
+    ceil(W/stride) float32 (the output size of a ResNet stem at that stride), with a Gaussian of
+    ``sigma`` feature pixels (fixed, not scaled with the box size) at the box centre
+    ((xmin+xmax)/2, (ymin+ymax)/2) and at the foot ((xmin+xmax)/2, ymax) respectively, placed at
+    the nearest feature pixel (:func:`feature_pixel`). Rows with any NaN (not visible) are skipped,
+    and so is each point whose feature pixel falls outside the map.
+    """
+    boxes = np.asarray(boxes, dtype=np.float64)
+    if boxes.ndim != 2 or boxes.shape[1] != 4:
+        raise ValueError(f"boxes must be N x 4 (xmin, ymin, xmax, ymax), got shape {boxes.shape}")
+    if stride < 1:
+        raise ValueError(f"stride must be >= 1, got {stride}")
+    height, width = image_size
+    hf, wf = -(-height // stride), -(-width // stride)
+    boxes = boxes[~np.isnan(boxes).any(axis=1)]
+    u = (boxes[:, 0] + boxes[:, 2]) / 2.0
+    points = {
+        "img_center_heatmap": np.stack([u, (boxes[:, 1] + boxes[:, 3]) / 2.0], axis=-1),  # N x 2
+        "img_foot_heatmap": np.stack([u, boxes[:, 3]], axis=-1),  # N x 2
+    }
+    out = {}
+    for name, uv in points.items():
+        heatmap = torch.zeros(hf, wf, dtype=torch.float32)  # H/s x W/s
+        for ix, iy in feature_pixel(uv, stride):
+            if 0 <= ix < wf and 0 <= iy < hf:
+                draw_gaussian(heatmap, int(ix), int(iy), sigma)
+        out[name] = heatmap[None]
+    return out

@@ -1,0 +1,22 @@
+"""The package's exception types. Every error raised on bad input names the offending file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class PvhdetError(Exception):
+    """Base class of pvhdet's own errors; the CLI prints these as one line and exits non-zero."""
+
+
+class DatasetError(PvhdetError):
+    """A dataset on disk is malformed: missing folders or files, bad calibration, bad annotation."""
+
+    def __init__(self, path: Path | str, problem: str) -> None:
+        self.path = Path(path)
+        self.problem = problem
+        super().__init__(f"{self.path}: {problem}")
+
+
+class ConfigError(PvhdetError):
+    """A configuration value is inconsistent with the data or with another value."""

@@ -1,0 +1,118 @@
+"""Pinhole cameras ``pixel = (K [R | t] X)[:2] / (K [R | t] X)[2]``.
+
+Pixel convention (OpenCV): pixel ``(u, v)`` has its centre at integer coordinates, so an
+image of width ``W`` spans ``u`` in ``[-0.5, W - 0.5]``. Resizing an image by ``s`` maps
+``u -> (u + 0.5) * s - 0.5``; cropping at ``(x0, y0)`` maps ``u -> u - x0``. The intrinsics
+helpers below apply exactly these maps, so a resized/cropped camera projects a world point
+to where the resized/cropped image shows it.
+
+``depth_sign`` is +1 when visible points have positive camera z (Wildtrack) and -1 when the
+calibration puts them at negative z (MultiviewX); validity tests use ``depth_sign * z > 0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import torch
+
+
+def scale_intrinsics(K: torch.Tensor, sx: torch.Tensor | float, sy: torch.Tensor | float) -> torch.Tensor:
+    """Intrinsics after resizing the image by ``(sx, sy)``.
+
+    K: ... x 3 x 3; sx, sy: scalars or tensors broadcastable to K's batch shape. Returns ... x 3 x 3.
+    """
+    sx = torch.as_tensor(sx, dtype=K.dtype, device=K.device)
+    sy = torch.as_tensor(sy, dtype=K.dtype, device=K.device)
+    out = K.clone()
+    out[..., 0, :] = K[..., 0, :] * sx[..., None]
+    out[..., 1, :] = K[..., 1, :] * sy[..., None]
+    # Half-pixel correction: (u + 0.5) * s - 0.5 on the homogeneous row.
+    out[..., 0, 2] = out[..., 0, 2] + 0.5 * sx - 0.5
+    out[..., 1, 2] = out[..., 1, 2] + 0.5 * sy - 0.5
+    return out
+
+
+def crop_intrinsics(K: torch.Tensor, x0: torch.Tensor | float, y0: torch.Tensor | float) -> torch.Tensor:
+    """Intrinsics after cropping the image at top-left ``(x0, y0)`` (may be negative = padding).
+
+    K: ... x 3 x 3. Returns ... x 3 x 3.
+    """
+    out = K.clone()
+    out[..., 0, 2] = K[..., 0, 2] - torch.as_tensor(x0, dtype=K.dtype, device=K.device)
+    out[..., 1, 2] = K[..., 1, 2] - torch.as_tensor(y0, dtype=K.dtype, device=K.device)
+    return out
+
+
+def stack_projections(K: torch.Tensor, cam_T_world: torch.Tensor) -> torch.Tensor:
+    """``pix_T_world = K @ cam_T_world``. K: ... x 3 x 3, cam_T_world: ... x 3 x 4 -> ... x 3 x 4."""
+    return K @ cam_T_world
+
+
+def project_points(pix_T_world: torch.Tensor, xyz: torch.Tensor, eps: float = 1e-6) -> tuple[torch.Tensor, torch.Tensor]:
+    """Project world points into pixels.
+
+    pix_T_world: ... x 3 x 4; xyz: ... x N x 3 (same leading shape, or broadcastable).
+    Returns ``uv`` (... x N x 2) and the homogeneous depth ``w`` (... x N), i.e. the camera z
+    scaled by K's last row (= camera z for a standard K). Points with ``|w| < eps`` get
+    non-finite-free but meaningless uv; callers mask them with their validity test.
+    """
+    R = pix_T_world[..., :3]  # ... x 3 x 3
+    t = pix_T_world[..., 3]  # ... x 3
+    h = xyz @ R.transpose(-1, -2) + t[..., None, :]  # ... x N x 3
+    w = h[..., 2]
+    safe = torch.where(w.abs() < eps, torch.full_like(w, eps), w)
+    uv = h[..., :2] / safe[..., None]
+    return uv, w
+
+
+@dataclass(frozen=True)
+class Camera:
+    """One calibrated view. ``t`` is in metres; ``image_size`` is (H, W) of the images it describes."""
+
+    name: str
+    K: np.ndarray  # 3 x 3
+    R: np.ndarray  # 3 x 3, cam_R_world
+    t: np.ndarray  # 3, cam_t_world (metres)
+    image_size: tuple[int, int]  # (H, W)
+    depth_sign: int = 1
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "K", np.asarray(self.K, dtype=np.float64).reshape(3, 3))
+        object.__setattr__(self, "R", np.asarray(self.R, dtype=np.float64).reshape(3, 3))
+        object.__setattr__(self, "t", np.asarray(self.t, dtype=np.float64).reshape(3))
+        object.__setattr__(self, "image_size", (int(self.image_size[0]), int(self.image_size[1])))
+        if self.depth_sign not in (1, -1):
+            raise ValueError(f"camera {self.name}: depth_sign must be +1 or -1, got {self.depth_sign}")
+
+    @property
+    def cam_T_world(self) -> np.ndarray:
+        """3 x 4 extrinsic matrix [R | t]."""
+        return np.concatenate([self.R, self.t[:, None]], axis=1)
+
+    @property
+    def pix_T_world(self) -> np.ndarray:
+        """3 x 4 projection matrix K [R | t]."""
+        return self.K @ self.cam_T_world
+
+    @property
+    def centre(self) -> np.ndarray:
+        """Camera centre in world metres, ``-R^T t``."""
+        return -self.R.T @ self.t
+
+    def project(self, xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Project world points N x 3 -> (uv N x 2, visible-depth N); depth > 0 means in front."""
+        uv, w = project_points(torch.from_numpy(self.pix_T_world), torch.from_numpy(np.asarray(xyz, np.float64)))
+        return uv.numpy(), self.depth_sign * w.numpy()
+
+    def resized(self, height: int, width: int) -> "Camera":
+        """The camera of this view's images resized to ``(height, width)``."""
+        H, W = self.image_size
+        K = scale_intrinsics(torch.from_numpy(self.K), width / W, height / H).numpy()
+        return replace(self, K=K, image_size=(height, width))
+
+    def cropped(self, x0: float, y0: float, height: int, width: int) -> "Camera":
+        """The camera of the crop ``[y0:y0+height, x0:x0+width]`` of this view's images."""
+        K = crop_intrinsics(torch.from_numpy(self.K), x0, y0).numpy()
+        return replace(self, K=K, image_size=(height, width))

@@ -1,0 +1,176 @@
+"""MODA / MODP / precision / recall of ground-plane detections (CLEAR MOD), as a torchmetrics Metric.
+
+Per frame, predictions are matched one-to-one to ground truth by the Hungarian algorithm on the
+Euclidean ground distance; pairs farther than the threshold cannot match. Over all frames:
+``MODA = 1 - (FP + FN) / N_gt``, ``MODP = sum(1 - d / threshold) / TP`` over the matches,
+``precision = TP / (TP + FP)``, ``recall = TP / N_gt``, all reported in percent.
+
+Reference: hou-yz/MVDet, multiview_detector/evaluation/pyeval/CLEAR_MOD_HUN.py and
+evaluateDetection.py (commit 32554fb), the Python port of the MATLAB devkit
+motchallenge-devkit/utils/CLEAR_MOD_HUN.m that the community reports numbers with. What they do:
+  - only frames that have at least one prediction are evaluated (``frames = unique(det[:, 0])``),
+    and the ground truth of the other frames is dropped with them;
+  - cost ``d``, set to 1e6 where ``d > td`` (td = 20 grid units = 0.5 m), then
+    ``linear_sum_assignment``; the Python port keeps pairs with ``d < td`` (a pair at exactly the
+    threshold is NOT a match), the MATLAB devkit keeps every finite pair (``d <= td``: it IS one);
+  - the Python port returns ``x if x > 0 else 0`` for MODA, MODP, recall and precision, i.e. MODA
+    is clipped at 0 and an undefined (NaN) value becomes 0; no predictions at all gives all zeros.
+    The MATLAB devkit does not clip MODA; it only turns NaN into 0.
+  - quirk NOT reproduced: the Python port sizes its frame loop by the last frame that has ground
+    truth, so prediction-only frames after it lose their false positives.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+
+import numpy as np
+import torch
+from scipy.optimize import linear_sum_assignment
+from torch import Tensor
+from torchmetrics import Metric
+from torchmetrics.utilities import dim_zero_cat
+
+# Columns of one per-frame row in the ``rows`` state.
+FRAME, TP, FP, FN, N_GT, DIST_RATIO, N_PRED = range(7)
+ROW_WIDTH = 7
+NO_FRAME_ID = -1.0  # rows updated without frame ids: never deduplicated
+MAX_FRAME_ID = 2**24  # frame ids are stored in float32 states, exact below this
+
+
+def match_frame(pred: np.ndarray, gt: np.ndarray, threshold: float, inclusive: bool = True) -> tuple[int, float]:
+    """Hungarian matching of one frame: P x 2 predictions to G x 2 ground truth (same units).
+
+    Returns (TP, sum over matches of ``1 - d / threshold``). Pairs with ``d > threshold`` are
+    forbidden; among the assignments with the most allowed pairs the one of least total distance is
+    taken (as the reference's 1e6 penalty does). A pair at exactly ``d == threshold`` counts as a
+    match when ``inclusive`` (MATLAB devkit) and not otherwise (MVDet's Python port).
+    """
+    if len(pred) == 0 or len(gt) == 0:
+        return 0, 0.0
+    dist = np.linalg.norm(gt[:, None, :] - pred[None, :, :], axis=-1)  # G x P
+    allowed = dist <= threshold
+    penalty = (min(dist.shape) + 1) * threshold + 1.0  # exceeds any sum of allowed distances
+    rows, cols = linear_sum_assignment(np.where(allowed, dist, penalty))
+    d = dist[rows, cols]
+    d = d[d <= threshold] if inclusive else d[d < threshold]
+    return len(d), float(np.sum(1.0 - d / threshold))
+
+
+def _as_points(points: Tensor | np.ndarray, what: str) -> np.ndarray:
+    """One frame's N x 2 positions -> float64 numpy; ValueError for a bad shape or non-finite value."""
+    if isinstance(points, Tensor):
+        points = points.detach().cpu().double().numpy()
+    points = np.asarray(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError(f"{what} must be N x 2 ground positions, got shape {points.shape}")
+    if not np.isfinite(points).all():
+        raise ValueError(f"{what} contains non-finite positions")
+    return points
+
+
+class MODA(Metric):
+    """CLEAR MOD detection metrics over frames; ``compute()`` returns a dict of tensors.
+
+    Keys: ``moda``, ``modp``, ``precision``, ``recall`` (percent, float32) and ``tp``, ``fp``,
+    ``fn``, ``n_gt`` (int64). ``threshold_m`` is the matching radius in the units of the positions
+    (metres for pvhdet); a pair at exactly the threshold is a match (``d <= threshold``) except in
+    ``mvdet_compat`` mode.
+
+    Default (``mvdet_compat=False``): every updated frame counts, including frames without
+    predictions (their people are misses). Undefined values: with no ground truth at all, ``moda``
+    and ``recall`` are NaN (MODA = 1 - (FP+FN)/0 has no value; 0 would rank 10 false alarms the
+    same as none); with no true positive ``modp`` is 0; with no prediction ``precision`` is 0.
+
+    ``mvdet_compat=True`` reproduces MVDet's Python evaluation (module docstring): only frames with
+    at least one prediction count (their ground truth too), a pair at exactly the threshold is not
+    a match (``d < threshold``), and each of the four percentages is ``x if x > 0 else 0`` (MODA
+    clipped at 0, NaN -> 0).
+
+    State: one row per frame, (frame_id, tp, fp, fn, n_gt, sum(1 - d/t), n_pred), kept flat in the
+    list state ``rows`` with ``dist_reduce_fx="cat"`` (1-D float32 so that DDP's gather, which pads
+    ranks without data with an empty 1-D tensor of the metric dtype, always lines up). Under DDP
+    the rows of all processes are gathered and ``compute()`` keeps ONE row per frame id (the first
+    seen), so the frames that DistributedSampler repeats to pad the last batch count once; it
+    warns if two rows of the same frame disagree. Frame ids must be integers in [0, 2**24). Without
+    ``frame_ids`` the rows carry no id and are never deduplicated: every update counts, so padded
+    duplicates under DDP are counted twice (pass frame ids there).
+    """
+
+    is_differentiable = False
+    higher_is_better = True
+    full_state_update = False
+
+    def __init__(self, threshold_m: float = 0.5, mvdet_compat: bool = False, **kwargs) -> None:
+        super().__init__(**kwargs)
+        if not threshold_m > 0:
+            raise ValueError(f"threshold_m must be > 0, got {threshold_m}")
+        self.threshold_m = float(threshold_m)
+        self.mvdet_compat = bool(mvdet_compat)
+        self.add_state("rows", default=[], dist_reduce_fx="cat")
+
+    def update(
+        self,
+        preds: Sequence[Tensor | np.ndarray],
+        targets: Sequence[Tensor | np.ndarray],
+        frame_ids: Tensor | Sequence[int] | None = None,
+    ) -> None:
+        """Add frames: ``preds[i]`` (Ni x 2) and ``targets[i]`` (Mi x 2) are frame i's positions."""
+        if len(preds) != len(targets):
+            raise ValueError(f"got {len(preds)} prediction frames but {len(targets)} target frames")
+        if frame_ids is None:
+            ids = np.full(len(preds), NO_FRAME_ID)
+        else:
+            ids = np.asarray(frame_ids.cpu() if isinstance(frame_ids, Tensor) else frame_ids).reshape(-1)
+            if len(ids) != len(preds):
+                raise ValueError(f"got {len(ids)} frame ids for {len(preds)} frames")
+            if not (np.all(ids == np.round(ids)) and np.all(ids >= 0) and np.all(ids < MAX_FRAME_ID)):
+                raise ValueError(f"frame ids must be integers in [0, {MAX_FRAME_ID}), got {ids.tolist()}")
+        rows = np.zeros((len(preds), ROW_WIDTH))
+        for i, (pred, gt) in enumerate(zip(preds, targets)):
+            pred, gt = _as_points(pred, f"preds[{i}]"), _as_points(gt, f"targets[{i}]")
+            tp, dist_ratio = match_frame(pred, gt, self.threshold_m, inclusive=not self.mvdet_compat)
+            rows[i] = (ids[i], tp, len(pred) - tp, len(gt) - tp, len(gt), dist_ratio, len(pred))  # FRAME .. N_PRED
+        self.rows.append(torch.as_tensor(rows.reshape(-1), dtype=self.dtype, device=self.device))
+
+    def frame_rows(self) -> np.ndarray:
+        """The rows that count, F x 7 float64: deduplicated by frame id, filtered in compat mode."""
+        state = self.rows
+        if isinstance(state, list):
+            state = dim_zero_cat(state) if state else torch.zeros(0)
+        rows = state.detach().cpu().double().numpy().reshape(-1, ROW_WIDTH)
+        rows = _unique_frames(rows)
+        if self.mvdet_compat:
+            rows = rows[rows[:, N_PRED] >= 1]
+        return rows
+
+    def compute(self) -> dict[str, Tensor]:
+        """Totals over the counted frames and the four percentages (see the class docstring)."""
+        rows = self.frame_rows()
+        tp, fp, fn, n_gt = (int(round(rows[:, c].sum())) for c in (TP, FP, FN, N_GT))
+        dist_ratio = float(rows[:, DIST_RATIO].sum())
+        scores = {
+            "moda": 100.0 * (1.0 - (fp + fn) / n_gt) if n_gt else math.nan,
+            "modp": 100.0 * dist_ratio / tp if tp else 0.0,
+            "precision": 100.0 * tp / (tp + fp) if tp + fp else 0.0,
+            "recall": 100.0 * tp / n_gt if n_gt else math.nan,
+        }
+        if self.mvdet_compat:
+            scores = {name: value if value > 0 else 0.0 for name, value in scores.items()}
+        counts = {"tp": tp, "fp": fp, "fn": fn, "n_gt": n_gt}
+        out = {name: torch.tensor(value, dtype=torch.float32) for name, value in scores.items()}
+        return out | {name: torch.tensor(value, dtype=torch.int64) for name, value in counts.items()}
+
+
+def _unique_frames(rows: np.ndarray) -> np.ndarray:
+    """Keep the first row of each frame id >= 0 and every id-less row; warn on disagreeing duplicates."""
+    with_id = rows[:, FRAME] >= 0
+    ided = rows[with_id]
+    _, first = np.unique(ided[:, FRAME], return_index=True)
+    kept = ided[np.sort(first)]
+    lookup = {frame: row for frame, row in zip(kept[:, FRAME], kept)}
+    if len(kept) < len(ided) and not all(np.allclose(row, lookup[row[FRAME]]) for row in ided):
+        warnings.warn("MODA: rows of the same frame id disagree; counting the first of each", stacklevel=3)
+    return np.concatenate([kept, rows[~with_id]])

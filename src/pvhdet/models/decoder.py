@@ -1,0 +1,77 @@
+"""BEV decoder: ResNet-18 layers 1-3 on the BEV map and an upsampling path fused by deformable convs.
+
+Downsampling (the paper: "downsampled by a factor of 2 in each layer of the ResNet"): a 3x3
+stride-2 stem conv maps the input to 64 channels at 1/2 size, so layer1 runs at 1/2, layer2 at
+1/4 and layer3 at 1/8 of the input (as in TrackTacular's decoder). Upsampling path: each deeper
+map is resized bilinearly to the next larger map's exact size (odd sizes included), concatenated
+with it and fused by :class:`DeformFusion`; the last fusion uses the input BEV map itself as the
+skip, so the output has exactly the input's Y x X.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import Tensor, nn
+from torchvision.ops import DeformConv2d
+
+from pvhdet.models.encoder import torchvision_resnet, upsample_concat
+
+DECODER_PREFIXES = ("layer1.", "layer2.", "layer3.")
+MIN_BEV_SIZE = 8  # the 1/8 level must keep at least one cell
+
+
+class DeformFusion(nn.Module):
+    """3x3 deformable conv + BatchNorm + ReLU, offsets predicted from the input by a plain 3x3 conv.
+
+    The offset conv starts at zero, so at initialisation the block is a plain 3x3 conv + BN + ReLU.
+    The deformable conv runs in float32 outside autocast (torchvision's CPU kernel has no bf16).
+    """
+
+    def __init__(self, in_channels: int, out_channels: int) -> None:
+        super().__init__()
+        self.offset = nn.Conv2d(in_channels, 2 * 3 * 3, 3, padding=1)
+        nn.init.zeros_(self.offset.weight)
+        nn.init.zeros_(self.offset.bias)
+        self.deform = DeformConv2d(in_channels, out_channels, 3, padding=1, bias=False)
+        self.bn = nn.BatchNorm2d(out_channels)
+        self.relu = nn.ReLU(inplace=True)
+
+    def forward(self, x: Tensor) -> Tensor:
+        offset = self.offset(x)  # B x 18 x H x W, (dy, dx) per kernel tap
+        with torch.autocast(device_type=x.device.type, enabled=False):
+            y = self.deform(x.float(), offset.float())  # B x out x H x W
+        return self.relu(self.bn(y))
+
+
+class ResNetBEVDecoder(nn.Module):
+    """BEV features B x in_channels x Y x X -> B x out_channels x Y x X, for any Y, X >= 8.
+
+    ``pretrained`` ("none", "imagenet" or a path, see :func:`torchvision_resnet`) initialises
+    ResNet-18 layer1-3 only; the stem conv and the fusion blocks are always new.
+    """
+
+    def __init__(self, in_channels: int, out_channels: int = 128, pretrained: str = "none") -> None:
+        super().__init__()
+        resnet = torchvision_resnet(18, pretrained, DECODER_PREFIXES)
+        self.in_channels, self.out_channels = in_channels, out_channels
+        self.stem = nn.Sequential(
+            nn.Conv2d(in_channels, 64, 3, stride=2, padding=1, bias=False),
+            nn.BatchNorm2d(64),
+            nn.ReLU(inplace=True),
+        )
+        self.layer1, self.layer2, self.layer3 = resnet.layer1, resnet.layer2, resnet.layer3
+        self.fuse2 = DeformFusion(256 + 128, 128)
+        self.fuse1 = DeformFusion(128 + 64, 64)
+        self.fuse0 = DeformFusion(64 + in_channels, out_channels)
+
+    def forward(self, bev: Tensor) -> Tensor:
+        if bev.ndim != 4 or bev.shape[1] != self.in_channels:
+            raise ValueError(f"bev must be B x {self.in_channels} x Y x X, got shape {tuple(bev.shape)}")
+        if min(bev.shape[-2:]) < MIN_BEV_SIZE:
+            raise ValueError(f"BEV size must be at least {MIN_BEV_SIZE} x {MIN_BEV_SIZE}, got {tuple(bev.shape[-2:])}")
+        x1 = self.layer1(self.stem(bev))  # B x 64 x Y/2 x X/2
+        x2 = self.layer2(x1)  # B x 128 x Y/4 x X/4
+        x3 = self.layer3(x2)  # B x 256 x Y/8 x X/8
+        x = self.fuse2(upsample_concat(x3, x2))  # B x 128 x Y/4 x X/4
+        x = self.fuse1(upsample_concat(x, x1))  # B x 64 x Y/2 x X/2
+        return self.fuse0(upsample_concat(x, bev))  # B x out_channels x Y x X

@@ -1,0 +1,48 @@
+"""CenterNet-style prediction heads for the BEV map and the per-view image features."""
+
+from __future__ import annotations
+
+from torch import Tensor, nn
+
+HEATMAP_BIAS = -2.19  # sigmoid(-2.19) ~ 0.1: the CenterNet prior for a sparse heatmap
+
+
+class CenterNetHead(nn.Module):
+    """conv3x3 -> ReLU -> conv1x1; B x in_channels x H x W -> B x out_channels x H x W.
+
+    The final conv's bias starts at ``bias`` (use :data:`HEATMAP_BIAS` for heatmap logits).
+    """
+
+    def __init__(self, in_channels: int, out_channels: int, hidden: int = 64, bias: float = 0.0) -> None:
+        super().__init__()
+        self.hidden = nn.Conv2d(in_channels, hidden, 3, padding=1)
+        self.relu = nn.ReLU(inplace=True)
+        self.out = nn.Conv2d(hidden, out_channels, 1)
+        nn.init.constant_(self.out.bias, bias)
+
+    def forward(self, x: Tensor) -> Tensor:
+        return self.out(self.relu(self.hidden(x)))
+
+
+class DetectionHeads(nn.Module):
+    """BEV centre heatmap + sub-cell offset heads and, when ``image_channels`` is given, image heads
+    for the box-centre and foot heatmaps. All heatmaps are logits (apply sigmoid to score)."""
+
+    def __init__(self, bev_channels: int, image_channels: int | None) -> None:
+        super().__init__()
+        self.bev_center = CenterNetHead(bev_channels, 1, bias=HEATMAP_BIAS)
+        self.bev_offset = CenterNetHead(bev_channels, 2, bias=0.0)
+        self.has_image_heads = image_channels is not None
+        if image_channels is not None:
+            self.img_center = CenterNetHead(image_channels, 1, bias=HEATMAP_BIAS)
+            self.img_foot = CenterNetHead(image_channels, 1, bias=HEATMAP_BIAS)
+
+    def forward_bev(self, bev: Tensor) -> dict[str, Tensor]:
+        """bev B x C x Y x X -> center B x 1 x Y x X (logits), offset B x 2 x Y x X."""
+        return {"center": self.bev_center(bev), "offset": self.bev_offset(bev)}
+
+    def forward_image(self, feat: Tensor) -> dict[str, Tensor]:
+        """feat BV x C x h x w -> img_center, img_foot BV x 1 x h x w (logits)."""
+        if not self.has_image_heads:
+            raise ValueError("DetectionHeads was built with image_channels=None: it has no image heads")
+        return {"img_center": self.img_center(feat), "img_foot": self.img_foot(feat)}

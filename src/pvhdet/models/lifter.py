@@ -1,0 +1,147 @@
+"""Lifters: pull per-view image features into a voxel volume (3D feature pulling, the paper's §3.2).
+
+Each voxel centre is projected into every view; a view is *valid* for a voxel when the
+projection lies inside the image and ``depth_sign * z_cam > 0``. Features are bilinearly
+sampled (zero outside the feature map, exactly as ``grid_sample(align_corners=False,
+padding_mode="zeros")``) and averaged over the valid views; voxels no view sees are zero.
+
+The projection geometry of a batch is computed once as a :class:`SamplingPlan` and shared by
+the feature volume and the occupancy volume (``models.occupancy``). A plan lists only the
+(voxel, view) pairs that are valid, sorted by voxel, with the four bilinear corners of each, so
+the lift is a single ``embedding_bag`` call: invalid voxels cost nothing and the V per-view
+volumes are never materialised. Plans are cached while the cameras do not change.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from pvhdet.geometry import VoxelGrid, WorldGrid, project_points
+
+
+@dataclass(frozen=True)
+class SamplingPlan:
+    """Valid (voxel, view) samples of a batch, sorted by voxel. ``E`` = number of valid pairs.
+
+    voxel:   E      flat voxel index in [0, B * N), N = Z * Y * X
+    view:    E      flat view index in [0, B * V)
+    corner:  E x 4  flat feature-pixel index in [0, B * V * h * w) of the bilinear corners
+    weight:  E x 4  bilinear weights (0 for corners outside the feature map)
+    count:   B * N  number of valid views per voxel
+    """
+
+    voxel: torch.Tensor
+    view: torch.Tensor
+    corner: torch.Tensor
+    weight: torch.Tensor
+    count: torch.Tensor
+    batch: int
+    views: int
+    volume: tuple[int, int, int]  # (Z, Y, X)
+    feat_size: tuple[int, int]  # (h, w)
+
+    def sample(self, table: torch.Tensor, mean: bool) -> torch.Tensor:
+        """Bilinear samples of a channels-last ``table`` ((B*V*h*w) x C).
+
+        mean=True: mean over valid views per voxel -> (B*N) x C (one fused embedding_bag).
+        mean=False: one sample per valid pair -> E x C.
+        """
+        if not mean:
+            return F.embedding_bag(self.corner, table, per_sample_weights=self.weight.to(table.dtype), mode="sum")
+        offsets = torch.zeros(self.count.numel(), dtype=torch.long, device=self.count.device)
+        offsets[1:] = torch.cumsum(self.count, 0)[:-1] * 4
+        w = self.weight / self.count[self.voxel].clamp(min=1).to(self.weight.dtype)[:, None]
+        return F.embedding_bag(self.corner.reshape(-1), table, offsets, mode="sum", per_sample_weights=w.reshape(-1).to(table.dtype))
+
+
+def build_plan(
+    voxel_xyz: torch.Tensor,
+    pix_T_world: torch.Tensor,
+    depth_sign: torch.Tensor,
+    image_size: tuple[int, int],
+    feat_size: tuple[int, int],
+    volume: tuple[int, int, int],
+) -> SamplingPlan:
+    """The sampling plan of ``voxel_xyz`` (N x 3 world metres) in B x V cameras.
+
+    pix_T_world: B x V x 3 x 4 projections of the network-input images (H x W = image_size);
+    depth_sign: B x V; features are h x w = feat_size, aligned with the image as a stride-s
+    map (feature pixel j covers image pixels [s*j, s*j + s)).
+    """
+    B, V = pix_T_world.shape[:2]
+    H, W = image_size
+    h, w = feat_size
+    N = voxel_xyz.shape[0]
+    with torch.no_grad():
+        uv, z = project_points(pix_T_world.double(), voxel_xyz.double()[None, None])  # B x V x N x 2, B x V x N
+        u, v = uv[..., 0], uv[..., 1]
+        valid = (depth_sign.double()[..., None] * z > 1e-6) & (u >= -0.5) & (u <= W - 0.5) & (v >= -0.5) & (v <= H - 0.5)
+        b, n, vi = valid.permute(0, 2, 1).nonzero(as_tuple=True)  # sorted by (b, n, v)
+        xf = ((u[b, vi, n] + 0.5) * (w / W) - 0.5).float()  # feature-pixel coordinates
+        yf = ((v[b, vi, n] + 0.5) * (h / H) - 0.5).float()
+        x0, y0 = xf.floor(), yf.floor()
+        ax, ay = xf - x0, yf - y0
+        x0, y0 = x0.long(), y0.long()
+        xs = torch.stack([x0, x0 + 1, x0, x0 + 1], 1)  # E x 4
+        ys = torch.stack([y0, y0, y0 + 1, y0 + 1], 1)
+        weight = torch.stack([(1 - ax) * (1 - ay), ax * (1 - ay), (1 - ax) * ay, ax * ay], 1)
+        inside = (xs >= 0) & (xs < w) & (ys >= 0) & (ys < h)
+        weight = weight * inside
+        view = b * V + vi
+        corner = (view[:, None] * h + ys.clamp(0, h - 1)) * w + xs.clamp(0, w - 1)
+        count = valid.sum(1).reshape(-1)  # B*N
+    return SamplingPlan(
+        voxel=b * N + n, view=view, corner=corner, weight=weight, count=count, batch=B, views=V, volume=volume, feat_size=(h, w)
+    )
+
+
+class FeaturePullingLifter(nn.Module):
+    """3D feature pulling over a Z x Y x X voxel grid (the paper's lifter).
+
+    Built with the BEV grid known at run time; ``z_range``/``nz`` place the voxel levels.
+    ``plan(...)`` -> SamplingPlan; ``forward(feat, plan)``: feat B*V x C x h x w ->
+    B x C x Z x Y x X, mean over valid views.
+    """
+
+    def __init__(self, bev: WorldGrid, z_range: tuple[float, float] = (0.0, 2.0), nz: int = 4, cache_plans: bool = True) -> None:
+        super().__init__()
+        self.voxels = VoxelGrid(bev, (float(z_range[0]), float(z_range[1])), int(nz))
+        self.register_buffer("voxel_xyz", self.voxels.centres().reshape(-1, 3), persistent=False)  # N x 3
+        self.cache_plans = cache_plans
+        self._cache: tuple[tuple, SamplingPlan] | None = None
+
+    @property
+    def nz(self) -> int:
+        return self.voxels.nz
+
+    def plan(self, pix_T_world: torch.Tensor, depth_sign: torch.Tensor, image_size: tuple[int, int], feat_size: tuple[int, int]) -> SamplingPlan:
+        """The (possibly cached) plan for B x V x 3 x 4 cameras; the cache key is the camera values."""
+        key = (pix_T_world.shape, tuple(pix_T_world.reshape(-1).tolist()), tuple(depth_sign.reshape(-1).tolist()), image_size, feat_size)
+        if self.cache_plans and self._cache is not None and self._cache[0] == key:
+            return self._cache[1]
+        plan = build_plan(self.voxel_xyz, pix_T_world, depth_sign, image_size, feat_size, self.voxels.shape)
+        if self.cache_plans:
+            self._cache = (key, plan)
+        return plan
+
+    def forward(self, feat: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
+        BV, C, h, w = feat.shape
+        table = feat.permute(0, 2, 3, 1).reshape(BV * h * w, C)  # channels-last lookup table
+        pulled = plan.sample(table, mean=True)  # B*N x C
+        Z, Y, X = plan.volume
+        return pulled.reshape(plan.batch, Z, Y, X, C).permute(0, 4, 1, 2, 3).contiguous()  # B x C x Z x Y x X
+
+
+class GroundHomographyLifter(FeaturePullingLifter):
+    """MVDet-style baseline: each view warped to the ground plane z=0 (one level), mean over valid views.
+
+    Sampling the features at the projections of the BEV cell centres on z=0 is exactly the
+    inverse-homography warp MVDet applies; output B x C x 1 x Y x X.
+    """
+
+    def __init__(self, bev: WorldGrid, cache_plans: bool = True) -> None:
+        super().__init__(bev, z_range=(0.0, 0.0), nz=1, cache_plans=cache_plans)

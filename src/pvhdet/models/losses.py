@@ -1,0 +1,89 @@
+"""CenterNet losses: penalty-reduced focal loss on heatmaps, L1 on sub-cell offsets."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+import torch.nn.functional as F
+from torch import Tensor, nn
+
+FOCAL_ALPHA = 2
+FOCAL_BETA = 4
+PROB_EPS = 1e-4  # probabilities are clamped to [eps, 1 - eps], as CenterNet does
+
+
+def focal_loss(logits: Tensor, target: Tensor) -> Tensor:
+    """CenterNet's penalty-reduced pixel-wise focal loss (alpha=2, beta=4), any (equal) shapes.
+
+    With p = sigmoid(logits) clamped to [1e-4, 1 - 1e-4]: at positives (target == 1)
+    ``-(1 - p)^2 log p``, elsewhere ``-(1 - target)^4 p^2 log(1 - p)``; the sum is divided by
+    max(1, number of positives). Computed in float32 from log-sigmoids for stability.
+    """
+    if logits.shape != target.shape:
+        raise ValueError(f"focal_loss: logits {tuple(logits.shape)} and target {tuple(target.shape)} differ in shape")
+    logits, target = logits.float(), target.float()
+    log_min = math.log(PROB_EPS)
+    log_p = F.logsigmoid(logits).clamp(log_min, math.log1p(-PROB_EPS))
+    log_1mp = F.logsigmoid(-logits).clamp(log_min, math.log1p(-PROB_EPS))
+    p = log_p.exp()
+    pos = target == 1
+    pos_loss = (1 - p).pow(FOCAL_ALPHA) * log_p
+    neg_loss = (1 - target).pow(FOCAL_BETA) * p.pow(FOCAL_ALPHA) * log_1mp
+    total = torch.where(pos, pos_loss, neg_loss).sum()
+    return -total / pos.sum().clamp(min=1)
+
+
+def offset_l1(pred: Tensor, target: Tensor, index: Tensor, mask: Tensor) -> Tensor:
+    """Mean absolute error of the offsets read at the objects' cells.
+
+    pred B x 2 x Y x X; target B x M x 2; index B x M (flat cell ``iy * X + ix``); mask B x M bool.
+    The mean runs over both components of every masked entry; with no masked entry the loss is 0
+    (still attached to ``pred``'s graph). Indices of unmasked entries are ignored.
+    """
+    b, two, y, x = pred.shape
+    if two != 2 or target.shape[:1] != (b,) or target.shape[2:] != (2,):
+        raise ValueError(f"offset_l1: pred must be B x 2 x Y x X and target B x M x 2, got "
+                         f"{tuple(pred.shape)} and {tuple(target.shape)}")
+    if index.shape != target.shape[:2] or mask.shape != target.shape[:2]:
+        raise ValueError(f"offset_l1: index {tuple(index.shape)} and mask {tuple(mask.shape)} must be "
+                         f"B x M = {tuple(target.shape[:2])}")
+    mask = mask.bool()
+    index = index.long().masked_fill(~mask, 0)
+    if bool(((index < 0) | (index >= y * x)).any()):
+        raise ValueError(f"offset_l1: a masked index lies outside the {y} x {x} map")
+    gathered = pred.flatten(2).gather(2, index[:, None, :].expand(b, 2, -1))  # B x 2 x M
+    err = (gathered.transpose(1, 2).float() - target.float()).abs()  # B x M x 2
+    err = err * mask[..., None]
+    return err.sum() / (2 * mask.sum()).clamp(min=1)
+
+
+class DetectionLoss(nn.Module):
+    """Weighted sum of the BEV centre focal loss, the offset L1 and, when present, the image
+    centre and foot focal losses.
+
+    outputs: ``center`` B x 1 x Y x X, ``offset`` B x 2 x Y x X, optionally ``img_center``,
+    ``img_foot`` BV x 1 x h x w. batch: ``heatmap`` B x 1 x Y x X, ``offset`` B x M x 2,
+    ``offset_index`` B x M, ``offset_mask`` B x M, optionally ``img_center_heatmap``,
+    ``img_foot_heatmap`` B x V x 1 x h x w. An image term is computed only when both its output
+    and its target are present. Returns the terms under their output names plus ``loss``.
+    """
+
+    IMAGE_TERMS = (("img_center", "img_center_heatmap"), ("img_foot", "img_foot_heatmap"))
+
+    def __init__(
+        self, w_center: float = 1.0, w_offset: float = 1.0, w_img_center: float = 1.0, w_img_foot: float = 1.0
+    ) -> None:
+        super().__init__()
+        self.weights = {"center": w_center, "offset": w_offset, "img_center": w_img_center, "img_foot": w_img_foot}
+
+    def forward(self, outputs: dict[str, Tensor], batch: dict[str, Tensor]) -> dict[str, Tensor]:
+        terms = {
+            "center": focal_loss(outputs["center"], batch["heatmap"]),
+            "offset": offset_l1(outputs["offset"], batch["offset"], batch["offset_index"], batch["offset_mask"]),
+        }
+        for name, target_key in self.IMAGE_TERMS:
+            if name in outputs and target_key in batch:
+                terms[name] = focal_loss(outputs[name], batch[target_key].flatten(0, 1))  # BV x 1 x h x w
+        terms["loss"] = sum(self.weights[name] * value for name, value in terms.items())
+        return terms

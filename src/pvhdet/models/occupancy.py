@@ -1,0 +1,94 @@
+"""Occupancy volumes from silhouettes (the paper's §3.3): none, visual hull (VH), probabilistic VH.
+
+Silhouettes B x V x 1 x H x W in [0, 1] are blurred (Gaussian, kornia) and downsampled to the
+feature size, then sampled with the lifter's :class:`~pvhdet.models.lifter.SamplingPlan`, so a
+voxel's per-view silhouette value ``F_i^o`` comes from exactly the pixel its features come from.
+With ``N_v`` the number of valid views of a voxel:
+
+    VH  = 1 if #{i valid : F_i^o > 0} == N_v and N_v > 0, else 0
+    PVH = prod_{i valid} F_i^o  where VH == 1, else 0
+
+Both are B x 1 x Z x Y x X and carry no gradient (no learnable parameters).
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+from kornia.filters import gaussian_blur2d
+from torch import nn
+
+from pvhdet.models.lifter import SamplingPlan
+
+
+def prepare_silhouettes(silhouettes: torch.Tensor, feat_size: tuple[int, int], blur_sigma: float) -> torch.Tensor:
+    """B x V x 1 x H x W -> (B*V*h*w) x 1 lookup table: blurred, area-downsampled to feat_size."""
+    B, V, _, H, W = silhouettes.shape
+    x = silhouettes.reshape(B * V, 1, H, W).float()
+    if blur_sigma > 0:
+        k = 2 * int(round(3 * blur_sigma)) + 1
+        x = gaussian_blur2d(x, (k, k), (blur_sigma, blur_sigma), border_type="replicate")
+    x = F.interpolate(x, size=feat_size, mode="area")
+    return x.reshape(-1, 1)
+
+
+def per_view_samples(silhouettes: torch.Tensor, plan: SamplingPlan, blur_sigma: float) -> torch.Tensor:
+    """Silhouette value of every valid (voxel, view) pair of the plan: E."""
+    table = prepare_silhouettes(silhouettes, plan.feat_size, blur_sigma)
+    return plan.sample(table, mean=False)[:, 0]
+
+
+def hull_and_product(samples: torch.Tensor, plan: SamplingPlan) -> tuple[torch.Tensor, torch.Tensor]:
+    """(visual hull, product of samples) per voxel, both B*N, from the E per-pair samples."""
+    total = plan.count.numel()
+    positive = torch.zeros(total, dtype=torch.long, device=samples.device).index_add_(0, plan.voxel, (samples > 0).long())
+    hull = (positive == plan.count) & (plan.count > 0)
+    product = torch.ones(total, dtype=samples.dtype, device=samples.device).scatter_reduce_(0, plan.voxel, samples, reduce="prod")
+    return hull, product
+
+
+class Occupancy(nn.Module):
+    """Base: ``forward(silhouettes, plan) -> B x 1 x Z x Y x X`` or None (for ``none``)."""
+
+    #: channels this occupancy adds to a fusion that concatenates it
+    out_channels: int = 1
+
+    def __init__(self, blur_sigma: float = 1.0) -> None:
+        super().__init__()
+        self.blur_sigma = blur_sigma
+
+    def _volume(self, flat: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
+        Z, Y, X = plan.volume
+        return flat.reshape(plan.batch, 1, Z, Y, X)
+
+
+class NoOccupancy(Occupancy):
+    """No occupancy volume (the baseline); needs no silhouettes."""
+
+    out_channels = 0
+    needs_silhouettes = False
+
+    def forward(self, silhouettes: torch.Tensor | None, plan: SamplingPlan) -> None:
+        return None
+
+
+class VisualHull(Occupancy):
+    """Binary visual hull: 1 where every valid view's silhouette sample is > 0."""
+
+    needs_silhouettes = True
+
+    @torch.no_grad()
+    def forward(self, silhouettes: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
+        hull, _ = hull_and_product(per_view_samples(silhouettes, plan, self.blur_sigma), plan)
+        return self._volume(hull.float(), plan)
+
+
+class ProbabilisticVisualHull(Occupancy):
+    """PVH: product of the valid views' silhouette samples inside the visual hull, 0 elsewhere."""
+
+    needs_silhouettes = True
+
+    @torch.no_grad()
+    def forward(self, silhouettes: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
+        hull, product = hull_and_product(per_view_samples(silhouettes, plan, self.blur_sigma), plan)
+        return self._volume(torch.where(hull, product, torch.zeros_like(product)), plan)

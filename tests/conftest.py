@@ -1,0 +1,30 @@
+"""Test fixtures: paths of the real calibration/annotation fixtures in ../shared."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))  # tests/helpers.py
+os.environ.setdefault("PVHDET_OFFLINE", "1")  # never try to download weights in tests
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "datasets"
+
+
+@pytest.fixture(scope="session")
+def wildtrack_root() -> Path:
+    root = SHARED / "wildtrack"
+    if not root.is_dir():
+        pytest.skip(f"real Wildtrack fixture not found at {root}")
+    return root
+
+
+@pytest.fixture(scope="session")
+def multiviewx_root() -> Path:
+    root = SHARED / "multiviewx"
+    if not root.is_dir():
+        pytest.skip(f"real MultiviewX fixture not found at {root}")
+    return root
