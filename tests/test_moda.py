@@ -190,7 +190,8 @@ def _ddp_worker(rank: int, port: int, out_path: str) -> None:
             full.update(*DDP_FRAMES[frame], frame_ids=[frame])
             if rank == 0:
                 lopsided.update(*DDP_FRAMES[frame], frame_ids=[frame])
-        results = {name: {k: v.item() for k, v in m.compute().items()} for name, m in (("full", full), ("lopsided", lopsided))}
+        results = {"full": full.compute(), "lopsided": lopsided.compute()}
+        results = {name: {k: v.item() for k, v in r.items()} for name, r in results.items()}
         if rank == 0:
             with open(out_path, "w") as f:
                 json.dump(results, f)
@@ -204,6 +205,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.skipif("fork" not in mp.get_all_start_methods() or not dist.is_available(), reason="needs fork + gloo")
 def test_ddp_gathers_rows_and_counts_padded_frames_once(tmp_path):
     out = tmp_path / "ddp.json"
     # fork: the children inherit the imported modules (spawn re-imports torch: ~4x slower here)
@@ -224,7 +226,8 @@ WILDTRACK = WorldGrid(origin=(-3.0, -9.0), cell=0.025, nx=480, ny=1440)
 def test_write_read_round_trip(tmp_path):
     path = tmp_path / "test.txt"
     # node (100, 200) is at (-0.5, -4.0) m; (-0.49, -3.99) m is 0.4 and 0.4 nodes further: rounds back
-    write_reference(path, [1800, 1805, 1810], [np.array([[-0.5, -4.0], [-0.49, -3.99]]), np.zeros((0, 2)), np.array([[0.0, 0.0]])], WILDTRACK)
+    xys = [np.array([[-0.5, -4.0], [-0.49, -3.99]]), np.zeros((0, 2)), np.array([[0.0, 0.0]])]
+    write_reference(path, [1800, 1805, 1810], xys, WILDTRACK)
     assert path.read_text() == "1800 100 200\n1800 100 200\n1810 120 360\n"
     got = read_reference(path)
     assert sorted(got) == [1800, 1810]
@@ -255,9 +258,9 @@ def test_evaluate_files_rejects_frames_missing_from_gt(tmp_path):
         evaluate_files(pred, gt)
 
 
-@pytest.mark.parametrize("line", ["1800 100\n", "1800 100 200 0.9\n", "18.5 100 200\n", "1800 abc 200\n", "1800 nan 2\n"])
+@pytest.mark.parametrize("line", ["1800 100", "1800 100 200 0.9", "18.5 100 200", "1800 abc 200", "1800 nan 2"])
 def test_malformed_file_names_file_and_line(tmp_path, line):
     path = tmp_path / "bad.txt"
-    path.write_text("1800 1 2\n" + line)
-    with pytest.raises(ValueError, match=r"bad\.txt:2: "):
+    path.write_text("1800 1 2\n" + line + "\n")
+    with pytest.raises(ValueError, match=r"bad\.txt: line 2: "):
         read_reference(path)

@@ -9,7 +9,7 @@ class PvhdetError(Exception):
     """Base class of pvhdet's own errors; the CLI prints these as one line and exits non-zero."""
 
 
-class DatasetError(PvhdetError):
+class DatasetError(PvhdetError, ValueError):
     """A dataset on disk is malformed: missing folders or files, bad calibration, bad annotation."""
 
     def __init__(self, path: Path | str, problem: str) -> None:
@@ -18,5 +18,5 @@ class DatasetError(PvhdetError):
         super().__init__(f"{self.path}: {problem}")
 
 
-class ConfigError(PvhdetError):
+class ConfigError(PvhdetError, ValueError):
     """A configuration value is inconsistent with the data or with another value."""

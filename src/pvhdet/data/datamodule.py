@@ -62,6 +62,7 @@ class MultiviewDataModule(L.LightningDataModule):
         image_sigma: float = 1.0,
         max_objects: int = 128,
         seed: int = 0,
+        synth: dict | None = None,
     ) -> None:
         super().__init__()
         self.root = Path(root)
@@ -77,6 +78,7 @@ class MultiviewDataModule(L.LightningDataModule):
         self.mask_errors = mask_errors
         self.bev_sigma_cells, self.image_sigma, self.max_objects = bev_sigma_cells, image_sigma, max_objects
         self.seed = seed
+        self.synth = dict(synth) if synth else None
         self.index: DatasetIndex | None = None
         self.datasets: dict[str, MultiviewFrames] = {}
 
@@ -98,6 +100,13 @@ class MultiviewDataModule(L.LightningDataModule):
         return self.load().layout.grid
 
     # --- Lightning hooks ---------------------------------------------------------------------
+    def prepare_data(self) -> None:
+        """Render the synthetic dataset at ``root`` when ``synth`` is configured (resumes a partial one)."""
+        if self.synth is not None:
+            from pvhdet.data.synthetic import synthesize
+
+            synthesize(out=self.root, **self.synth)
+
     def setup(self, stage: str | None = None) -> None:
         index = self.load()
         frames = index.frames[: self.max_frames] if self.max_frames else index.frames

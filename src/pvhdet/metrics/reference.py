@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pvhdet.errors import DatasetError
 from pvhdet.geometry import WorldGrid
 from pvhdet.metrics.moda import MODA
 
@@ -38,12 +39,16 @@ def write_reference(path: Path | str, frames: Sequence[int], xys: Sequence[np.nd
 def read_reference(path: Path | str) -> dict[int, np.ndarray]:
     """Read a ``frame x y`` file -> {frame: N x 2 float64 positions in grid units}.
 
-    Blank lines are ignored. Raises ValueError naming the file and line for a line that is not
+    Blank lines are ignored. Raises DatasetError (a ValueError) naming the file and line for a line that is not
     three numbers, a non-integer frame, or a non-finite position.
     """
     path = Path(path)
     points: dict[int, list[tuple[float, float]]] = {}
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DatasetError(path, f"cannot read result file ({exc.__class__.__name__}: {exc})") from None
+    for number, line in enumerate(text.splitlines(), start=1):
         fields = line.split()
         if not fields:
             continue
@@ -56,7 +61,7 @@ def read_reference(path: Path | str) -> dict[int, np.ndarray]:
             if not (np.isfinite(x) and np.isfinite(y)):
                 raise ValueError("position is not finite")
         except ValueError as err:
-            raise ValueError(f"{path}:{number}: {err}: {line.strip()!r}") from None
+            raise DatasetError(path, f"line {number}: {err}: {line.strip()!r}") from None
         points.setdefault(int(frame), []).append((x, y))
     return {frame: np.asarray(xy, dtype=np.float64) for frame, xy in points.items()}
 
@@ -80,7 +85,7 @@ def evaluate_files(
     preds, gts = read_reference(pred_path), read_reference(gt_path)
     extra = sorted(set(preds) - set(gts))
     if extra:
-        raise ValueError(f"{pred_path}: frames {extra[:5]}{'...' if len(extra) > 5 else ''} are not in {gt_path}")
+        raise DatasetError(pred_path, f"frames {extra[:5]}{'...' if len(extra) > 5 else ''} are not in {gt_path}")
     frames = sorted(gts)
     empty = np.zeros((0, 2))
     metric = MODA(threshold_m=threshold_m / cell, mvdet_compat=mvdet_compat)

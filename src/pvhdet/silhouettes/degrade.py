@@ -8,8 +8,8 @@ kinds of errors a person segmenter makes, in this order:
    who are kept) are set to 0;
 2. **boundary error**: ONE signed radius per image, ``r ~ Normal(erode_dilate_px,
    erode_dilate_std_px)``, rounded to whole pixels: ``r > 0`` dilates the whole mask (grey
-   dilation with a disc of radius ``r``), ``r < 0`` erodes it. Per image, not per person, so
-   overlapping people need no arbitration;
+   dilation over the pixel offsets ``dx^2 + dy^2 <= r^2``), ``r < 0`` erodes it. Sampled per
+   image, not per person, so overlapping people need no arbitration;
 3. **false positives**: ``Poisson(false_positive_rate)`` upright elliptical blobs of value 1,
    uniformly placed, height ``fp_blob_size * H * U(0.5, 1.5)`` and width 0.4 x height;
 4. **blur**: Gaussian of ``blur_sigma`` pixels (the soft edges of upsampled mask heads).
@@ -21,7 +21,7 @@ strength at zero the call returns ``mask`` itself, untouched.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import cv2
 import numpy as np
@@ -43,7 +43,9 @@ def _region_mask(boxes: np.ndarray, size: tuple[int, int]) -> np.ndarray:
 
 
 def _disc(radius: int) -> np.ndarray:
-    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+    """uint8 (2r+1) x (2r+1) structuring element: offsets with dx^2 + dy^2 <= r^2."""
+    d = np.arange(-radius, radius + 1)
+    return (d[:, None] ** 2 + d[None, :] ** 2 <= radius**2).astype(np.uint8)
 
 
 @dataclass(frozen=True)
@@ -129,9 +131,12 @@ class MaskErrorModel:
         Returns a new float32 H x W array in [0, 1], or ``mask`` itself when :attr:`is_identity`.
         """
         mask = np.asarray(mask)
-        boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 4) if np.size(boxes) else np.zeros((0, 4))
+        boxes = np.asarray(boxes, dtype=np.float64)
+        boxes = boxes.reshape(0, 4) if boxes.size == 0 else boxes
         if mask.ndim != 2 or not np.issubdtype(mask.dtype, np.floating):
             raise ValueError(f"mask must be a float H x W array, got {mask.dtype} with shape {mask.shape}")
+        if boxes.ndim != 2 or boxes.shape[1] != 4:
+            raise ValueError(f"boxes must be N x 4 extents in mask pixels, got shape {boxes.shape}")
         if self.is_identity:
             return mask
         rng = self.generator() if rng is None else rng
@@ -160,5 +165,3 @@ class MaskErrorModel:
             out = cv2.GaussianBlur(out, (0, 0), self.blur_sigma)
         return np.clip(out, 0.0, 1.0)
 
-
-__all__ = ["MaskErrorModel", "REFERENCE_HEIGHT", "fields"]

@@ -33,7 +33,6 @@ from pvhdet.data.formats import DatasetIndex, Layout
 from pvhdet.errors import DatasetError
 
 SOURCES = ("maskrcnn", "background", "boxes", "rendered")
-COMPUTABLE_SOURCES = ("maskrcnn", "background", "boxes")
 TMP_SUFFIX = ".tmp"
 
 MaskSource = Callable[..., Iterator[tuple[int, int, np.ndarray]]]

@@ -1,0 +1,18 @@
+model_checkpoint:
+  _target_: lightning.pytorch.callbacks.ModelCheckpoint
+  dirpath: ${paths.output_dir}/checkpoints
+  monitor: val/moda
+  mode: max
+  save_last: true
+  save_top_k: 1
+  filename: "epoch{epoch:03d}-moda{val/moda:.1f}"
+  auto_insert_metric_name: false
+on_exception:
+  _target_: lightning.pytorch.callbacks.OnExceptionCheckpoint
+  dirpath: ${paths.output_dir}/checkpoints
+  filename: crashed
+progress:
+  _target_: lightning.pytorch.callbacks.RichProgressBar
+lr_monitor:
+  _target_: lightning.pytorch.callbacks.LearningRateMonitor
+  logging_interval: epoch

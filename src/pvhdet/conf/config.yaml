@@ -1,0 +1,24 @@
+# Main config of `pvhdet fit|validate|test|predict`. Choose parts with group overrides,
+# e.g. `pvhdet fit occupancy=none fusion=none` or `pvhdet fit experiment=cpu_synthetic`.
+defaults:
+  - _self_
+  - paths: default
+  - data: synthetic_wildtrack
+  - encoder: resnet18
+  - lifter: feature_pulling
+  - occupancy: pvh
+  - fusion: mult_concat
+  - decoder: resnet18
+  - model: default
+  - trainer: cpu
+  - callbacks: default
+  - logger: csv
+  - hydra: default
+  - experiment: null
+  - debug: null
+
+task_name: fit        # set by the CLI from the subcommand
+seed: 0               # seeds Python, NumPy, torch and the data loaders
+ckpt_path: null       # fit: checkpoint to resume ("last" = this run's last.ckpt); test/validate/predict: weights
+test_after_fit: true  # fit ends with `test` on the best checkpoint, writing metrics.json
+out: null             # predict: where detections are written (default: the run's output folder)

@@ -1,0 +1,13 @@
+# The real Wildtrack dataset: `data.root=/path/to/Wildtrack` (Image_subsets, annotations_positions,
+# calibrations). Silhouettes from `pvhdet silhouettes source=maskrcnn data=wildtrack data.root=...`.
+defaults:
+  - synthetic_wildtrack
+  - _self_
+root: ???
+format: wildtrack
+num_views: 7
+input_size: [720, 1280]
+bev_cell: 0.1
+silhouettes: maskrcnn
+translation_noise_m: 0.05
+synth: null

@@ -1,0 +1,5 @@
+# ResNet-18 on the BEV map with a deformable-convolution upsampling path, output at BEV size.
+_target_: pvhdet.models.decoder.ResNetBEVDecoder
+_partial_: true   # input channels come from the Z compressor
+out_channels: 128
+pretrained: none

@@ -1,0 +1,1 @@
+_target_: pvhdet.models.occupancy.NoOccupancy

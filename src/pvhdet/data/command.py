@@ -1,0 +1,15 @@
+"""``pvhdet data-check``: print the dataset report; structural problems exit non-zero."""
+
+from __future__ import annotations
+
+from omegaconf import DictConfig
+
+from pvhdet.data.check import check_dataset
+from pvhdet.data.formats import resolve_layout
+
+
+def main(cfg: DictConfig) -> dict:
+    layout = resolve_layout(cfg.data.root, cfg.data.format)
+    report = check_dataset(cfg.data.root, layout, num_views=cfg.data.get("num_views"))
+    print(report.table())
+    return {c.name: c.median_px for c in report.cameras}

@@ -1,0 +1,153 @@
+"""LightningModule: training, evaluation and result files around :class:`MultiviewDetector`.
+
+The detector is built from the Hydra configs of its parts (``net``), stored as hyper-parameters
+so ``PVHLitModule.load_from_checkpoint(path)`` needs nothing else. Logs ``train/*`` and
+``val/*`` losses and ``val/moda``, ``val/modp``, ``val/precision``, ``val/recall`` (the MODA
+metric drives checkpointing). At test time it writes ``test.txt`` / ``gt.txt`` in the reference
+``frame x y`` 2.5 cm-grid format and ``metrics.json`` into ``output_dir``.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+from typing import Any
+
+import hydra
+import lightning as L
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from pvhdet.geometry import WorldGrid
+from pvhdet.metrics import MODA, decode_bev, write_reference
+from pvhdet.models import MultiviewDetector
+from pvhdet.models.losses import DetectionLoss
+
+log = logging.getLogger(__name__)
+
+
+def build_detector(net: dict, bev: WorldGrid) -> MultiviewDetector:
+    """Instantiate the detector from its parts' Hydra configs; the lifter gets the BEV grid."""
+    return MultiviewDetector(
+        encoder=hydra.utils.instantiate(net["encoder"]),
+        lifter=hydra.utils.instantiate(net["lifter"], bev=bev),
+        occupancy=hydra.utils.instantiate(net["occupancy"]),
+        fusion=hydra.utils.instantiate(net["fusion"]),
+        decoder=hydra.utils.instantiate(net["decoder"]),
+        bev_channels=net.get("bev_channels", 128),
+        image_heads=net.get("image_heads", True),
+    )
+
+
+def _plain(cfg: Any) -> Any:
+    return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg
+
+
+class PVHLitModule(L.LightningModule):
+    """Training/evaluation logic. ``bev`` and ``position_grid`` are WorldGrid field dicts."""
+
+    def __init__(
+        self,
+        net: dict,
+        bev: dict,
+        position_grid: dict,
+        loss: dict | None = None,
+        lr: float = 1e-3,
+        weight_decay: float = 1e-4,
+        pct_start: float = 0.3,
+        decode: dict | None = None,
+        threshold_m: float = 0.5,
+        compile: bool = False,
+    ) -> None:
+        super().__init__()
+        self.save_hyperparameters({k: _plain(v) for k, v in locals().items() if k not in ("self", "__class__")})
+        self.bev = WorldGrid(**{**self.hparams.bev, "origin": tuple(self.hparams.bev["origin"])})
+        self.position_grid = WorldGrid(**{**self.hparams.position_grid, "origin": tuple(self.hparams.position_grid["origin"])})
+        self.net = build_detector(self.hparams.net, self.bev)
+        self.criterion = DetectionLoss(**(self.hparams.loss or {}))
+        self.decode_cfg = dict(self.hparams.decode or {})
+        self.val_moda = MODA(threshold_m=threshold_m)
+        self.test_moda = MODA(threshold_m=threshold_m)
+        self.output_dir: Path | None = None  # set by the CLI; test result files go here
+        self._test_rows: list[tuple[int, torch.Tensor, torch.Tensor]] = []
+        self._forward = torch.compile(self.net) if compile else self.net
+
+    # --- core -----------------------------------------------------------------------------
+    def forward(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        return self._forward(batch)
+
+    def detections(self, outputs: dict[str, torch.Tensor]) -> list[dict[str, torch.Tensor]]:
+        """Per-sample world-metre detections ``{"xy": N x 2, "score": N}`` of a forward's outputs."""
+        return decode_bev(outputs["center"].float(), outputs["offset"].float(), self.bev, **self.decode_cfg)
+
+    @staticmethod
+    def ground_truth(batch: dict[str, torch.Tensor]) -> list[torch.Tensor]:
+        return [xy[m] for xy, m in zip(batch["world_xy"], batch["world_mask"])]
+
+    def _step(self, batch: dict[str, torch.Tensor], stage: str) -> tuple[dict, dict]:
+        outputs = self(batch)
+        losses = self.criterion(outputs, batch)
+        bs = batch["images"].shape[0]
+        self.log_dict({f"{stage}/{k}": v for k, v in losses.items()}, on_step=stage == "train", on_epoch=True, batch_size=bs, prog_bar=False)
+        self.log(f"{stage}/loss", losses["loss"], on_step=stage == "train", on_epoch=True, batch_size=bs, prog_bar=True)
+        return outputs, losses
+
+    def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> torch.Tensor:
+        outputs, losses = self._step(batch, "train")
+        if not torch.isfinite(losses["loss"]):
+            raise FloatingPointError(f"non-finite training loss {losses['loss'].item()} at step {self.global_step}")
+        return losses["loss"]
+
+    def validation_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
+        outputs, _ = self._step(batch, "val")
+        self.val_moda.update([d["xy"] for d in self.detections(outputs)], self.ground_truth(batch), batch["frame"])
+
+    def on_validation_epoch_end(self) -> None:
+        scores = self.val_moda.compute()
+        self.log_dict({f"val/{k}": scores[k] for k in ("moda", "modp", "precision", "recall")}, prog_bar=True, sync_dist=False)
+        self.val_moda.reset()
+
+    def test_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
+        outputs, _ = self._step(batch, "test")
+        preds = [d["xy"] for d in self.detections(outputs)]
+        gts = self.ground_truth(batch)
+        self.test_moda.update(preds, gts, batch["frame"])
+        self._test_rows += [(int(f), p.detach().cpu(), g.detach().cpu()) for f, p, g in zip(batch["frame"], preds, gts)]
+
+    def on_test_epoch_end(self) -> None:
+        scores = {k: float(v) for k, v in self.test_moda.compute().items()}
+        self.log_dict({f"test/{k}": scores[k] for k in ("moda", "modp", "precision", "recall")})
+        self.test_moda.reset()
+        rows = self._gather_rows(self._test_rows)
+        self._test_rows = []
+        if self.output_dir is not None and self.trainer.is_global_zero:
+            self.write_results(self.output_dir, rows, scores)
+
+    def _gather_rows(self, rows: list) -> list:
+        """All processes' (frame, pred, gt) rows, each frame once (distributed samplers repeat frames)."""
+        if self.trainer.world_size > 1:
+            gathered: list[list] = [None] * self.trainer.world_size  # type: ignore[list-item]
+            torch.distributed.all_gather_object(gathered, rows)
+            rows = [r for part in gathered for r in part]
+        return sorted({r[0]: r for r in rows}.values(), key=lambda r: r[0])
+
+    def write_results(self, out: Path, rows: list, scores: dict[str, float]) -> None:
+        """test.txt / gt.txt (reference format) and metrics.json in ``out``."""
+        out.mkdir(parents=True, exist_ok=True)
+        frames = [r[0] for r in rows]
+        write_reference(out / "test.txt", frames, [r[1].double().numpy() for r in rows], self.position_grid)
+        write_reference(out / "gt.txt", frames, [r[2].double().numpy() for r in rows], self.position_grid)
+        (out / "metrics.json").write_text(json.dumps({**scores, "frames": len(rows)}, indent=2))
+        log.info("test results written to %s", out)
+
+    def predict_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> list[dict]:
+        dets = self.detections(self(batch))
+        return [{"frame": int(f), "xy": d["xy"].cpu(), "score": d["score"].cpu()} for f, d in zip(batch["frame"], dets)]
+
+    # --- optimisation -----------------------------------------------------------------------
+    def configure_optimizers(self):
+        opt = torch.optim.Adam(self.parameters(), lr=self.hparams.lr, weight_decay=self.hparams.weight_decay)
+        steps = max(1, int(self.trainer.estimated_stepping_batches))
+        sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=self.hparams.lr, total_steps=steps, pct_start=self.hparams.pct_start)
+        return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}

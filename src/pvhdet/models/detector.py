@@ -1,0 +1,72 @@
+"""The multi-view detector: wires encoder -> lifter -> occupancy -> fusion -> BEV -> decoder -> heads.
+
+It only composes submodules; each declares its output channels (``encoder.out_channels``,
+``fusion.out_channels(c)``, ``lifter.nz``, ``decoder.out_channels``) and the next is sized from
+them. Batch keys and shapes are those of :mod:`pvhdet.data.dataset`.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import torch
+from torch import nn
+
+from pvhdet.geometry import stack_projections
+from pvhdet.models.bev import ZCompressor
+from pvhdet.models.encoder import ResNetEncoder
+from pvhdet.models.fusion import Fusion
+from pvhdet.models.heads import DetectionHeads
+from pvhdet.models.lifter import FeaturePullingLifter
+from pvhdet.models.occupancy import Occupancy
+
+
+class MultiviewDetector(nn.Module):
+    """``forward(batch) -> dict``: ``center`` B x 1 x Y x X logits, ``offset`` B x 2 x Y x X,
+    ``img_center``/``img_foot`` B*V x 1 x h x w logits (with image heads) and ``occupancy``
+    B x 1 x Z x Y x X (when an occupancy volume is built)."""
+
+    def __init__(
+        self,
+        encoder: ResNetEncoder,
+        lifter: FeaturePullingLifter,
+        occupancy: Occupancy,
+        fusion: Fusion,
+        decoder: Callable[[int], nn.Module],
+        bev_channels: int = 128,
+        image_heads: bool = True,
+    ) -> None:
+        super().__init__()
+        if fusion.needs_occupancy and occupancy.out_channels == 0:
+            raise ValueError(f"fusion '{type(fusion).__name__}' needs an occupancy volume; choose occupancy=pvh or visual_hull")
+        if not fusion.needs_occupancy and occupancy.out_channels:
+            raise ValueError(f"occupancy '{type(occupancy).__name__}' would be computed and ignored by fusion=none")
+        self.encoder = encoder
+        self.lifter = lifter
+        self.occupancy = occupancy
+        self.fusion = fusion
+        self.bev = ZCompressor(fusion.out_channels(encoder.out_channels), lifter.nz, bev_channels)
+        self.decoder = decoder(in_channels=self.bev.out_channels)
+        self.heads = DetectionHeads(self.decoder.out_channels, encoder.out_channels if image_heads else None)
+
+    @property
+    def needs_silhouettes(self) -> bool:
+        return self.occupancy.needs_silhouettes
+
+    def forward(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        images = batch["images"]  # B x V x 3 x H x W
+        B, V, _, H, W = images.shape
+        if self.needs_silhouettes and "silhouettes" not in batch:
+            raise ValueError("occupancy needs silhouettes but the batch has none; set data.silhouettes=<source>")
+        feat = self.encoder(images.flatten(0, 1))  # B*V x C x h x w
+        pix_T_world = stack_projections(batch["K"], batch["cam_T_world"])  # B x V x 3 x 4
+        plan = self.lifter.plan(pix_T_world, batch["depth_sign"], (H, W), tuple(feat.shape[-2:]))
+        volume = self.lifter(feat, plan)  # B x C x Z x Y x X
+        occupancy = self.occupancy(batch.get("silhouettes"), plan)  # B x 1 x Z x Y x X | None
+        bev = self.bev(self.fusion(volume, occupancy))  # B x Cb x Y x X
+        out = self.heads.forward_bev(self.decoder(bev))
+        if self.heads.has_image_heads:
+            out.update(self.heads.forward_image(feat))
+        if occupancy is not None:
+            out["occupancy"] = occupancy
+        return out

@@ -1,0 +1,156 @@
+"""What each Lightning-style subcommand does with its composed config (fit, validate, test, predict).
+
+``build(cfg)`` makes the DataModule (rendering synthetic data first when configured), the
+LightningModule and the Trainer; the verbs below run them. Checkpoint paths: ``ckpt_path=last``
+resumes the run folder's ``checkpoints/last.ckpt`` (give ``hydra.run.dir`` of the interrupted
+run), any other value is a file.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from dataclasses import asdict
+from pathlib import Path
+
+import hydra
+import lightning as L
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from pvhdet.data.datamodule import MultiviewDataModule
+from pvhdet.errors import ConfigError
+from pvhdet.lit.module import PVHLitModule
+
+log = logging.getLogger(__name__)
+
+
+def output_dir(cfg: DictConfig) -> Path:
+    return Path(cfg.paths.output_dir)
+
+
+def build_datamodule(cfg: DictConfig, needs_silhouettes: bool) -> MultiviewDataModule:
+    """The DataModule of ``cfg.data``, its data rendered/indexed (errors raised before training)."""
+    data_cfg = OmegaConf.to_container(cfg.data, resolve=True)
+    if not needs_silhouettes and data_cfg.get("silhouettes"):
+        log.info("occupancy=%s needs no silhouettes: not loading '%s'", cfg.occupancy._target_.rsplit(".", 1)[-1], data_cfg["silhouettes"])
+        data_cfg["silhouettes"] = None
+    if data_cfg.get("mask_errors"):
+        from pvhdet.silhouettes.degrade import MaskErrorModel
+
+        spec = data_cfg["mask_errors"]
+        data_cfg["mask_errors"] = MaskErrorModel.preset(spec) if isinstance(spec, str) else MaskErrorModel(**spec)
+    dm: MultiviewDataModule = hydra.utils.instantiate(data_cfg, _convert_="all")
+    dm.prepare_data()
+    dm.load()
+    return dm
+
+
+def build_module(cfg: DictConfig, dm: MultiviewDataModule) -> PVHLitModule:
+    """The LightningModule for ``cfg`` on the grids of ``dm``."""
+    model = OmegaConf.to_container(cfg.model, resolve=True)
+    net = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in ("encoder", "lifter", "occupancy", "fusion", "decoder")}
+    net.update(bev_channels=model.pop("bev_channels"), image_heads=model.pop("image_heads"))
+    return PVHLitModule(net=net, bev=asdict(dm.bev_grid), position_grid=asdict(dm.position_grid), **model)
+
+
+def needs_silhouettes(cfg: DictConfig) -> bool:
+    return not cfg.occupancy._target_.endswith("NoOccupancy")
+
+
+def build_trainer(cfg: DictConfig) -> L.Trainer:
+    """The Trainer of ``cfg.trainer`` with the configured callbacks and loggers."""
+    if cfg.trainer.get("accelerator") == "gpu" and not torch.cuda.is_available():
+        raise ConfigError("trainer=gpu but no CUDA device is available; use trainer=cpu")
+    callbacks = [hydra.utils.instantiate(c) for c in (cfg.get("callbacks") or {}).values() if c is not None]
+    loggers = [hydra.utils.instantiate(c) for c in (cfg.get("logger") or {}).values() if c is not None]
+    return hydra.utils.instantiate(cfg.trainer, callbacks=callbacks, logger=loggers or False)
+
+
+def resolve_ckpt(cfg: DictConfig, required: bool) -> str | None:
+    """``ckpt_path`` as a file path; ``last`` means this run folder's checkpoints/last.ckpt."""
+    ckpt = cfg.get("ckpt_path")
+    if ckpt is None:
+        if required:
+            raise ConfigError(f"`pvhdet {cfg.task_name}` needs ckpt_path=<file.ckpt>")
+        return None
+    path = output_dir(cfg) / "checkpoints" / "last.ckpt" if ckpt == "last" else Path(ckpt)
+    if not path.is_file():
+        raise ConfigError(f"checkpoint not found: {path}")
+    return str(path)
+
+
+def fit(cfg: DictConfig) -> dict[str, float]:
+    """Train (resuming ``ckpt_path``), then test the best checkpoint; returns the test metrics."""
+    L.seed_everything(cfg.seed, workers=True)
+    dm = build_datamodule(cfg, needs_silhouettes(cfg))
+    ckpt = resolve_ckpt(cfg, required=False)
+    module = build_module(cfg, dm)
+    module.output_dir = output_dir(cfg)
+    trainer = build_trainer(cfg)
+    trainer.fit(module, datamodule=dm, ckpt_path=ckpt)
+    if not cfg.get("test_after_fit", True) or trainer.fast_dev_run:
+        return {}
+    best = trainer.checkpoint_callback.best_model_path if trainer.checkpoint_callback else ""
+    trainer.test(module, datamodule=dm, ckpt_path=best or None)
+    return read_metrics(output_dir(cfg))
+
+
+def read_metrics(out: Path) -> dict[str, float]:
+    path = out / "metrics.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def load_module(cfg: DictConfig) -> tuple[PVHLitModule, MultiviewDataModule]:
+    """The checkpoint's module and a DataModule from ``cfg.data`` checked against its grid."""
+    ckpt = resolve_ckpt(cfg, required=True)
+    module = PVHLitModule.load_from_checkpoint(ckpt, map_location="cpu")
+    uses_sil = module.net.needs_silhouettes
+    dm = build_datamodule(cfg, uses_sil)
+    if asdict(dm.bev_grid) != {**module.hparams.bev, "origin": tuple(module.hparams.bev["origin"])}:
+        raise ConfigError(f"the data's BEV grid {dm.bev_grid} differs from the checkpoint's {module.hparams.bev}")
+    module.output_dir = output_dir(cfg)
+    return module, dm
+
+
+def evaluate_split(cfg: DictConfig, stage: str) -> dict[str, float]:
+    """``validate`` or ``test`` a checkpoint on the configured data."""
+    module, dm = load_module(cfg)
+    trainer = build_trainer(cfg)
+    run = trainer.validate if stage == "validate" else trainer.test
+    results = run(module, datamodule=dm)
+    return read_metrics(output_dir(cfg)) if stage == "test" else dict(results[0]) if results else {}
+
+
+def validate(cfg: DictConfig) -> dict[str, float]:
+    return evaluate_split(cfg, "validate")
+
+
+def test(cfg: DictConfig) -> dict[str, float]:
+    return evaluate_split(cfg, "test")
+
+
+def predict(cfg: DictConfig) -> dict[str, float]:
+    """Detections for every frame of ``data.root`` -> detections.json and detections.csv."""
+    module, dm = load_module(cfg)
+    trainer = build_trainer(cfg)
+    batches = trainer.predict(module, datamodule=dm)
+    rows = sorted((r for batch in batches for r in batch), key=lambda r: r["frame"])
+    out = Path(cfg.out) if cfg.get("out") else output_dir(cfg)
+    out.mkdir(parents=True, exist_ok=True)
+    grid = module.position_grid
+    records, lines = [], ["frame,x_m,y_m,grid_x,grid_y,score"]
+    for r in rows:
+        xy = r["xy"].double().numpy()
+        cells = grid.cell_from_world(xy) if len(xy) else xy
+        dets = [
+            {"x_m": float(p[0]), "y_m": float(p[1]), "grid_x": float(c[0]), "grid_y": float(c[1]), "score": float(s)}
+            for p, c, s in zip(xy, cells, r["score"].tolist())
+        ]
+        records.append({"frame": r["frame"], "detections": dets})
+        lines += [f"{r['frame']},{d['x_m']:.4f},{d['y_m']:.4f},{d['grid_x']:.2f},{d['grid_y']:.2f},{d['score']:.4f}" for d in dets]
+    (out / "detections.json").write_text(json.dumps(records, indent=1))
+    (out / "detections.csv").write_text("\n".join(lines) + "\n")
+    log.info("detections for %d frames written to %s", len(rows), out)
+    return {"frames": float(len(rows)), "detections": float(len(lines) - 1)}
+
