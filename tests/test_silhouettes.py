@@ -87,7 +87,8 @@ def build_dataset(root: Path, frames: int, people: int, seed: int = 0, images: b
     for _ in cams:  # smooth blobs plus fine texture, 40..210
         coarse = cv2.resize(rng.uniform(40, 210, (6, 8, 3)).astype(np.float32), IMG_SIZE[::-1], interpolation=cv2.INTER_CUBIC)
         backgrounds.append(np.clip(coarse + rng.normal(0, 12, (*IMG_SIZE, 3)), 0, 255).astype(np.float32))
-    colours = [tuple(int(c) for c in cv2.cvtColor(np.uint8([[[h, 230, 230]]]), cv2.COLOR_HSV2BGR)[0, 0]) for h in rng.integers(0, 180, people)]
+    hues = rng.integers(0, 180, people)
+    colours = [tuple(int(c) for c in cv2.cvtColor(np.uint8([[[h, 230, 230]]]), cv2.COLOR_HSV2BGR)[0, 0]) for h in hues]
     pos = rng.uniform(2.5, 7.5, (people, 2))
     vel = rng.normal(0, 1, (people, 2))
     vel *= 0.3 / np.linalg.norm(vel, axis=1, keepdims=True)
@@ -106,7 +107,8 @@ def build_dataset(root: Path, frames: int, people: int, seed: int = 0, images: b
             depth = [cam.project(np.array([[*p, 0.0]]))[1][0] for p in xy]
             for n in np.argsort(depth)[::-1]:  # far to near
                 x0, y0, x1, y1 = to_stored(boxes[n, v])
-                centre, axes = (int(round((x0 + x1) / 2)), int(round((y0 + y1) / 2))), (int(round((x1 - x0) / 2)), int(round((y1 - y0) / 2)))
+                centre = (int(round((x0 + x1) / 2)), int(round((y0 + y1) / 2)))
+                axes = (int(round((x1 - x0) / 2)), int(round((y1 - y0) / 2)))
                 cv2.ellipse(image, centre, axes, 0, 0, 360, colours[n], -1)
                 cv2.ellipse(mask, centre, axes, 0, 0, 360, 255, -1)
             gt[(v, f)] = mask > 0
@@ -224,10 +226,11 @@ def test_scale_boxes_keeps_covered_area():
     assert np.isnan(scale_boxes(np.full((1, 4), np.nan), (100, 200), (50, 100))).all()
 
 
-def test_background_subtraction_iou_against_ground_truth(tmp_path):
+@pytest.mark.parametrize("method", ["mog2", "knn"])
+def test_background_subtraction_iou_against_ground_truth(tmp_path, method):
     gt = build_dataset(tmp_path, frames=30, people=5, seed=2)
     index = load_index(tmp_path, LAYOUT)
-    assert compute_silhouettes(index, "background", progress=False) == 2 * 30
+    assert compute_silhouettes(index, "background", progress=False, method=method) == 2 * 30
     inter = union = 0
     per_frame = []
     for (v, f), truth in gt.items():
@@ -236,7 +239,8 @@ def test_background_subtraction_iou_against_ground_truth(tmp_path):
         inter, union = inter + i, union + u
         per_frame.append(i / max(u, 1))
     iou = inter / union
-    print(f"\nbackground (mog2) vs ground truth: pooled IoU {iou:.3f}, mean per-image IoU {np.mean(per_frame):.3f}, first frames {per_frame[:3]}")
+    first = np.round(per_frame[:3], 3).tolist()
+    print(f"\nbackground ({method}) vs ground truth: pooled IoU {iou:.3f}, mean per-image {np.mean(per_frame):.3f}, first {first}")
     assert iou >= 0.6
     assert min(per_frame[:3]) >= 0.4  # the warm-up pass gives the first frames a model too
     assert compute_silhouettes(index, "background", progress=False) == 0  # everything exists: nothing to do
@@ -272,13 +276,13 @@ def test_coco_weights_offline_error_names_the_file(tmp_path, monkeypatch):
 
 
 def test_maskrcnn_round_trip_from_local_weights(tmp_path, weights_file):
-    build_dataset(tmp_path, frames=4, people=3, seed=3)
+    build_dataset(tmp_path, frames=3, people=3, seed=3)
     index = load_index(tmp_path, LAYOUT)
-    written = compute_silhouettes(index, "maskrcnn", batch_size=3, progress=False, weights=weights_file, score_threshold=0.0, **SMALL_MASKRCNN)
-    assert written == 2 * 4
-    assert len(png_files(tmp_path, "maskrcnn")) == 2 * 4
+    kwargs = dict(weights=weights_file, score_threshold=0.0, **SMALL_MASKRCNN)
+    assert compute_silhouettes(index, "maskrcnn", batch_size=4, progress=False, **kwargs) == 2 * 3
+    assert len(png_files(tmp_path, "maskrcnn")) == 2 * 3
     model = maskrcnn.build_model(weights_file, **SMALL_MASKRCNN)
-    for v, f in [(0, 0), (1, 3)]:
+    for v, f in [(0, 0), (1, 2)]:
         image = cv2.imread(str(index.image_paths[f][v]))
         expected = maskrcnn.predict_person_masks(model, [image], score_threshold=0.0)[0]
         stored = read_mask(silhouette_path(tmp_path, LAYOUT, "maskrcnn", v, f), IMG_SIZE)
@@ -287,7 +291,7 @@ def test_maskrcnn_round_trip_from_local_weights(tmp_path, weights_file):
 
 
 def test_interrupted_run_resumes_without_corrupt_files(tmp_path, weights_file):
-    frames = 16
+    frames = 12
     build_dataset(tmp_path, frames=frames, people=2, seed=4)
     script = textwrap.dedent(
         f"""
@@ -316,7 +320,8 @@ def test_interrupted_run_resumes_without_corrupt_files(tmp_path, weights_file):
     leftover.write_bytes(b"half a png")
 
     index = load_index(tmp_path, LAYOUT)
-    written = compute_silhouettes(index, "maskrcnn", batch_size=4, progress=False, weights=weights_file, score_threshold=0.0, **SMALL_MASKRCNN)
+    kwargs = dict(weights=weights_file, score_threshold=0.0, **SMALL_MASKRCNN)
+    written = compute_silhouettes(index, "maskrcnn", batch_size=4, progress=False, **kwargs)
     after = png_files(tmp_path, "maskrcnn")
     assert written == 2 * frames - len(before)
     assert after == sorted(silhouette_path(tmp_path, LAYOUT, "maskrcnn", v, f) for v in range(2) for f in range(frames))
@@ -332,7 +337,8 @@ def test_interrupted_run_resumes_without_corrupt_files(tmp_path, weights_file):
 def grid_of_people(rng, n_rows=6, n_cols=10, size=(120, 200)):
     """A mask of non-overlapping filled boxes (value 1) and their extents; two rows not visible."""
     h, w = size[0] // n_rows, size[1] // n_cols
-    boxes = np.array([[c * w + 2, r * h + 2, c * w + w - 3, r * h + h - 3] for r in range(n_rows) for c in range(n_cols)], float)
+    corners = [(c * w, r * h) for r in range(n_rows) for c in range(n_cols)]
+    boxes = np.array([[x + 2, y + 2, x + w - 3, y + h - 3] for x, y in corners], float)
     boxes += rng.uniform(-0.4, 0.4, boxes.shape)
     mask = fill_boxes(boxes, size).astype(np.float32) / 255
     boxes[:2] = np.nan

@@ -55,7 +55,8 @@ def build_module(cfg: DictConfig, dm: MultiviewDataModule) -> PVHLitModule:
 
 
 def needs_silhouettes(cfg: DictConfig) -> bool:
-    return not cfg.occupancy._target_.endswith("NoOccupancy")
+    """Whether the configured model builds an occupancy volume (fusion=none ignores it)."""
+    return not cfg.occupancy._target_.endswith("NoOccupancy") and not cfg.fusion._target_.endswith("NoFusion")
 
 
 def build_trainer(cfg: DictConfig) -> L.Trainer:

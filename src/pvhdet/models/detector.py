@@ -18,7 +18,7 @@ from pvhdet.models.encoder import ResNetEncoder
 from pvhdet.models.fusion import Fusion
 from pvhdet.models.heads import DetectionHeads
 from pvhdet.models.lifter import FeaturePullingLifter
-from pvhdet.models.occupancy import Occupancy
+from pvhdet.models.occupancy import NoOccupancy, Occupancy
 
 
 class MultiviewDetector(nn.Module):
@@ -39,11 +39,9 @@ class MultiviewDetector(nn.Module):
         super().__init__()
         if fusion.needs_occupancy and occupancy.out_channels == 0:
             raise ValueError(f"fusion '{type(fusion).__name__}' needs an occupancy volume; choose occupancy=pvh or visual_hull")
-        if not fusion.needs_occupancy and occupancy.out_channels:
-            raise ValueError(f"occupancy '{type(occupancy).__name__}' would be computed and ignored by fusion=none")
         self.encoder = encoder
         self.lifter = lifter
-        self.occupancy = occupancy
+        self.occupancy = occupancy if fusion.needs_occupancy else NoOccupancy()  # fusion=none ignores it
         self.fusion = fusion
         self.bev = ZCompressor(fusion.out_channels(encoder.out_channels), lifter.nz, bev_channels)
         self.decoder = decoder(in_channels=self.bev.out_channels)

@@ -1,11 +1,14 @@
 """Background subtraction silhouettes (OpenCV MOG2 / KNN); needs no weights.
 
 Each camera is static, so its frames in frame order are a video. The model is learned in a
-warm-up pass over *all* of the camera's frames (``learning_rate``, -1 = OpenCV's automatic
-``1 / min(frames seen, history)``), then every requested frame is classified against the frozen
-model (``learningRate = 0``). The first frames therefore get a model as good as the last, and a
-resumed run produces the same masks as an uninterrupted one. People who stand still for most of
-the sequence are absorbed into the background: that is the method's limit, not a bug.
+warm-up pass over *all* of the camera's frames, then every requested frame is classified
+against the frozen model (``learningRate = 0``). The first frames therefore get a model as good
+as the last, and a resumed run produces the same masks as an uninterrupted one. By default the
+warm-up uses the rate ``1 / min(n, history)`` for its n-th frame, a plain running average in
+which every frame counts the same; OpenCV's automatic rate, ``1 / min(2 n, history)``, gives the
+first frames far more weight, so the people standing in them become background modes. People
+who stand still for most of the sequence are absorbed into the background: that is the
+method's limit, not a bug.
 
 Clean-up of the raw foreground (0 / 127 shadow / 255): shadows are dropped, an optional median
 blur removes speckle, then a morphological opening (removes specks smaller than ``open_px``)
@@ -26,16 +29,36 @@ from pvhdet.silhouettes.store import mask_size, read_image
 DEFAULT_THRESHOLD = {"mog2": 16.0, "knn": 400.0}  # OpenCV's varThreshold / dist2Threshold defaults
 
 
-def make_subtractor(method: str = "mog2", history: int = 500, threshold: float | None = None) -> cv2.BackgroundSubtractor:
-    """A shadow-detecting OpenCV subtractor; ``threshold`` is varThreshold (mog2) or dist2Threshold (knn)."""
+def make_subtractor(
+    method: str = "mog2",
+    history: int = 500,
+    threshold: float | None = None,
+    background_ratio: float = 0.6,
+    knn_samples: int = 4,
+) -> cv2.BackgroundSubtractor:
+    """A shadow-detecting OpenCV subtractor; ``threshold`` is varThreshold (mog2) or dist2Threshold (knn).
+
+    ``background_ratio`` (mog2; OpenCV's default is 0.9) is the share of time the background
+    modes must explain, ``knn_samples`` (knn; OpenCV's default is 2) the number of close stored
+    samples that make a pixel background. The warm-up pass learns from frames that contain
+    people, so every pixel also has (small) person modes or samples; with OpenCV's defaults a
+    pixel covered by people 10 % of the time already treats them as background. The mog2
+    default here tolerates people on a pixel for up to about 40 % of the sequence.
+    """
     if method not in DEFAULT_THRESHOLD:
         raise ValueError(f"background method must be one of {sorted(DEFAULT_THRESHOLD)}, got {method!r}")
     if history < 1:
         raise ValueError(f"history must be >= 1, got {history}")
+    if not 0.0 < background_ratio <= 1.0 or knn_samples < 1:
+        raise ValueError(f"need 0 < background_ratio <= 1 and knn_samples >= 1, got {background_ratio} and {knn_samples}")
     threshold = DEFAULT_THRESHOLD[method] if threshold is None else float(threshold)
     if method == "mog2":
-        return cv2.createBackgroundSubtractorMOG2(history=history, varThreshold=threshold, detectShadows=True)
-    return cv2.createBackgroundSubtractorKNN(history=history, dist2Threshold=threshold, detectShadows=True)
+        subtractor = cv2.createBackgroundSubtractorMOG2(history=history, varThreshold=threshold, detectShadows=True)
+        subtractor.setBackgroundRatio(background_ratio)
+    else:
+        subtractor = cv2.createBackgroundSubtractorKNN(history=history, dist2Threshold=threshold, detectShadows=True)
+        subtractor.setkNNSamples(knn_samples)
+    return subtractor
 
 
 def _ellipse(px: int) -> np.ndarray:
@@ -68,7 +91,9 @@ def background_masks(
     method: str = "mog2",
     history: int = 500,
     threshold: float | None = None,
-    learning_rate: float = -1.0,
+    background_ratio: float = 0.6,
+    knn_samples: int = 4,
+    learning_rate: float | None = None,
     warmup_passes: int = 1,
     open_px: int = 3,
     close_px: int = 7,
@@ -77,7 +102,9 @@ def background_masks(
     """Source ``background``: learn each requested camera over all its frames, then classify ``todo``.
 
     ``warmup_passes`` passes over the camera's frames (in frame order) learn the model before
-    the classification pass; see :func:`make_subtractor` and :func:`clean_foreground`.
+    the classification pass, at the fixed ``learning_rate`` or, when None, at the running-average
+    rate ``1 / min(n, history)`` of the n-th warm-up frame. The other arguments are those of
+    :func:`make_subtractor` and :func:`clean_foreground`.
     """
     if index.image_paths is None:
         raise DatasetError(index.root / "Image_subsets", "background subtraction needs the camera images")
@@ -88,10 +115,10 @@ def background_masks(
     for view, frame in todo:
         frames_of_view.setdefault(view, []).append(frame)
     for view, frames in sorted(frames_of_view.items()):
-        subtractor = make_subtractor(method, history, threshold)
-        for _ in range(warmup_passes):
-            for frame in index.frames:
-                subtractor.apply(read_image(index.image_paths[frame][view], size), learningRate=learning_rate)
+        subtractor = make_subtractor(method, history, threshold, background_ratio, knn_samples)
+        for n, frame in enumerate(index.frames * warmup_passes, start=1):
+            rate = 1.0 / min(n, history) if learning_rate is None else learning_rate
+            subtractor.apply(read_image(index.image_paths[frame][view], size), learningRate=rate)
         for frame in sorted(frames):
             raw = subtractor.apply(read_image(index.image_paths[frame][view], size), learningRate=0.0)
             yield view, frame, clean_foreground(raw, open_px, close_px, median_px)

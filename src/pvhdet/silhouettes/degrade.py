@@ -76,7 +76,8 @@ class MaskErrorModel:
     @property
     def is_identity(self) -> bool:
         """True when every strength is zero (the model changes nothing)."""
-        return not (self.miss_prob or self.erode_dilate_px or self.erode_dilate_std_px or self.blur_sigma or self.false_positive_rate)
+        strengths = (self.miss_prob, self.erode_dilate_px, self.erode_dilate_std_px, self.blur_sigma, self.false_positive_rate)
+        return not any(strengths)
 
     def generator(self, *keys: int) -> np.random.Generator:
         """A generator seeded by ``(seed, *keys)``: same keys, same errors."""
@@ -94,7 +95,7 @@ class MaskErrorModel:
           crowd-tuned Faster R-CNN (Repulsion Loss, Wang et al., CVPR 2018) are 13.2 %
           (reasonable), 16.8 % (partial occlusion) and 56.9 % (heavy occlusion); on CrowdHuman
           (Shao et al., arXiv:1805.00123) a ResNet-50-FPN Faster R-CNN reaches full-body AP
-          84.95 with mMR 50.49 %. Assuming about one person in five is heavily occluded in a
+          84.95 with mMR 50.49 % (both as listed on Papers with Code). Assuming about one person in five is heavily occluded in a
           Wildtrack-like view: 0.8 x 0.15 + 0.2 x 0.57 = 0.23, rounded down to 0.2 because a
           person hidden behind another is still partly covered by the occluder's mask. MR^-2 is
           not the miss rate at a 0.5 score threshold, and those detectors were trained on
@@ -105,10 +106,11 @@ class MaskErrorModel:
           "occasionally misidentifies non-pedestrians as pedestrians". Estimate.
         - ``erode_dilate_px = 0``, ``erode_dilate_std_px = 2``, ``blur_sigma = 1.5`` at 1080 rows:
           torchvision's ``MaskRCNN_ResNet50_FPN_V2_Weights.COCO_V1`` scores COCO val2017 box
-          mAP 47.4 but mask mAP 41.8; masks lose most at strict IoU thresholds, i.e. at the
-          boundary, which the 28 x 28 mask head (cells of about 4 x 9 px on a 100 x 250 px
-          person) resolves to a few pixels and blurs by bilinear upsampling. No source found
-          for a systematic dilation or erosion, so the mean is 0. Estimates.
+          mAP 47.4 but mask mAP 41.8 (all 80 classes; its weights' metadata), a gap that is the
+          cost of the mask itself, i.e. of its boundary. The 28 x 28 mask head (cells of about
+          4 x 9 px on a 100 x 250 px person) places that boundary to a few pixels and softens
+          it by bilinear upsampling. No source found for a systematic dilation or erosion, so
+          the mean is 0. Estimates.
         """
         if name == "none":
             return cls(seed=seed)

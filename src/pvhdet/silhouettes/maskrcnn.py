@@ -88,7 +88,8 @@ def person_mask_union(detection: dict[str, torch.Tensor], size: tuple[int, int],
 def predict_person_masks(model: MaskRCNN, images: Sequence[np.ndarray], score_threshold: float = 0.5) -> list[np.ndarray]:
     """Person silhouettes of uint8 H x W x 3 BGR ``images`` in one forward pass -> float32 H x W each."""
     device = next(model.parameters()).device
-    batch = [torch.from_numpy(cv2.cvtColor(im, cv2.COLOR_BGR2RGB)).permute(2, 0, 1).float().div(255.0).to(device) for im in images]
+    rgb = [torch.from_numpy(cv2.cvtColor(im, cv2.COLOR_BGR2RGB)) for im in images]  # H x W x 3 each
+    batch = [im.permute(2, 0, 1).to(device=device, dtype=torch.float32) / 255.0 for im in rgb]  # 3 x H x W each
     with torch.inference_mode():
         detections = model(batch)
     return [person_mask_union(d, im.shape[:2], score_threshold).cpu().numpy() for d, im in zip(detections, images)]

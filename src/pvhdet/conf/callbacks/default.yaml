@@ -16,3 +16,7 @@ progress:
 lr_monitor:
   _target_: lightning.pytorch.callbacks.LearningRateMonitor
   logging_interval: epoch
+figures:
+  _target_: pvhdet.lit.callbacks.FigureCallback
+  every_n_epochs: 1
+  indices: [0]

@@ -1,4 +1,4 @@
 # MVDet-style baseline: every view warped onto the ground plane z=0, mean over valid views.
 _target_: pvhdet.models.lifter.GroundHomographyLifter
-_partial_: true
+# bev (the BEV grid) is passed at build time from the data
 cache_plans: true

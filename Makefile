@@ -1,0 +1,30 @@
+# One command to set up and run the main job, one to set up and run the tests.
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+
+.PHONY: demo test test-all install bench clean
+
+$(BIN)/pvhdet: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q "torch==2.14.1" "torchvision==0.29.1"
+	$(BIN)/pip install -q -e ".[dev]"
+	touch $@
+
+install: $(BIN)/pvhdet
+
+demo: install        ## synthetic data, CPU training of baseline and PVH, evaluation, figures
+	$(BIN)/pvhdet demo $(ARGS)
+
+test: install        ## the default (fast) test suite
+	$(BIN)/python -m pytest -q $(ARGS)
+
+test-all: install    ## everything, slow tests included
+	$(BIN)/python -m pytest -q -m "slow or not slow" $(ARGS)
+
+bench: install
+	$(BIN)/pvhdet bench $(ARGS)
+
+clean:
+	rm -rf outputs multirun

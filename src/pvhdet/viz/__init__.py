@@ -1,0 +1,7 @@
+"""Figures: BEV heatmaps and localisation maps, per-view overlays, the occupancy volume."""
+
+from pvhdet.viz.bev import comparison_figure, ground_truth_map, localisation_map
+from pvhdet.viz.occupancy import occupancy_figure
+from pvhdet.viz.views import views_figure
+
+__all__ = ["comparison_figure", "ground_truth_map", "localisation_map", "occupancy_figure", "views_figure"]

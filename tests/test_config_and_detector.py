@@ -1,0 +1,114 @@
+"""Every config group option and experiment composes; every model option runs forward/backward."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import open_dict
+
+from helpers import look_at_camera
+from pvhdet.geometry import WorldGrid
+from pvhdet.lit.module import PVHLitModule
+
+CONF = Path(__file__).resolve().parents[1] / "src" / "pvhdet" / "conf"
+EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
+
+
+def compose_cfg(overrides: list[str]):
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("config", overrides=["task_name=test", *overrides], return_hydra_config=True)
+    with open_dict(cfg):
+        cfg.paths.output_dir = "/tmp/unused"
+    return cfg
+
+
+@pytest.mark.parametrize("experiment", EXPERIMENTS)
+def test_every_experiment_composes(experiment):
+    cfg = compose_cfg([f"experiment={experiment}"])
+    assert cfg.data._target_.endswith("MultiviewDataModule")
+    h, w = cfg.data.input_size
+    assert h % 16 == 0 and w % 16 == 0
+
+
+@pytest.mark.parametrize("group", ["data", "encoder", "lifter", "occupancy", "fusion", "decoder", "trainer", "logger"])
+def test_every_group_option_composes(group):
+    for option in sorted(p.stem for p in (CONF / group).glob("*.yaml")):
+        cfg = compose_cfg([f"{group}={option}"])
+        assert cfg[group] is not None
+
+
+def tiny_batch(V=3, B=1, size=(64, 96), with_sil=True):
+    cams = [look_at_camera(f"c{i}", (5 * np.cos(a), 5 * np.sin(a), 3.0), (0, 0, 0.5), 70.0, size) for i, a in enumerate(np.linspace(0, 2 * np.pi, V, endpoint=False))]
+    batch = {
+        "images": torch.rand(B, V, 3, *size),
+        "K": torch.tensor(np.stack([c.K for c in cams]), dtype=torch.float32)[None].repeat(B, 1, 1, 1),
+        "cam_T_world": torch.tensor(np.stack([c.cam_T_world for c in cams]), dtype=torch.float32)[None].repeat(B, 1, 1, 1),
+        "depth_sign": torch.ones(B, V),
+        "heatmap": torch.zeros(B, 1, 20, 20),
+        "offset": torch.rand(B, 8, 2),
+        "offset_index": torch.randint(0, 400, (B, 8)),
+        "offset_mask": torch.ones(B, 8, dtype=torch.bool),
+        "img_center_heatmap": torch.zeros(B, V, 1, size[0] // 4, size[1] // 4),
+        "img_foot_heatmap": torch.zeros(B, V, 1, size[0] // 4, size[1] // 4),
+    }
+    batch["heatmap"][:, 0, 10, 10] = 1.0
+    if with_sil:
+        batch["silhouettes"] = (torch.rand(B, V, 1, *size) > 0.3).float()
+    return batch
+
+
+BEV = WorldGrid(origin=(-2.0, -2.0), cell=0.2, nx=20, ny=20)
+
+
+def module_for(overrides: list[str]) -> PVHLitModule:
+    cfg = compose_cfg(["encoder.out_channels=8", "decoder.out_channels=8", "model.bev_channels=8", *overrides])
+    from pvhdet.tasks import build_module
+
+    class FakeGrids:  # the only thing build_module reads from a DataModule
+        bev_grid = BEV
+        position_grid = WorldGrid(origin=(-2.0, -2.0), cell=0.025, nx=160, ny=160)
+
+    return build_module(cfg, FakeGrids())
+
+
+OPTIONS = (
+    [f"encoder=resnet{d}" for d in (18, 34, 50)]
+    + ["lifter=feature_pulling", "lifter=ground_homography"]
+    + [f"occupancy={o}" for o in ("none", "visual_hull", "pvh")]
+    + [f"fusion={f}" for f in ("none", "concat", "mult", "mult_add", "mult_concat")]
+)
+
+
+@pytest.mark.parametrize("option", OPTIONS)
+def test_every_model_option_runs_forward_backward(option):
+    extra = ["occupancy=pvh"] if option.startswith("fusion=") and option != "fusion=none" else []
+    if option == "occupancy=none":
+        extra = ["fusion=none"]
+    module = module_for([*extra, option])
+    batch = tiny_batch()
+    out = module(batch)
+    assert out["center"].shape == (1, 1, 20, 20) and out["offset"].shape == (1, 2, 20, 20)
+    assert out["img_center"].shape == (3, 1, 16, 24)
+    losses = module.criterion(out, batch)
+    losses["loss"].backward()
+    first = next(module.net.encoder.parameters())
+    assert first.grad is not None and first.grad.abs().sum() > 0
+    assert all(torch.isfinite(p.grad).all() for p in module.parameters() if p.grad is not None)
+    uses_occ = "occupancy" in out
+    assert uses_occ == (module.net.fusion.needs_occupancy)
+
+
+def test_fusion_channels_follow_declarations():
+    for fusion, factor, extra in [("none", 1, 0), ("concat", 1, 1), ("mult", 1, 0), ("mult_add", 1, 0), ("mult_concat", 2, 0)]:
+        module = module_for([f"fusion={fusion}", "occupancy=pvh"])
+        assert module.net.bev.conv[0].in_channels == (8 * factor + extra) * module.net.lifter.nz
+
+
+def test_occupancy_requires_silhouettes():
+    module = module_for(["occupancy=pvh", "fusion=mult_concat"])
+    with pytest.raises(ValueError, match="silhouettes"):
+        module(tiny_batch(with_sil=False))
