@@ -55,7 +55,7 @@ def load_jobs(sweep: Path) -> list[dict]:
 
 def table(jobs: list[dict], key: str, rows: dict[str, str], title: str) -> str | None:
     """Markdown table of the jobs that vary ``key``, in the paper's row order; None if none do."""
-    chosen = {j[key]: j for j in jobs if j[key] in rows and not (key == "fusion" and j[key] != "NoFusion" and j["occupancy"] == "NoOccupancy")}
+    chosen = {j[key]: j for j in jobs if j[key] in rows}
     if len({j[key] for j in jobs}) < 2:
         return None
     lines = [f"**{title}**", "", "| Configuration | MODA | MODP | Prec. | Recall |", "|---|---|---|---|---|"]

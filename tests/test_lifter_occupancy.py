@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import torch
 
-from helpers import look_at_camera, naive_lift
+from helpers import look_at_camera
+from pvhdet.models.reference import naive_lift
 from pvhdet.geometry import WorldGrid
 from pvhdet.models.lifter import FeaturePullingLifter, GroundHomographyLifter, build_plan
 from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull, per_view_samples

@@ -8,7 +8,6 @@ stored at half that size, so every source has to scale the annotation boxes.
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys
@@ -303,15 +302,17 @@ def test_interrupted_run_resumes_without_corrupt_files(tmp_path, weights_file):
                             score_threshold=0.0, **{SMALL_MASKRCNN!r})
         """
     )
-    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    log = tmp_path / "child.log"
+    with open(log, "wb") as err:
+        proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.DEVNULL, stderr=err)
     deadline = time.monotonic() + 90
     try:
         while len(png_files(tmp_path, "maskrcnn")) < 4 and proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.01)
-        os.kill(proc.pid, signal.SIGKILL)
+        proc.kill()  # SIGKILL
     finally:
         proc.wait()
-    assert proc.returncode == -signal.SIGKILL, f"run finished before it could be killed: {proc.stderr.read().decode()[-2000:]}"
+    assert proc.returncode == -signal.SIGKILL, f"run ended before it could be killed: {log.read_text()[-2000:]}"
     before = {p: p.read_bytes() for p in png_files(tmp_path, "maskrcnn")}
     assert 4 <= len(before) < 2 * frames
     for p in before:

@@ -51,7 +51,8 @@ def build_module(cfg: DictConfig, dm: MultiviewDataModule) -> PVHLitModule:
     model = OmegaConf.to_container(cfg.model, resolve=True)
     net = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in ("encoder", "lifter", "occupancy", "fusion", "decoder")}
     net.update(bev_channels=model.pop("bev_channels"), image_heads=model.pop("image_heads"))
-    return PVHLitModule(net=net, bev=asdict(dm.bev_grid), position_grid=asdict(dm.position_grid), **model)
+    data = {k: v for k, v in OmegaConf.to_container(cfg.data, resolve=True).items() if k != "_target_"}
+    return PVHLitModule(net=net, bev=asdict(dm.bev_grid), position_grid=asdict(dm.position_grid), data=data, **model)
 
 
 def needs_silhouettes(cfg: DictConfig) -> bool:

@@ -45,7 +45,8 @@ def _plain(cfg: Any) -> Any:
 
 
 class PVHLitModule(L.LightningModule):
-    """Training/evaluation logic. ``bev`` and ``position_grid`` are WorldGrid field dicts."""
+    """Training/evaluation logic. ``bev`` and ``position_grid`` are WorldGrid field dicts; ``data``
+    (the DataModule arguments it was trained with) lets notebooks and ``predict`` rebuild inputs."""
 
     def __init__(
         self,
@@ -59,6 +60,7 @@ class PVHLitModule(L.LightningModule):
         decode: dict | None = None,
         threshold_m: float = 0.5,
         compile: bool = False,
+        data: dict | None = None,
     ) -> None:
         super().__init__()
         self.save_hyperparameters({k: _plain(v) for k, v in locals().items() if k not in ("self", "__class__")})

@@ -391,9 +391,9 @@ class Face:
 
     ``texture`` (h x w x 3 uint8 RGB, optional) is laid on the plane with texel (0, 0) at
     ``vertices[0]``, columns along ``vertices[1] - vertices[0]`` and rows along the in-plane
-    direction ``normal x u`` , ``texel`` metres per texel; otherwise the face is ``albedo``.
-    ``occludes``: people behind it are hidden (False for the ground). ``double_sided`` faces
-    are drawn from both sides (the ground is seen only from above, so it is not).
+    direction ``normal x u``, ``texel`` metres per texel, its colours times ``albedo``.
+    ``occludes``: people behind it are hidden (False for the ground). Faces are seen from
+    their front only (back faces are culled).
     """
 
     vertices: np.ndarray
@@ -460,13 +460,13 @@ def convex_solid(points: np.ndarray, albedo: np.ndarray, textures: dict[int, tup
 
 
 def _texture_origin_first(poly: np.ndarray) -> np.ndarray:
-    """Rotate a vertical quad's vertex list so it starts at its top-left corner seen from outside
-    (texture rows then run downwards, columns to the right)."""
+    """Rotate a vertical face's counter-clockwise vertex list to start at its top-right corner
+    seen from outside: the first edge then runs left along the top and ``normal x u`` points
+    down, so texture row 0 is the top (columns mirror left-right, which facades do not mind)."""
     n = np.cross(poly[1] - poly[0], poly[2] - poly[0])
-    right = np.cross([0.0, 0.0, 1.0], n)  # to the right when looking at the face from outside... (-n view)
-    right = -right / max(np.linalg.norm(right), 1e-9)
-    score = poly[:, 2] * 1e3 - poly @ right
-    k = int(np.argmax(score))
+    right = np.cross(-n, [0.0, 0.0, 1.0])  # the viewer's right, looking at the face along -n
+    right /= max(np.linalg.norm(right), 1e-9)
+    k = int(np.argmax(np.round(poly[:, 2], 6) * 1e6 + poly @ right))
     return np.roll(poly, -k, axis=0)
 
 
@@ -543,6 +543,7 @@ def make_occluder(kind: str, xy: np.ndarray, rng: np.random.Generator) -> tuple[
 
 
 OCCLUDER_MIX = ("bench", "bench", "lamp", "lamp", "bin", "bollard", "planter", "crate", "crate")
+OCCLUDER_RADIUS = {"bench": 1.1, "lamp": 0.2, "bin": 0.35, "bollard": 0.2, "planter": 1.05, "crate": 0.9, "tree": 0.3}  # largest footprints
 
 
 def place_occluders(rig: Rig, keep_out: np.ndarray, seed: int) -> tuple[list[Solid], list[Obstacle]]:
@@ -568,14 +569,14 @@ def place_occluders(rig: Rig, keep_out: np.ndarray, seed: int) -> tuple[list[Sol
                       np.array([x0 - d, y0 + t * (y1 - y0)]), np.array([x1 + d, y0 + t * (y1 - y0)])][side]
             else:
                 xy = np.array([rng.uniform(x0 + 0.5, x1 - 0.5), rng.uniform(y0 + 0.5, y1 - 0.5)])
-            sub_rng = np.random.default_rng([seed, 5, len(solids), int(rng.integers(1 << 30))])
-            parts, radius = make_occluder(kind, xy, sub_rng)
+            radius = OCCLUDER_RADIUS[kind]
             if np.min(np.hypot(*(cams - xy).T)) < (7.0 if outside else 4.0) + radius:
                 continue
             if len(keep_out) and np.min(np.hypot(*(keep_out - xy).T)) < radius + 0.4:
                 continue
             if any(math.hypot(xy[0] - o.xy[0], xy[1] - o.xy[1]) < o.radius + radius + 1.0 for o in obstacles):
                 continue
+            parts, radius = make_occluder(kind, xy, np.random.default_rng([seed, 5, len(obstacles)]))
             solids += parts
             obstacles.append(Obstacle((float(xy[0]), float(xy[1])), radius))
             break
@@ -583,10 +584,12 @@ def place_occluders(rig: Rig, keep_out: np.ndarray, seed: int) -> tuple[list[Sol
 
 
 def _noise(rng: np.random.Generator, shape: tuple[int, int], scale: float) -> np.ndarray:
-    """Smooth noise in about [-1, 1] with features of ``scale`` texels."""
-    h, w = max(2, int(shape[0] / scale) + 2), max(2, int(shape[1] / scale) + 2)
-    small = rng.normal(size=(h, w)).astype(np.float32)
-    return cv2.resize(small, (w * int(scale) if scale >= 1 else shape[1], h * int(scale) if scale >= 1 else shape[0]), interpolation=cv2.INTER_CUBIC)[: shape[0], : shape[1]]
+    """Smooth float32 noise (std below 1) with features of about ``scale`` texels."""
+    scale = max(float(scale), 1.0)
+    sh, sw = int(math.ceil(shape[0] / scale)) + 2, int(math.ceil(shape[1] / scale)) + 2
+    small = rng.normal(size=(sh, sw)).astype(np.float32)
+    big = cv2.resize(small, (int(round(sw * scale)), int(round(sh * scale))), interpolation=cv2.INTER_CUBIC)
+    return big[: shape[0], : shape[1]]
 
 
 def paving_texture(width_m: float, height_m: float, texel: float, rng: np.random.Generator) -> np.ndarray:
@@ -654,7 +657,6 @@ def backdrop(rig: Rig, seed: int) -> list[Solid]:
                 c[1 - axis] = t + width / 2
                 c[axis] = edge[axis] + sign * depth / 2
                 size = (width, depth, height) if axis == 1 else (depth, width, height)
-                tex = {k: (facade_texture(width if k // 2 == 1 - (1 - axis) else depth, height, rng), 0.1) for k in range(4)}
                 tex = {k: (facade_texture(size[1] if k < 2 else size[0], height, rng), 0.1) for k in range(4)}
                 solids.append(box(c, 0.0, size, np.array([0.6, 0.58, 0.55]), textures=tex, shadow=False))
                 t += width + rng.uniform(0, 5)
@@ -672,8 +674,8 @@ def ground(rig: Rig, seed: int, texel: float) -> list[Solid]:
     cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
     far_texel = 0.4
     far = asphalt_texture(1000, far_texel, rng)
-    R = 500 * far_texel / 2
-    far_quad = np.array([[cx - R, cy - R, -0.001], [cx + R, cy - R, -0.001], [cx + R, cy + R, -0.001], [cx - R, cy + R, -0.001]])
+    R = far.shape[0] * far_texel / 2
+    far_quad = np.array([[cx - R, cy - R, 0.0], [cx + R, cy - R, 0.0], [cx + R, cy + R, 0.0], [cx - R, cy + R, 0.0]])
     return [
         Solid((Face(far_quad, np.ones(3), far, far_texel, occludes=False),), shadow=False),
         Solid((Face(quad, np.ones(3), plaza, texel, occludes=False),), shadow=False),
