@@ -103,6 +103,10 @@ def build_dataset(root: Path, frames: int, people: int, seed: int = 0, images: b
         for v, cam in enumerate(cams):
             image = backgrounds[v] + rng.normal(0, 2.0, (*IMG_SIZE, 3))
             mask = np.zeros(IMG_SIZE, np.uint8)
+            shade = np.zeros(IMG_SIZE, np.uint8)
+            for x0, _, x1, y1 in to_stored(boxes[:, v]):  # cast shadows on the ground, not people
+                cv2.ellipse(shade, (int(round(x1 + 0.5 * (x1 - x0))), int(round(y1))), (int(round(x1 - x0)), 2), 0, 0, 360, 255, -1)
+            image[shade > 0] *= 0.6
             depth = [cam.project(np.array([[*p, 0.0]]))[1][0] for p in xy]
             for n in np.argsort(depth)[::-1]:  # far to near
                 x0, y0, x1, y1 = to_stored(boxes[n, v])
@@ -349,7 +353,7 @@ def grid_of_people(rng, n_rows=6, n_cols=10, size=(120, 200)):
 def test_zero_strength_returns_input_exactly():
     rng = np.random.default_rng(0)
     mask, boxes = grid_of_people(rng)
-    mask = np.clip(mask + rng.uniform(0, 0.3, mask.shape).astype(np.float32), 0, 1)
+    mask = np.clip(mask + rng.uniform(0, 0.3, mask.shape), 0, 1)  # float64: a float32 copy would differ
     for model in (MaskErrorModel(), MaskErrorModel.preset("none"), MaskErrorModel(fp_blob_size=0.3, seed=5)):
         out = model(mask, boxes, rng)
         assert out.dtype == mask.dtype and np.array_equal(out, mask)

@@ -147,7 +147,7 @@ class MaskErrorModel:
         if self.miss_prob:
             visible = np.isfinite(boxes).all(axis=1)  # N
             dropped = visible & (rng.random(len(boxes)) < self.miss_prob)
-            zero = _region_mask(boxes[dropped], size)
+            zero = _region_mask(boxes[dropped], size) & ~_region_mask(boxes[visible & ~dropped], size)
             out[zero] = 0.0
         if self.erode_dilate_px or self.erode_dilate_std_px:
             radius = int(np.rint(rng.normal(self.erode_dilate_px, self.erode_dilate_std_px)))

@@ -396,9 +396,13 @@ class Body:
         return (c[:, :, None] + (a * cos)[..., None] * self.left[:, None, None] + (b * sin)[..., None] * self.forward[:, None, None])
 
 
+FOOT_CENTRE = 0.0315  # forward offset / height of the middle of a foot (heel .. toe) from the ankle
+
+
 def pose_bodies(people: FramePeople, app: Appearance) -> Body:
     """Articulated bodies: legs and arms swing with the gait phase (amplitude ``gait``), the pelvis
-    drops so that the lower foot stands on the ground; proportions follow the person's height."""
+    drops so that the lower foot stands on the ground; proportions follow the person's height.
+    The body stands so that its position is the centre of its footprint."""
     rows = app.rows(people.person_id)
     N = len(people)
     h = app.height[rows][:, None]
@@ -407,7 +411,7 @@ def pose_bodies(people: FramePeople, app: Appearance) -> Body:
     fwd = np.stack([np.cos(yaw), np.sin(yaw), np.zeros(N)], 1)
     lft = np.stack([-np.sin(yaw), np.cos(yaw), np.zeros(N)], 1)
     up = np.array([0.0, 0.0, 1.0])
-    base = np.column_stack([people.xy, np.zeros(N)])
+    base = np.column_stack([people.xy, np.zeros(N)]) - FOOT_CENTRE * h * fwd  # the position is the footprint's centre
     at = lambda z, f=0.0, l=0.0: base + up * (z * h) + fwd * (f * h) + lft * (l * h)  # noqa: E731
     c, r = {}, {}
 

@@ -1,0 +1,272 @@
+"""Write a synthetic dataset in the public Wildtrack / MultiviewX on-disk layout.
+
+::
+
+    <out>/synth.json                                  generator parameters (written first)
+    <out>/dataset.yaml                                the rig's Layout (Layout.to_yaml)
+    <out>/calibrations/...                            real rigs: the packaged XMLs, byte for byte
+    <out>/Image_subsets/C<v>/<frame>.png              images at image_scale of the calibration size
+    <out>/silhouettes/rendered/C<v>/<frame>.png       255 where a person is visible
+    <out>/annotations_positions/<frame>.json          boxes in calibration pixels (written last)
+
+Every file is written to a temporary name in its folder and renamed into place, so it is either
+complete or absent. A frame is complete once its annotation file exists: a rerun with the same
+parameters skips complete frames (resume after a kill) and redraws the others with identical
+bytes (every frame is a pure function of the parameters and its frame number).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing
+import os
+import shutil
+from pathlib import Path
+
+import cv2
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from pvhdet.data.formats import Layout, write_annotation, write_camera
+from pvhdet.data.synthetic.render import FrameRenderer, RenderedFrame
+from pvhdet.data.synthetic.scene import RIGS, Rig, build_scene, load_rig, resource_path
+from pvhdet.errors import DatasetError
+from pvhdet.silhouettes import silhouette_path
+
+GENERATOR = "pvhdet.data.synthetic"
+FORMAT_VERSION = 1
+MARKER = "synth.json"
+SILHOUETTE_SOURCE = "rendered"
+OWNED = ("Image_subsets", "annotations_positions", "calibrations", "silhouettes/rendered", "dataset.yaml", MARKER)
+TMP_SUFFIX = ".tmp"
+
+
+def image_size_for(calibration_size: tuple[int, int], image_scale: float) -> tuple[int, int]:
+    """(H, W) of images stored at ``image_scale`` of ``calibration_size``, at least 1 x 1."""
+    H, W = calibration_size
+    return max(1, round(H * image_scale)), max(1, round(W * image_scale))
+
+
+def ground_texel(image_scale: float) -> float:
+    """Paving texture resolution (metres per texel) fine enough for ``image_scale``."""
+    return min(max(0.005 / image_scale, 0.01), 0.05)
+
+
+def synth_params(rig: Rig, frames: int | None, image_scale: float, seed: int, num_people: int | None, ring_cameras: int) -> dict:
+    """The validated, defaults-resolved parameters that determine every output byte."""
+    if frames is None:
+        frames = rig.default_frames
+    if int(frames) != frames or frames < 1:
+        raise ValueError(f"frames must be a positive integer, got {frames!r}")
+    if not (isinstance(image_scale, (int, float)) and 0 < image_scale <= 1):
+        raise ValueError(f"image_scale must be in (0, 1], got {image_scale!r}")
+    if int(seed) != seed or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    if rig.default_people is None:
+        if num_people is not None:
+            raise ValueError(f"num_people does not apply to the {rig.name} rig (its people are the real annotated ones)")
+    else:
+        num_people = rig.default_people if num_people is None else num_people
+        if int(num_people) != num_people or num_people < 1:
+            raise ValueError(f"num_people must be a positive integer, got {num_people!r}")
+    return {
+        "generator": GENERATOR,
+        "version": FORMAT_VERSION,
+        "rig": rig.name,
+        "frames": int(frames),
+        "image_scale": float(image_scale),
+        "seed": int(seed),
+        "num_people": None if num_people is None else int(num_people),
+        "ring_cameras": rig.layout.num_views if rig.name == "ring" else None,
+        "image_size": list(image_size_for(rig.layout.calibration_size, image_scale)),
+    }
+
+
+# --------------------------------------------------------------------------------------------
+# Files
+
+
+def write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` via a temporary file in the same folder and ``os.replace``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}{TMP_SUFFIX}")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def _encode_png(image) -> bytes:
+    ok, png = cv2.imencode(".png", image)
+    if not ok:
+        raise RuntimeError("PNG encoding failed")
+    return png.tobytes()
+
+
+def _read_marker(path: Path) -> dict | None:
+    """The parameters in a ``synth.json`` written by this generator, else None."""
+    try:
+        spec = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return None
+    return spec if isinstance(spec, dict) and spec.get("generator") == GENERATOR else None
+
+
+def _remove_owned(out: Path) -> None:
+    """Delete the files and folders this generator writes (and nothing else) under ``out``."""
+    for name in OWNED:
+        p = out / name
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p)
+        elif p.exists() or p.is_symlink():
+            p.unlink()
+
+
+def _remove_stale_temporaries(out: Path) -> None:
+    """Delete temporary files left by a killed run (``.<name>.<pid>.tmp``) in the owned folders."""
+    for name in OWNED:
+        folder = out / name
+        if folder.is_dir():
+            for p in folder.rglob(f".*{TMP_SUFFIX}"):
+                if p.is_file():
+                    p.unlink()
+    for p in out.glob(f".*{TMP_SUFFIX}"):
+        if p.is_dir():
+            shutil.rmtree(p)
+        elif p.is_file():
+            p.unlink()
+
+
+def prepare_output(out: Path, params: dict, overwrite: bool) -> None:
+    """Make ``out`` ready for ``params`` and write its ``synth.json``.
+
+    Raises DatasetError when ``out`` is not a folder, or holds something else (a non-synthetic
+    dataset, or a synthetic one with other parameters), unless ``overwrite``: then the
+    generator's own folders and files in ``out`` (``OWNED``) are deleted first.
+    """
+    if out.exists() and not out.is_dir():
+        raise DatasetError(out, "exists and is not a folder")
+    marker = out / MARKER
+    if out.is_dir() and any(out.iterdir()):
+        existing = _read_marker(marker)
+        if existing is None:
+            if not overwrite:
+                raise DatasetError(out, f"is not empty and is not a pvhdet synthetic dataset (no valid {MARKER}); "
+                                        "choose another folder, or pass overwrite=True to replace its dataset folders")
+            _remove_owned(out)
+        elif existing != params:
+            if not overwrite:
+                diff = ", ".join(f"{k}: {existing.get(k)!r} -> {params.get(k)!r}" for k in sorted(set(existing) | set(params)) if existing.get(k) != params.get(k))
+                raise DatasetError(marker, f"was written with different parameters ({diff}); "
+                                           "use another folder, the same parameters, or overwrite=True")
+            _remove_owned(out)
+    out.mkdir(parents=True, exist_ok=True)
+    _remove_stale_temporaries(out)
+    write_atomic(marker, (json.dumps(params, indent=1, sort_keys=True) + "\n").encode())
+
+
+def write_static_files(out: Path, rig: Rig) -> None:
+    """Calibrations (packaged real ones copied byte for byte, else ``write_camera``) and ``dataset.yaml``."""
+    calib = out / "calibrations"
+    if rig.calibration_resource is not None:
+        src = resource_path(rig.calibration_resource, "calibrations")
+        for f in sorted(src.rglob("*.xml")):
+            write_atomic(calib / f.relative_to(src), f.read_bytes())
+    else:
+        staging = out / f".calibrations.{os.getpid()}{TMP_SUFFIX}"
+        if staging.exists():
+            shutil.rmtree(staging)
+        for cam in rig.cameras:
+            write_camera(staging, rig.layout, cam)
+        for f in sorted((staging / "calibrations").rglob("*.xml")):
+            target = calib / f.relative_to(staging / "calibrations")
+            target.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(f, target)
+        shutil.rmtree(staging)
+    tmp = out / f".dataset.yaml.{os.getpid()}{TMP_SUFFIX}"
+    rig.layout.to_yaml(tmp)
+    os.replace(tmp, out / "dataset.yaml")
+
+
+def annotation_path(out: Path, layout: Layout, frame: int) -> Path:
+    return out / "annotations_positions" / layout.annotation_name(frame)
+
+
+def write_frame(out: Path, layout: Layout, rendered: RenderedFrame) -> None:
+    """Images and masks of every view, then (last) the annotation that marks the frame complete."""
+    frame = rendered.annotation.frame
+    for v, (image, mask) in enumerate(zip(rendered.images, rendered.masks)):
+        write_atomic(out / "Image_subsets" / layout.image_dirs[v] / layout.image_name(frame), _encode_png(image))
+        write_atomic(silhouette_path(out, layout, SILHOUETTE_SOURCE, v, frame), _encode_png(mask))
+    path = annotation_path(out, layout, frame)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}{TMP_SUFFIX}")
+    write_annotation(tmp, rendered.annotation)
+    os.replace(tmp, path)
+
+
+# --------------------------------------------------------------------------------------------
+# Driver
+
+_WORKER: tuple[FrameRenderer, Path, Layout] | None = None
+
+
+def _init_worker(renderer: FrameRenderer, out: Path, layout: Layout) -> None:
+    global _WORKER
+    cv2.setNumThreads(1)
+    _WORKER = (renderer, out, layout)
+
+
+def _render_and_write(k: int) -> int:
+    renderer, out, layout = _WORKER
+    write_frame(out, layout, renderer.render(k))
+    return k
+
+
+def synthesize(
+    rig: str,
+    out: Path,
+    frames: int | None = None,
+    image_scale: float = 0.25,
+    seed: int = 0,
+    num_people: int | None = None,
+    ring_cameras: int = 4,
+    workers: int = 2,
+    overwrite: bool = False,
+    progress: bool = True,
+) -> Path:
+    """Render the synthetic dataset of ``rig`` ("wildtrack", "multiviewx" or "ring") into ``out``.
+
+    ``frames``: number of frames (default: 400, ring 60; wildtrack takes its first annotated
+    frames 0, 5, ...). ``num_people``: simulated walkers (multiviewx 40, ring 10; not for
+    wildtrack). ``ring_cameras``: camera count of the ring rig. ``workers`` processes render
+    frames in parallel (1: in this process). Resumes a partial dataset made with the same
+    parameters; raises DatasetError if ``out`` holds anything else, unless ``overwrite``.
+    Returns ``out``.
+    """
+    if rig not in RIGS:
+        raise ValueError(f"unknown rig {rig!r}; expected one of {', '.join(RIGS)}")
+    if int(workers) != workers or workers < 1:
+        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    the_rig = load_rig(rig, ring_cameras)
+    params = synth_params(the_rig, frames, image_scale, seed, num_people, ring_cameras)
+    out = Path(out)
+    prepare_output(out, params, overwrite)
+    write_static_files(out, the_rig)
+    scene = build_scene(the_rig, params["frames"], params["seed"], params["num_people"], ground_texel(params["image_scale"]))
+    layout = the_rig.layout
+    todo = [k for k, p in enumerate(scene.people) if not annotation_path(out, layout, p.frame).is_file()]
+    if not todo:
+        return out
+    renderer = FrameRenderer(scene, tuple(params["image_size"]))
+    columns = (TextColumn(f"synthetic {rig}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn())
+    with Progress(*columns, disable=not progress) as bar:
+        task = bar.add_task("frames", total=len(scene.people), completed=len(scene.people) - len(todo))
+        if workers == 1:
+            _init_worker(renderer, out, layout)
+            for k in todo:
+                _render_and_write(k)
+                bar.advance(task)
+        else:
+            ctx = multiprocessing.get_context("spawn")
+            with ctx.Pool(min(workers, len(todo)), initializer=_init_worker, initargs=(renderer, out, layout)) as pool:
+                for _ in pool.imap_unordered(_render_and_write, todo, chunksize=max(1, min(4, math.ceil(len(todo) / (8 * workers))))):
+                    bar.advance(task)
+    return out

@@ -1,0 +1,64 @@
+"""The `pvhdet` command line: help, evaluate, data-check, and errors as one line with exit 2."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+PVHDET = [sys.executable, "-m", "pvhdet.cli"]
+
+
+def run(args, cwd=None, check=True):
+    proc = subprocess.run([*PVHDET, *args], capture_output=True, text=True, cwd=cwd, timeout=600)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"pvhdet {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+    return proc
+
+
+def test_help_lists_subcommands():
+    out = run(["--help"]).stdout
+    for cmd in ("fit", "validate", "test", "predict", "evaluate", "synth", "data-check", "silhouettes", "demo", "bench"):
+        assert f"  {cmd} " in out
+
+
+def test_unknown_subcommand_exits_2():
+    proc = run(["fitt"], check=False)
+    assert proc.returncode == 2 and "unknown subcommand" in proc.stderr
+
+
+def test_evaluate_scores_reference_files(tmp_path):
+    # frame 0: two people, one found at 0.25 m (10 grid units), one missed; one far false positive.
+    # frame 5: one person found exactly. TP=2, FP=1, FN=1, N=3 -> MODA = 1 - 2/3 = 33.3 %,
+    # MODP = ((1 - 0.25/0.5) + 1) / 2 = 75 %, precision 2/3, recall 2/3.
+    (tmp_path / "gt.txt").write_text("0 100 100\n0 300 300\n5 50 60\n")
+    (tmp_path / "pred.txt").write_text("0 110 100\n0 900 900\n5 50 60\n")
+    run(["evaluate", f"pred={tmp_path / 'pred.txt'}", f"gt={tmp_path / 'gt.txt'}", f"json={tmp_path / 'm.json'}"])
+    scores = json.loads((tmp_path / "m.json").read_text())
+    assert scores["moda"] == pytest.approx(100 / 3, abs=1e-3)
+    assert scores["modp"] == pytest.approx(75.0, abs=1e-3)
+    assert scores["precision"] == pytest.approx(200 / 3, abs=1e-3)
+    assert scores["recall"] == pytest.approx(200 / 3, abs=1e-3)
+
+
+def test_data_check_on_real_wildtrack(wildtrack_root):
+    out = run(["data-check", "data=wildtrack", f"data.root={wildtrack_root}"]).stdout
+    rows = [line.split() for line in out.splitlines() if line.startswith(("CVLab", "IDIAP"))]
+    assert len(rows) == 7
+    assert all(float(r[2]) < 20 for r in rows)  # median px
+
+
+def test_data_check_broken_dataset_prints_one_line(tmp_path, wildtrack_root):
+    root = tmp_path / "w"
+    shutil.copytree(wildtrack_root / "calibrations", root / "calibrations")
+    (root / "annotations_positions").mkdir()
+    (root / "annotations_positions" / "00000000.json").write_text("[{\"personID\": 1}")
+    for p in root.rglob("*"):
+        p.chmod(0o755 if p.is_dir() else 0o644)
+    proc = run(["data-check", "data=wildtrack", f"data.root={root}"], check=False)
+    assert proc.returncode == 2
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and "00000000.json" in lines[0] and "Traceback" not in proc.stderr
