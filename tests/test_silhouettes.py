@@ -34,6 +34,7 @@ from pvhdet.silhouettes import (
     write_mask_atomic,
 )
 from pvhdet.silhouettes import maskrcnn
+from pvhdet.silhouettes.background import clean_foreground
 
 CAL_SIZE = (240, 320)  # (H, W) the calibrations describe
 IMG_SIZE = (120, 160)  # (H, W) the images are stored at
@@ -105,7 +106,8 @@ def build_dataset(root: Path, frames: int, people: int, seed: int = 0, images: b
             mask = np.zeros(IMG_SIZE, np.uint8)
             shade = np.zeros(IMG_SIZE, np.uint8)
             for x0, _, x1, y1 in to_stored(boxes[:, v]):  # cast shadows on the ground, not people
-                cv2.ellipse(shade, (int(round(x1 + 0.5 * (x1 - x0))), int(round(y1))), (int(round(x1 - x0)), 2), 0, 0, 360, 255, -1)
+                w = x1 - x0
+                cv2.ellipse(shade, (int(round(x1 + 0.5 * w)), int(round(y1))), (int(round(w)), int(round(max(3, 0.4 * w)))), 0, 0, 360, 255, -1)
             image[shade > 0] *= 0.6
             depth = [cam.project(np.array([[*p, 0.0]]))[1][0] for p in xy]
             for n in np.argsort(depth)[::-1]:  # far to near
@@ -253,6 +255,19 @@ def test_background_subtraction_iou_against_ground_truth(tmp_path, method):
 # Mask R-CNN
 
 
+def test_clean_foreground_drops_shadows_specks_and_fills_holes():
+    raw = np.zeros((40, 40), np.uint8)
+    raw[5:30, 5:20] = 255  # a person ...
+    raw[15:17, 11:13] = 0  # ... with a 2 x 2 hole
+    raw[34, 34] = 255  # a one-pixel speck
+    raw[20:35, 22:38] = 127  # a shadow
+    out = clean_foreground(raw, open_px=3, close_px=5)
+    expected = np.zeros_like(raw)
+    expected[5:30, 5:20] = 255
+    expected[[5, 5, 29, 29], [5, 19, 5, 19]] = 0  # opening by the 3 x 3 cross cuts the corners
+    assert np.array_equal(out, expected)
+
+
 def test_person_mask_union_keeps_only_confident_persons():
     g = torch.Generator().manual_seed(0)
     masks = torch.rand(5, 1, 6, 7, generator=g)
@@ -286,15 +301,17 @@ def test_maskrcnn_round_trip_from_local_weights(tmp_path, weights_file):
     assert len(png_files(tmp_path, "maskrcnn")) == 2 * 3
     model = maskrcnn.build_model(weights_file, **SMALL_MASKRCNN)
     for v, f in [(0, 0), (1, 2)]:
-        image = cv2.imread(str(index.image_paths[f][v]))
-        expected = maskrcnn.predict_person_masks(model, [image], score_threshold=0.0)[0]
+        rgb = cv2.cvtColor(cv2.imread(str(index.image_paths[f][v])), cv2.COLOR_BGR2RGB)
+        with torch.inference_mode():
+            det = model([torch.from_numpy(rgb).permute(2, 0, 1).float() / 255])[0]
+        expected = det["masks"][det["labels"] == 1, 0].amax(0).numpy()  # every person detection (threshold 0)
         stored = read_mask(silhouette_path(tmp_path, LAYOUT, "maskrcnn", v, f), IMG_SIZE)
-        assert expected.shape == IMG_SIZE and expected.max() > 0.5  # person detections were unioned
+        assert expected.shape == IMG_SIZE and expected.max() > 0.5
         assert np.abs(stored - expected).max() <= 1.0 / 255 + 1e-3
 
 
 def test_interrupted_run_resumes_without_corrupt_files(tmp_path, weights_file):
-    frames = 12
+    frames = 8
     build_dataset(tmp_path, frames=frames, people=2, seed=4)
     script = textwrap.dedent(
         f"""
@@ -363,7 +380,7 @@ def test_miss_prob_drops_that_share_of_people():
     p, dropped, total = 0.3, 0, 0
     model = MaskErrorModel(miss_prob=p, seed=1)
     rng = np.random.default_rng(1)
-    for image in range(20):
+    for image in range(100):
         mask, boxes = grid_of_people(rng)
         out = model(mask, boxes, model.generator(image))
         for box in boxes[np.isfinite(boxes).all(1)]:

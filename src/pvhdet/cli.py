@@ -2,7 +2,8 @@
 
 Each subcommand composes its config through ``@hydra.main`` (so ``-m`` multiruns, sweeps,
 ``--cfg job`` and output folders all work) and then runs one function. Errors of the package's
-own types (bad data, bad config) print one line and exit with status 2.
+own types (bad data, bad config) print one line and exit with status 2; in a multirun the failed
+job is reported and the other jobs still run.
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ import sys
 from typing import Callable
 
 import hydra
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from pvhdet.errors import PvhdetError
@@ -63,6 +66,8 @@ def main(argv: list[str] | None = None) -> None:
             return _resolve(target)(cfg)
         except PvhdetError as exc:
             print(f"pvhdet {command}: error: {exc}", file=sys.stderr)
+            if HydraConfig.get().mode == RunMode.MULTIRUN:
+                raise  # Hydra marks this job failed, runs the others, and reports it at the end
             sys.exit(2)
 
     sys.argv = [f"pvhdet-{command}", *rest]

@@ -31,7 +31,7 @@ def build_detector(net: dict, bev: WorldGrid) -> MultiviewDetector:
     """Instantiate the detector from its parts' Hydra configs; the lifter gets the BEV grid."""
     return MultiviewDetector(
         encoder=hydra.utils.instantiate(net["encoder"]),
-        lifter=hydra.utils.instantiate(net["lifter"], bev=bev),
+        lifter=hydra.utils.instantiate(net["lifter"], _partial_=True)(bev=bev),  # bev stays a WorldGrid
         occupancy=hydra.utils.instantiate(net["occupancy"]),
         fusion=hydra.utils.instantiate(net["fusion"]),
         decoder=hydra.utils.instantiate(net["decoder"]),
@@ -91,7 +91,8 @@ class PVHLitModule(L.LightningModule):
         outputs = self(batch)
         losses = self.criterion(outputs, batch)
         bs = batch["images"].shape[0]
-        self.log_dict({f"{stage}/{k}": v for k, v in losses.items()}, on_step=stage == "train", on_epoch=True, batch_size=bs, prog_bar=False)
+        terms = {f"{stage}/{k}": v for k, v in losses.items() if k != "loss"}
+        self.log_dict(terms, on_step=stage == "train", on_epoch=True, batch_size=bs)
         self.log(f"{stage}/loss", losses["loss"], on_step=stage == "train", on_epoch=True, batch_size=bs, prog_bar=True)
         return outputs, losses
 

@@ -47,14 +47,14 @@ _RING_ANGLES = np.arange(RING_POINTS) * 2 * math.pi / RING_POINTS
 def project(camera: Camera, xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """World points ... x 3 -> pixels ... x 2 and visible depth ... (``depth_sign`` x camera z).
 
-    The numpy twin of :meth:`Camera.project` for any leading shape (keeps torch out of the
-    render workers).
+    The numpy twin of :meth:`Camera.project` for any leading shape, written elementwise so it
+    neither needs torch nor starts BLAS threads in the render workers.
     """
     P = camera.pix_T_world
-    h = xyz @ P[:, :3].T + P[:, 3]
+    h = xyz[..., 0:1] * P[:, 0] + xyz[..., 1:2] * P[:, 1] + xyz[..., 2:3] * P[:, 2] + P[:, 3]
     w = h[..., 2]
     safe = np.where(np.abs(w) < 1e-9, 1e-9, w)
-    return h[..., :2] / safe[..., None], camera.depth_sign * (xyz @ camera.R[2] + camera.t[2])
+    return h[..., :2] / safe[..., None], camera.depth_sign * w
 
 
 def _bgr(rgb: np.ndarray) -> np.ndarray:
@@ -238,7 +238,7 @@ def render_static(solids: list[Solid], camera: Camera, lighting: Lighting, super
 # Body model: spheres, rings and parts
 
 SPHERES = (
-    "cranium", "jaw", "neck", "hair", "fringe", "hair_top", "hair_low", "hat",
+    "cranium", "jaw", "neck", "eye_L", "eye_R", "hair", "hair_back", "fringe", "hair_top", "hair_low", "hat",
     "shoulder_L", "elbow_L", "elbow2_L", "wrist_L", "hand_L",
     "shoulder_R", "elbow_R", "elbow2_R", "wrist_R", "hand_R",
     "hip_L", "knee_L", "knee2_L", "ankle_L", "heel_L", "toe_L",
@@ -268,6 +268,7 @@ class Part:
     when: str = "always"
     axis: tuple[str, str] | str | None = None
     bias: float = 0.0
+    detail: bool = False
 
 
 def _limb(name: str, a: str, b: str, colour: str, when: str = "always") -> list[Part]:
@@ -277,7 +278,9 @@ def _limb(name: str, a: str, b: str, colour: str, when: str = "always") -> list[
 PARTS = (
     [
         Part("head", ("neck", "jaw", "cranium")),
-        Part("hair", ("hair",), colour="hair", when="!hat"),
+        Part("eye_L", ("eye_L",), colour="eyes", detail=True),
+        Part("eye_R", ("eye_R",), colour="eyes", detail=True),
+        Part("hair", ("hair", "hair_back"), colour="hair", when="!hat"),
         Part("fringe", ("fringe",), colour="hair", when="!hat"),
         Part("long_hair", ("hair_top", "hair_low"), colour="hair", when="long_hair&!hat", axis=("hair_top", "hair_low")),
         Part("hat", ("hat",), colour="hat", when="hat"),
@@ -321,6 +324,7 @@ def _albedo(rule: str, app: Appearance) -> np.ndarray:
         "sleeve": np.where(flag("short_sleeves") & ~flag("jacket"), slot("skin"), top),
         "upper_leg": np.where(flag("skirt"), slot("skin"), slot("trousers")),
         "lower_leg": np.where(flag("skirt") | flag("shorts"), slot("skin"), slot("trousers")),
+        "eyes": slot("skin") * 0.35,
     }
     return rules[rule] if rule in rules else slot(rule)
 
@@ -369,6 +373,8 @@ for _k, _p in enumerate(PARTS):
 _MEMBERS /= _MEMBERS.sum(1, keepdims=True)
 _BIAS = np.array([p.bias for p in PARTS])
 _AXES = [p.axis for p in PARTS]
+_DETAIL = np.array([p.detail for p in PARTS])
+DETAIL_PIXELS = 40  # people at least this tall (pixels) get detail parts (eyes)
 SHADOW_GROUPS = (
     ("hip_L", "hip_R", "knee_L", "knee_R", "ankle_L", "ankle_R", "heel_L", "toe_L", "heel_R", "toe_R"),
     ("hip_L", "hip_R", "shoulder_L", "shoulder_R", "neck", "cranium", "hair"),
@@ -422,7 +428,7 @@ def pose_bodies(people: FramePeople, app: Appearance) -> Body:
     thigh, shin, ankle_h = 0.245 * h, 0.245 * h, 0.04 * h
     legs = {}
     for s, sign in (("L", 1.0), ("R", -1.0)):
-        alpha = (a * 0.38 * sign * sin)[:, None]
+        alpha = (a * 0.32 * sign * sin)[:, None]
         beta = (a * (0.08 + 0.7 * np.maximum(0.0, sign * cos)))[:, None]
         hip = at(0.53, 0, sign * 0.052 * bw)
         knee = hip + thigh * (np.sin(alpha) * fwd - np.cos(alpha) * up)
@@ -454,10 +460,13 @@ def pose_bodies(people: FramePeople, app: Appearance) -> Body:
         put(f"wrist_{s}", wrist, 0.019 * h)
         put(f"hand_{s}", wrist + 0.035 * h * d2, 0.022 * h)
     put("cranium", lift(at(0.944)), 0.047 * h)
+    for s, sign in (("L", 1.0), ("R", -1.0)):
+        put(f"eye_{s}", lift(at(0.929, 0.04, sign * 0.017)), 0.0052 * h)
     put("jaw", lift(at(0.895, 0.012)), 0.04 * h)
     put("neck", lift(at(0.855)), 0.03 * h)
-    put("hair", lift(at(0.952, -0.012)), 0.048 * h)
-    put("fringe", lift(at(0.968, 0.016)), 0.03 * h)
+    put("hair", lift(at(0.951, -0.012)), 0.049 * h)
+    put("hair_back", lift(at(0.912, -0.022)), 0.038 * h)
+    put("fringe", lift(at(0.962, 0.014)), 0.034 * h)
     put("hair_top", lift(at(0.93, -0.03)), 0.045 * h)
     put("hair_low", lift(at(0.82, -0.045)), 0.042 * h)
     put("hat", lift(at(0.958, -0.004)), 0.05 * h)
@@ -538,10 +547,10 @@ def part_shading(body: Body, camera: Camera, lighting: Lighting, part_centres: n
     s_perp = _unit(sun - (view * sun).sum(-1, keepdims=True) * view)
     n_high = _perpendicular(_unit(n_base + 1.2 * _perpendicular(s_perp, axes)), axes)
     amb, dif = lighting.ambient, lighting.diffuse
-    base = amb + dif * 0.85 * np.maximum(n_base @ sun, 0.0)
-    high = amb + dif * np.maximum(n_high @ sun, 0.0)
+    base = amb + dif * 0.85 * np.maximum((n_base * sun).sum(-1), 0.0)
+    high = amb + dif * np.maximum((n_high * sun).sum(-1), 0.0)
     person_view = _unit(camera.centre - body.centres[:, _SPHERE["neck"]])
-    return base, high, _unit(sun - (person_view @ sun)[:, None] * person_view)
+    return base, high, _unit(sun - (person_view * sun).sum(-1, keepdims=True) * person_view)
 
 
 def _fixed(pts: np.ndarray) -> np.ndarray:
@@ -613,18 +622,21 @@ def render_view(body: Body, table: PartTable, camera: Camera, static: StaticLaye
         hpts, _ = _outline_points(camera, body.centres + shift, 0.6 * body.radii, body.ring_points(body.ring_centre + ring_shift, 0.6))
         fx = _fixed(pts)
         fh = _fixed(hpts)
-        size = np.stack([(hi - lo)[:, 0], (hi - lo)[:, 1]], 1).max(1)
+        size = (hi - lo)[:, 1]  # N, pixel height
         _, pelvis_depth = project(camera, body.ring_centre[:, _P + 1])
         for n in np.flatnonzero(drawn)[np.argsort(-pelvis_depth[drawn], kind="stable")]:
             on = table.enabled[body.rows[n]]
-            detail = size[n] > 12  # highlights only where a person is more than ~12 px tall
+            shaded = size[n] > 12  # highlights only where a person is more than ~12 px tall
+            on = on & (~_DETAIL | (size[n] >= DETAIL_PIXELS))
             for k in np.argsort(-order_depth[n], kind="stable"):
                 if not on[k]:
                     continue
                 idx = PART_POINTS[k]
                 poly = cv2.convexHull(fx[n, idx])
                 cv2.fillConvexPoly(canvas, poly, base_col[n, k].tolist(), cv2.LINE_AA, SHIFT)
-                if detail:
+                if _DETAIL[k]:
+                    continue
+                if shaded:
                     cv2.fillConvexPoly(canvas, cv2.convexHull(fh[n, idx]), high_col[n, k].tolist(), cv2.LINE_AA, SHIFT)
                 lut_person.append(n)
                 lut_depth.append(part_depth[n, k])
@@ -688,8 +700,9 @@ class FrameRenderer:
         images, masks = [], []
         for v, (cam, draw, static) in enumerate(zip(self.cameras, self.draw_cameras, self.statics)):
             out = render_view(body, self.table, draw, static, self.lighting)
-            g = gain * self.exposure[v] * rng.uniform(0.98, 1.02) * tint
-            images.append(cv2.multiply(out.image, (float(g[0]), float(g[1]), float(g[2]), 0.0)))
+            g = gain * self.exposure[v] * rng.uniform(0.98, 1.02) * tint  # per channel (B, G, R)
+            table = np.clip(np.arange(256)[:, None] * g + 0.5, 0, 255).astype(np.uint8)[None]  # 1 x 256 x 3
+            images.append(cv2.LUT(out.image, table))
             masks.append(out.mask)
             amodal, front = amodal_boxes(body, self.table, cam)
             seen = front & (out.visible_pixels >= self.min_pixels)

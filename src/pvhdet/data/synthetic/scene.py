@@ -55,6 +55,7 @@ class Rig:
     calibration_resource: str | None
     default_frames: int
     default_people: int | None  # None: people come from real annotations
+    max_frames: int | None = None  # frames available (real annotations), None: any number
 
 
 def resource_path(*parts: str) -> Path:
@@ -120,8 +121,9 @@ def load_rig(name: str, ring_cameras: int = 4) -> Rig:
     layout = {"wildtrack": WILDTRACK, "multiviewx": MULTIVIEWX}[name]
     root = resource_path(name)
     cameras = tuple(read_camera(root, layout, v) for v in range(layout.num_views))
-    people = None if name == "wildtrack" else 40
-    return Rig(name, layout, cameras, _grid_area(layout.grid), name, default_frames=400, default_people=people)
+    if name == "wildtrack":
+        return Rig(name, layout, cameras, _grid_area(layout.grid), name, default_frames=400, default_people=None, max_frames=400)
+    return Rig(name, layout, cameras, _grid_area(layout.grid), name, default_frames=400, default_people=40)
 
 
 # --------------------------------------------------------------------------------------------
@@ -609,7 +611,7 @@ def paving_texture(width_m: float, height_m: float, texel: float, rng: np.random
     fy = (y / ph - row)[:, None]
     grout = np.minimum(np.minimum(fx, 1 - fx) * pw, np.minimum(fy, 1 - fy) * ph) < 0.008 + 0.5 * texel
     stone = rng.normal(0, 0.06, (int(row.max()) + 2, int(col.max()) + 2)).astype(np.float32)
-    shade = 1.0 + stone[row[:, None], col] + 0.08 * _noise(rng, (h, w), 2.0 / texel) + 0.05 * rng.normal(size=(h, w)).astype(np.float32)
+    shade = 1.0 + stone[row[:, None], col] + 0.08 * _noise(rng, (h, w), 2.0 / texel) + 0.03 * _noise(rng, (h, w), 0.15 / texel)
     shade = np.where(grout, 0.6, shade)
     tex = np.clip(shade[..., None] * base[None, None].astype(np.float32), 0, 1)
     return (tex * 255).astype(np.uint8)

@@ -22,6 +22,7 @@ import math
 import multiprocessing
 import os
 import shutil
+from contextlib import contextmanager
 from pathlib import Path
 
 import cv2
@@ -58,6 +59,8 @@ def synth_params(rig: Rig, frames: int | None, image_scale: float, seed: int, nu
         frames = rig.default_frames
     if int(frames) != frames or frames < 1:
         raise ValueError(f"frames must be a positive integer, got {frames!r}")
+    if rig.max_frames is not None and frames > rig.max_frames:
+        raise ValueError(f"frames={frames}: the {rig.name} rig has {rig.max_frames} annotated frames")
     if not (isinstance(image_scale, (int, float)) and 0 < image_scale <= 1):
         raise ValueError(f"image_scale must be in (0, 1], got {image_scale!r}")
     if int(seed) != seed or seed < 0:
@@ -197,6 +200,7 @@ def write_frame(out: Path, layout: Layout, rendered: RenderedFrame) -> None:
         write_atomic(out / "Image_subsets" / layout.image_dirs[v] / layout.image_name(frame), _encode_png(image))
         write_atomic(silhouette_path(out, layout, SILHOUETTE_SOURCE, v, frame), _encode_png(mask))
     path = annotation_path(out, layout, frame)
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}{TMP_SUFFIX}")
     write_annotation(tmp, rendered.annotation)
     os.replace(tmp, path)
@@ -206,6 +210,24 @@ def write_frame(out: Path, layout: Layout, rendered: RenderedFrame) -> None:
 # Driver
 
 _WORKER: tuple[FrameRenderer, Path, Layout] | None = None
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextmanager
+def _single_threaded_children():
+    """Children started inside get one BLAS/OpenMP thread each (the pool is the parallelism;
+    idle BLAS threads spinning on the same cores halve the speed). The parent's environment is
+    restored afterwards."""
+    saved = {k: os.environ.get(k) for k in _THREAD_VARS}
+    os.environ.update({k: "1" for k in _THREAD_VARS})
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def _init_worker(renderer: FrameRenderer, out: Path, layout: Layout) -> None:
@@ -260,13 +282,13 @@ def synthesize(
     with Progress(*columns, disable=not progress) as bar:
         task = bar.add_task("frames", total=len(scene.people), completed=len(scene.people) - len(todo))
         if workers == 1:
-            _init_worker(renderer, out, layout)
             for k in todo:
-                _render_and_write(k)
+                write_frame(out, layout, renderer.render(k))
                 bar.advance(task)
         else:
-            ctx = multiprocessing.get_context("spawn")
-            with ctx.Pool(min(workers, len(todo)), initializer=_init_worker, initargs=(renderer, out, layout)) as pool:
+            with _single_threaded_children():
+                pool = multiprocessing.get_context("spawn").Pool(min(workers, len(todo)), initializer=_init_worker, initargs=(renderer, out, layout))
+            with pool:
                 for _ in pool.imap_unordered(_render_and_write, todo, chunksize=max(1, min(4, math.ceil(len(todo) / (8 * workers))))):
                     bar.advance(task)
     return out
