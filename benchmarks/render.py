@@ -80,7 +80,8 @@ def main() -> None:
     table = Table(title=f"synthetic wildtrack rig, 7 views, images {size[1]}x{size[0]}")
     for col in ("measurement", "frames", "seconds", "frames/s", "images/s"):
         table.add_column(col, justify="right" if col != "measurement" else "left")
-    table.add_row("render (1 process, in memory)", str(render["frames"]), f"{render['seconds']:.2f}", f"{render['frames_per_s']:.2f}", f"{render['images_per_s']:.1f}")
+    table.add_row("render (1 process, in memory)", str(render["frames"]), f"{render['seconds']:.2f}",
+                  f"{render['frames_per_s']:.2f}", f"{render['images_per_s']:.1f}")
     if synth:
         table.add_row(f"synthesize ({synth['workers']} workers, end to end)", str(synth["frames"]), f"{synth['seconds']:.2f}",
                       f"{synth['frames_per_s']:.2f}", f"{synth['images_per_s']:.1f}")

@@ -33,7 +33,8 @@ def wildtrack_root(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def multiviewx_root(tmp_path_factory) -> Path:
-    return synthesize("multiviewx", tmp_path_factory.mktemp("mvx") / "ds", frames=2, image_scale=SCALE, num_people=12, workers=1, progress=False)
+    out = tmp_path_factory.mktemp("mvx") / "ds"
+    return synthesize("multiviewx", out, frames=2, image_scale=SCALE, num_people=12, workers=1, progress=False)
 
 
 def _tree(root: Path) -> dict[str, bytes]:
@@ -148,7 +149,8 @@ def test_silhouettes_cover_the_visible_feet_and_stay_inside_the_boxes(name, requ
             size = (boxes[:, 2:] - boxes[:, :2]) * np.array([W, H]) / np.array(index.layout.calibration_size[::-1])
             for (u, y), (bw, bh) in zip(feet, size):
                 if 0 <= u <= W - 1 and 0 <= y <= H - 1:
-                    win = mask[max(math.floor(y - 0.12 * bh) - 1, 0) : math.ceil(y) + 1, max(math.floor(u - bw / 4), 0) : math.ceil(u + bw / 4) + 1]
+                    rows = slice(max(math.floor(y - 0.12 * bh) - 1, 0), math.ceil(y) + 1)
+                    win = mask[rows, max(math.floor(u - bw / 4), 0) : math.ceil(u + bw / 4) + 1]
                     hits.append(win.size > 0 and win.max() == 255)
     assert total > 0 and covered / total > 0.99  # every visible person pixel lies in a visible box
     assert len(hits) > 10 and np.mean(hits) > 0.8
@@ -215,7 +217,7 @@ def test_bad_arguments_raise_before_writing(kwargs, tmp_path):
 def test_walkers_move_smoothly_without_collisions_inside_the_area():
     area = (0.0, 25.0, 0.0, 16.0)
     obstacles = [Obstacle((12.0, 8.0), 1.0), Obstacle((5.0, 4.0), 0.5)]
-    frames = simulate_walkers(area, obstacles, 40, 60, np.full(40, 1.75), seed=3)
+    frames = simulate_walkers(area, obstacles, 40, 60, seed=3)
     xy = np.stack([f.xy for f in frames])  # T x P x 2
     gaps = np.linalg.norm(xy[:, :, None] - xy[:, None], axis=-1) + np.eye(40) * 1e3
     assert gaps.min() > 0.5

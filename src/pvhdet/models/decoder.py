@@ -14,6 +14,7 @@ import torch
 from torch import Tensor, nn
 from torchvision.ops import DeformConv2d
 
+from pvhdet.models.deform import deform_conv3x3
 from pvhdet.models.encoder import torchvision_resnet, upsample_concat
 
 DECODER_PREFIXES = ("layer1.", "layer2.", "layer3.")
@@ -24,7 +25,9 @@ class DeformFusion(nn.Module):
     """3x3 deformable conv + BatchNorm + ReLU, offsets predicted from the input by a plain 3x3 conv.
 
     The offset conv starts at zero, so at initialisation the block is a plain 3x3 conv + BN + ReLU.
-    The deformable conv runs in float32 outside autocast (torchvision's CPU kernel has no bf16).
+    The weights live in a ``torchvision.ops.DeformConv2d``; the kernel is chosen per device by
+    :func:`~pvhdet.models.deform.deform_conv3x3`. On CUDA it runs in float32 outside autocast
+    (torchvision's kernel has no bf16); the CPU form runs in the autocast dtype.
     """
 
     def __init__(self, in_channels: int, out_channels: int) -> None:
@@ -38,8 +41,11 @@ class DeformFusion(nn.Module):
 
     def forward(self, x: Tensor) -> Tensor:
         offset = self.offset(x)  # B x 18 x H x W, (dy, dx) per kernel tap
-        with torch.autocast(device_type=x.device.type, enabled=False):
-            y = self.deform(x.float(), offset.float())  # B x out x H x W
+        if x.is_cuda:
+            with torch.autocast(device_type="cuda", enabled=False):
+                y = deform_conv3x3(x.float(), offset.float(), self.deform.weight)  # B x out x H x W
+        else:
+            y = deform_conv3x3(x, offset.to(x.dtype), self.deform.weight.to(x.dtype))
         return self.relu(self.bn(y))
 
 

@@ -206,8 +206,9 @@ def render_static(solids: list[Solid], camera: Camera, lighting: Lighting, super
                 occ[y0:y1, x0:x1][write] = depth[write]
                 colour[y0:y1, x0:x1][write] = _face_colour(face, cam, box, lighting)[write]
             else:
-                write = mask & (occ[y0:y1, x0:x1] == np.inf) & np.isfinite(depth)
-                ground_depth[y0:y1, x0:x1][mask & np.isfinite(depth)] = depth[mask & np.isfinite(depth)]
+                on_plane = mask & np.isfinite(depth)
+                ground_depth[y0:y1, x0:x1][on_plane] = depth[on_plane]
+                write = on_plane & (occ[y0:y1, x0:x1] == np.inf)
                 colour[y0:y1, x0:x1][write] = _face_colour(face, cam, box, lighting)[write]
     is_ground = ((occ == np.inf) & np.isfinite(ground_depth)).astype(np.float32)
     shadow = np.zeros((H * ss, W * ss), np.uint8)
@@ -259,7 +260,9 @@ _T, _P, _S, _J = 0, len(TORSO_RINGS), len(TORSO_RINGS) + len(PELVIS_RINGS), len(
 class Part:
     """A body part: hull of ``spheres`` and ``rings``, coloured by ``colour`` (an Appearance slot,
     or a rule below), drawn when ``when`` holds; ``axis`` (two sphere names, "z" or None) orients
-    its shading normal; ``bias`` (metres) draws it that much later than its depth says."""
+    its shading normal; ``bias`` (metres) draws it that much later than its depth says;
+    ``detail`` parts (eyes) lie inside another part's outline: drawn on people at least
+    DETAIL_PIXELS tall only, and not labelled."""
 
     name: str
     spheres: tuple[str, ...] = ()
@@ -331,7 +334,7 @@ def _albedo(rule: str, app: Appearance) -> np.ndarray:
 
 @dataclass(frozen=True)
 class PartTable:
-    """Per-person part switches and colours, and the part -> point index lists (static)."""
+    """Per-person part switches and colours (from the Appearance, fixed over frames)."""
 
     enabled: np.ndarray  # P x NPART bool
     albedo: np.ndarray  # P x NPART x 3 RGB
@@ -363,14 +366,17 @@ def _part_point_index() -> list[np.ndarray]:
     return out
 
 
+def _membership() -> np.ndarray:
+    """NPART x (S + R) weights: a part's centre is the mean of its spheres' and rings' centres."""
+    m = np.zeros((len(PARTS), len(SPHERES) + len(RINGS)))
+    for k, p in enumerate(PARTS):
+        m[k, [_SPHERE[s] for s in p.spheres]] = 1
+        m[k, [len(SPHERES) + r for r in p.rings]] = 1
+    return m / m.sum(1, keepdims=True)
+
+
 PART_POINTS = _part_point_index()
-_MEMBERS = np.zeros((len(PARTS), len(SPHERES) + len(RINGS)))
-for _k, _p in enumerate(PARTS):
-    for _s in _p.spheres:
-        _MEMBERS[_k, _SPHERE[_s]] = 1
-    for _r in _p.rings:
-        _MEMBERS[_k, len(SPHERES) + _r] = 1
-_MEMBERS /= _MEMBERS.sum(1, keepdims=True)
+_MEMBERS = _membership()
 _BIAS = np.array([p.bias for p in PARTS])
 _AXES = [p.axis for p in PARTS]
 _DETAIL = np.array([p.detail for p in PARTS])
@@ -473,12 +479,10 @@ def pose_bodies(people: FramePeople, app: Appearance) -> Body:
     for name, z, lat in (("bag_ul", 0.78, 1), ("bag_ur", 0.78, -1), ("bag_ll", 0.63, 1), ("bag_lr", 0.63, -1)):
         put(name, lift(at(z, -0.078, lat * 0.06)), 0.035 * h)
     rings = np.array(RINGS)  # R x 4
-    ring_centre = base[:, None] + up * (rings[None, :, 0, None] * h[:, None] - drop[:, None]) + fwd[:, None] * (rings[None, :, 3, None] * h[:, None])
+    ring_z = rings[None, :, 0, None] * h[:, None] - drop[:, None]  # N x R x 1
+    ring_centre = base[:, None] + up * ring_z + fwd[:, None] * (rings[None, :, 3, None] * h[:, None])
     lateral_scale = np.where(np.arange(len(RINGS)) >= _J, 1.0, bw)  # the jacket strip keeps its width
     ring_axes = np.stack([rings[None, :, 1] * h * lateral_scale, rings[None, :, 2] * h * bw], -1)
-    if N == 0:
-        return Body(np.zeros((0, len(SPHERES), 3)), np.zeros((0, len(SPHERES))), np.zeros((0, len(RINGS), 3)), np.zeros((0, len(RINGS), 2)),
-                    lft, fwd, rows)
     centres = np.stack([c[n] for n in SPHERES], 1)
     radii = np.stack([r[n] for n in SPHERES], 1)
     return Body(centres, radii, ring_centre, ring_axes, lft, fwd, rows)
@@ -495,9 +499,10 @@ def _outline_points(camera: Camera, centres: np.ndarray, radii: np.ndarray, ring
     rad = np.stack([camera.K[0, 0] * radii / z, camera.K[1, 1] * radii / z], -1)  # N x S x 2
     circ = uv[:, :, None] + rad[:, :, None] * CIRCLE  # N x S x 12 x 2
     ruv, rdepth = project(camera, ring_pts)  # N x R x K x 2
-    N = len(centres)
-    pts = np.concatenate([circ.reshape(N, -1, 2), ruv.reshape(N, -1, 2)], 1)
-    depths = np.concatenate([np.repeat(depth, len(CIRCLE), axis=1), rdepth.reshape(N, -1)], 1)
+    N, S = radii.shape
+    R, K = ring_pts.shape[1:3]
+    pts = np.concatenate([circ.reshape(N, S * len(CIRCLE), 2), ruv.reshape(N, R * K, 2)], 1)
+    depths = np.concatenate([np.repeat(depth, len(CIRCLE), axis=1), rdepth.reshape(N, R * K)], 1)
     return pts, depths
 
 
@@ -601,13 +606,13 @@ def render_view(body: Body, table: PartTable, camera: Camera, static: StaticLaye
     rings = body.ring_points()
     pts, depths = _outline_points(camera, body.centres, body.radii, rings)
     used = _point_used(table, body.rows)
-    front = np.where(used, depths, np.inf).min(1) > PERSON_NEAR if N else np.zeros(0, bool)
-    lo = np.where(used[..., None], pts, np.inf).min(1) if N else np.zeros((0, 2))
-    hi = np.where(used[..., None], pts, -np.inf).max(1) if N else np.zeros((0, 2))
+    front = np.where(used, depths, np.inf).min(1) > PERSON_NEAR
+    lo = np.where(used[..., None], pts, np.inf).min(1)
+    hi = np.where(used[..., None], pts, -np.inf).max(1)
     drawn = front & (hi[:, 0] >= -0.5) & (hi[:, 1] >= -0.5) & (lo[:, 0] <= W - 0.5) & (lo[:, 1] <= H - 0.5)
     canvas = _draw_shadows(body, camera, lighting, drawn, static)
     base_image = canvas.copy()
-    labels = np.zeros((H, W), np.uint16)
+    labels = np.zeros((H, W), np.int32)  # 0 = no person, k = the k-th drawn part
     lut_person, lut_depth = [-1], [np.inf]
     if drawn.any():
         centres_all = np.concatenate([body.centres, body.ring_centre], 1)
@@ -646,7 +651,7 @@ def render_view(body: Body, table: PartTable, camera: Camera, static: StaticLaye
     occluded = static.occluder_depth < cv2.erode(depth_of, np.ones((3, 3), np.uint8))
     np.copyto(canvas, base_image, where=occluded[..., None])
     visible = (labels > 0) & (depth_of < static.occluder_depth)
-    counts = np.bincount(person_of[visible], minlength=N)[:N] if N else np.zeros(0, np.int64)
+    counts = np.bincount(person_of[visible], minlength=N)[:N]
     return ViewResult(canvas, visible.astype(np.uint8) * 255, counts)
 
 
@@ -707,7 +712,7 @@ class FrameRenderer:
             amodal, front = amodal_boxes(body, self.table, cam)
             seen = front & (out.visible_pixels >= self.min_pixels)
             boxes[seen, v] = amodal[seen]
-        ids = self.grid.position_id_from_world(people.xy) if N else np.zeros(0, np.int64)
-        xy = self.grid.world_from_position_id(ids) if N else np.zeros((0, 2))
+        ids = self.grid.position_id_from_world(people.xy)
+        xy = self.grid.world_from_position_id(ids).reshape(N, 2)
         annotation = FrameAnnotation(people.frame, people.person_id.copy(), ids, xy, boxes)
         return RenderedFrame(images, masks, annotation)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from importlib.resources import as_file, files
+from importlib.resources import files
 from pathlib import Path
 
 import cv2
@@ -59,9 +59,8 @@ class Rig:
 
 
 def resource_path(*parts: str) -> Path:
-    """A packaged file or folder under ``pvhdet/resources`` as a filesystem path."""
-    with as_file(files("pvhdet").joinpath("resources", *parts)) as path:
-        return Path(path)
+    """A packaged file or folder under ``pvhdet/resources`` (pvhdet is installed as plain files)."""
+    return Path(str(files("pvhdet").joinpath("resources", *parts)))
 
 
 def _grid_area(grid: WorldGrid) -> tuple[float, float, float, float]:
@@ -213,10 +212,9 @@ class FramePeople:
         return int(self.person_id.shape[0])
 
 
-def snap_to_grid(grid: WorldGrid, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(positionID N, grid-node position N x 2) of the nodes nearest to ``xy``."""
-    ids = grid.position_id_from_world(xy)
-    return ids, grid.world_from_position_id(ids)
+def snap_to_grid(grid: WorldGrid, xy: np.ndarray) -> np.ndarray:
+    """Positions (N x 2 metres) of the positionID grid nodes nearest to ``xy``."""
+    return grid.world_from_position_id(grid.position_id_from_world(xy)).reshape(-1, 2)
 
 
 def gait_from_speed(speed: np.ndarray) -> np.ndarray:
@@ -224,16 +222,21 @@ def gait_from_speed(speed: np.ndarray) -> np.ndarray:
     return np.clip((np.asarray(speed) - 0.25) / 0.75, 0.0, 1.0)
 
 
-STRIDE_CYCLE = 1.4  # metres walked per gait cycle (two steps) by a 1.75 m person
+STRIDE_CYCLE = 1.4  # metres walked per gait cycle (two steps)
 
 
-def wildtrack_people(grid: WorldGrid, num_frames: int, seed: int) -> list[FramePeople]:
-    """The real annotated people of the first ``num_frames`` annotated Wildtrack frames.
+def wildtrack_rows() -> np.ndarray:
+    """The packaged Wildtrack annotations: M x 3 int rows (frame, personID, positionID)."""
+    return np.loadtxt(resource_path("wildtrack", "positions.csv"), delimiter=",", skiprows=1, dtype=np.int64).reshape(-1, 3)
+
+
+def wildtrack_people(rows: np.ndarray, grid: WorldGrid, num_frames: int, seed: int) -> list[FramePeople]:
+    """The annotated people (``rows`` of :func:`wildtrack_rows`) of the first ``num_frames`` frames.
 
     Velocity is the central difference of each person's positions in the neighbouring annotated
-    frames (5 frames = 0.5 s apart); the gait phase advances with the distance walked.
+    frames (5 frames = 0.5 s apart); the gait phase advances with the distance walked; standing
+    people keep their last walking direction (initially a direction drawn from ``(seed, id)``).
     """
-    rows = np.loadtxt(resource_path("wildtrack", "positions.csv"), delimiter=",", skiprows=1, dtype=np.int64)
     frames = np.unique(rows[:, 0])
     if num_frames > len(frames):
         raise ValueError(f"frames={num_frames}: the wildtrack rig has {len(frames)} annotated frames")
@@ -246,7 +249,7 @@ def wildtrack_people(grid: WorldGrid, num_frames: int, seed: int) -> list[FrameP
         idx = idx[np.argsort(rows[idx, 0])]
         heading = np.random.default_rng([seed, 2, int(pid)]).uniform(-math.pi, math.pi)
         walked = 0.0
-        for k, i in enumerate(idx):
+        for i in idx:
             f = int(rows[i, 0])
             prev, nxt = where.get((f - step, int(pid))), where.get((f + step, int(pid)))
             a, b = (prev if prev is not None else i), (nxt if nxt is not None else i)
@@ -274,7 +277,9 @@ class Obstacle:
     radius: float
 
 
-def _free_point(rng: np.random.Generator, area, margin: float, others: np.ndarray, min_dist: float, obstacles: list[Obstacle], clearance: float) -> np.ndarray:
+def _free_point(
+    rng: np.random.Generator, area, margin: float, others: np.ndarray, min_dist: float, obstacles: list[Obstacle], clearance: float
+) -> np.ndarray:
     """A uniformly drawn point of ``area`` (shrunk by ``margin``) away from ``others`` and ``obstacles``."""
     x0, x1, y0, y1 = area
     for _ in range(2000):
@@ -287,7 +292,7 @@ def _free_point(rng: np.random.Generator, area, margin: float, others: np.ndarra
     raise ValueError(f"cannot place a person in area {area}: it is too crowded")
 
 
-def simulate_walkers(area, obstacles: list[Obstacle], num_people: int, num_frames: int, heights: np.ndarray, seed: int) -> list[FramePeople]:
+def simulate_walkers(area, obstacles: list[Obstacle], num_people: int, num_frames: int, seed: int) -> list[FramePeople]:
     """``num_people`` walkers over ``num_frames`` frames (``FRAME_DT`` apart) inside ``area``.
 
     Each walker heads for a random goal at its preferred speed (0.8..1.5 m/s), pauses there now
@@ -310,9 +315,9 @@ def simulate_walkers(area, obstacles: list[Obstacle], num_people: int, num_frame
     obs_xy = np.array([o.xy for o in obstacles]).reshape(-1, 2)
     obs_r = np.array([o.radius for o in obstacles])
     x0, x1, y0, y1 = area
-    grid_frames = []
-    for f in range(num_frames):
-        grid_frames.append((pos.copy(), yaw.copy(), walked.copy(), np.hypot(*vel.T).copy()))
+    states = []
+    for _ in range(num_frames):
+        states.append((pos.copy(), yaw.copy(), walked.copy(), np.hypot(*vel.T).copy()))
         for _ in range(sub):
             to_goal = goal - pos
             dist = np.hypot(*to_goal.T)
@@ -355,10 +360,9 @@ def simulate_walkers(area, obstacles: list[Obstacle], num_people: int, num_frame
                     wait[n] = rng.uniform(1.0, 5.0)
             reset = arrived | stuck | (progress_t > 6.0)
             progress_ref[reset], progress_t[reset] = pos[reset], 0.0
-    cycle = STRIDE_CYCLE * heights / 1.75
     return [
-        FramePeople(f, np.arange(P, dtype=np.int64), p, y, 2 * math.pi * w / cycle, gait_from_speed(s))
-        for f, (p, y, w, s) in enumerate(grid_frames)
+        FramePeople(f, np.arange(P, dtype=np.int64), p, y, 2 * math.pi * w / STRIDE_CYCLE, gait_from_speed(s))
+        for f, (p, y, w, s) in enumerate(states)
     ]
 
 
@@ -380,7 +384,7 @@ def _separate(pos: np.ndarray, min_dist: float, iterations: int = 3) -> np.ndarr
 
 def snap_people(grid: WorldGrid, people: list[FramePeople]) -> list[FramePeople]:
     """The same people with positions moved onto the nearest positionID grid node."""
-    return [FramePeople(p.frame, p.person_id, snap_to_grid(grid, p.xy)[1], p.yaw, p.phase, p.gait) for p in people]
+    return [FramePeople(p.frame, p.person_id, snap_to_grid(grid, p.xy), p.yaw, p.phase, p.gait) for p in people]
 
 
 # --------------------------------------------------------------------------------------------
@@ -423,7 +427,9 @@ class Solid:
         return np.concatenate([f.vertices for f in self.faces])
 
 
-def convex_solid(points: np.ndarray, albedo: np.ndarray, textures: dict[int, tuple[np.ndarray, float]] | None = None, shadow: bool = True) -> Solid:
+def convex_solid(
+    points: np.ndarray, albedo: np.ndarray, textures: dict[int, tuple[np.ndarray, float]] | None = None, shadow: bool = True
+) -> Solid:
     """The convex hull of ``points`` (N x 3) as a Solid, coplanar facets merged into polygons.
 
     ``textures`` maps a facet's outward normal direction index (0..5 for +x, -x, +y, -y, +z, -z,
@@ -477,7 +483,9 @@ def box(centre_xy, yaw: float, size, albedo, z0: float = 0.0, textures=None, sha
     lx, ly, lz = size
     c, s = math.cos(yaw), math.sin(yaw)
     corners = np.array([[sx * lx / 2, sy * ly / 2, z] for sx in (-1, 1) for sy in (-1, 1) for z in (z0, z0 + lz)])
-    world = np.stack([centre_xy[0] + c * corners[:, 0] - s * corners[:, 1], centre_xy[1] + s * corners[:, 0] + c * corners[:, 1], corners[:, 2]], 1)
+    x = centre_xy[0] + c * corners[:, 0] - s * corners[:, 1]
+    y = centre_xy[1] + s * corners[:, 0] + c * corners[:, 1]
+    world = np.stack([x, y, corners[:, 2]], 1)
     return convex_solid(world, np.asarray(albedo, float), textures, shadow)
 
 
@@ -596,7 +604,8 @@ def _noise(rng: np.random.Generator, shape: tuple[int, int], scale: float) -> np
 
 def paving_texture(width_m: float, height_m: float, texel: float, rng: np.random.Generator) -> np.ndarray:
     """RGB uint8 texture of pavers (running-bond bricks or square slabs) with grout, per-stone
-    colour variation, stains and grain, ``texel`` metres per texel."""
+    colour variation and smooth stains, ``texel`` metres per texel (no per-texel grain: it would
+    make the PNGs much larger)."""
     h, w = int(round(height_m / texel)), int(round(width_m / texel))
     style = rng.integers(3)
     pw, ph = [(0.4, 0.2), (0.5, 0.5), (0.3, 0.3)][style]
@@ -728,10 +737,9 @@ def build_scene(rig: Rig, num_frames: int, seed: int, num_people: int | None = N
         raise ValueError(f"frames must be >= 1, got {num_frames}")
     grid = rig.layout.grid
     if rig.name == "wildtrack":
-        people = wildtrack_people(grid, num_frames, seed)
-        rows = np.loadtxt(resource_path("wildtrack", "positions.csv"), delimiter=",", skiprows=1, dtype=np.int64)
-        keep_out = grid.world_from_position_id(rows[:, 2])
-        solids, _ = place_occluders(rig, keep_out, seed)
+        rows = wildtrack_rows()
+        people = wildtrack_people(rows, grid, num_frames, seed)
+        solids, _ = place_occluders(rig, grid.world_from_position_id(rows[:, 2]), seed)
         ids = np.unique(np.concatenate([p.person_id for p in people]))
         appearance = sample_appearance(ids, seed)
     else:
@@ -740,6 +748,6 @@ def build_scene(rig: Rig, num_frames: int, seed: int, num_people: int | None = N
             raise ValueError(f"num_people must be >= 1, got {P}")
         solids, obstacles = place_occluders(rig, np.zeros((0, 2)), seed)
         appearance = sample_appearance(np.arange(P), seed)
-        people = snap_people(grid, simulate_walkers(rig.area, obstacles, P, num_frames, appearance.height, seed))
+        people = snap_people(grid, simulate_walkers(rig.area, obstacles, P, num_frames, seed))
     solids = ground(rig, seed, texel) + solids + backdrop(rig, seed)
     return Scene(rig, seed, people, appearance, solids, sample_lighting(seed))

@@ -157,7 +157,8 @@ def prepare_output(out: Path, params: dict, overwrite: bool) -> None:
             _remove_owned(out)
         elif existing != params:
             if not overwrite:
-                diff = ", ".join(f"{k}: {existing.get(k)!r} -> {params.get(k)!r}" for k in sorted(set(existing) | set(params)) if existing.get(k) != params.get(k))
+                keys = sorted(k for k in set(existing) | set(params) if existing.get(k) != params.get(k))
+                diff = ", ".join(f"{k}: {existing.get(k)!r} -> {params.get(k)!r}" for k in keys)
                 raise DatasetError(marker, f"was written with different parameters ({diff}); "
                                            "use another folder, the same parameters, or overwrite=True")
             _remove_owned(out)
@@ -260,7 +261,8 @@ def synthesize(
     frames 0, 5, ...). ``num_people``: simulated walkers (multiviewx 40, ring 10; not for
     wildtrack). ``ring_cameras``: camera count of the ring rig. ``workers`` processes render
     frames in parallel (1: in this process). Resumes a partial dataset made with the same
-    parameters; raises DatasetError if ``out`` holds anything else, unless ``overwrite``.
+    parameters; raises DatasetError if ``out`` holds anything else, unless ``overwrite`` (which
+    then deletes the generator's folders there first; with the same parameters it resumes).
     Returns ``out``.
     """
     if rig not in RIGS:
@@ -287,7 +289,8 @@ def synthesize(
                 bar.advance(task)
         else:
             with _single_threaded_children():
-                pool = multiprocessing.get_context("spawn").Pool(min(workers, len(todo)), initializer=_init_worker, initargs=(renderer, out, layout))
+                ctx = multiprocessing.get_context("spawn")
+                pool = ctx.Pool(min(workers, len(todo)), initializer=_init_worker, initargs=(renderer, out, layout))
             with pool:
                 for _ in pool.imap_unordered(_render_and_write, todo, chunksize=max(1, min(4, math.ceil(len(todo) / (8 * workers))))):
                     bar.advance(task)
