@@ -67,8 +67,24 @@ def make_inputs(scale: str, nz: int) -> Inputs:
     )
 
 
+def render_fn() -> Callable[[], object]:
+    """One synthetic frame (7 views of the Wildtrack rig at image_scale 0.25) per call, in memory."""
+    from itertools import count
+
+    from pvhdet.data.synthetic.render import FrameRenderer
+    from pvhdet.data.synthetic.scene import build_scene, load_rig
+    from pvhdet.data.synthetic.writer import ground_texel, image_size_for
+
+    rig = load_rig("wildtrack")
+    renderer = FrameRenderer(build_scene(rig, 400, 0, texel=ground_texel(0.25)), image_size_for(rig.layout.calibration_size, 0.25))
+    frames = count()
+    return lambda: renderer.render(next(frames) % 400)
+
+
 def case_fn(name: str, scale: str, nz: int) -> Callable[[], object]:
     """The callable a case times (inputs built here, outside the timing)."""
+    if name == "render":
+        return render_fn()
     from pvhdet.models.lifter import FeaturePullingLifter, build_plan
     from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull
     from pvhdet.models.reference import naive_lift
@@ -202,12 +218,15 @@ def machine() -> dict:
 
 def main(cfg: DictConfig) -> dict:
     rows = []
-    for scale in cfg.scales:
-        for nz in cfg.nz:
-            for name in cfg.cases:
-                rows.append(run_case(name, scale, nz, cfg.repeats, cfg.threads))
-                r = rows[-1]
-                print(f"{scale:>6} Z={nz} {name:<18} {r['median_s'] * 1e3:9.1f} ms  [{r['p10_s'] * 1e3:.1f}, {r['p90_s'] * 1e3:.1f}]  +{r['peak_extra_mb']:.0f} MB", flush=True)
+    jobs = [(name, scale, nz) for scale in cfg.scales for nz in cfg.nz for name in cfg.cases if name != "render"]
+    jobs += [("render", "cpu", 0)] if "render" in cfg.cases else []  # independent of scale and Z
+    for name, scale, nz in jobs:
+        rows.append(run_case(name, scale, nz, cfg.repeats, cfg.threads))
+        r = rows[-1]
+        print(f"{scale:>6} Z={nz} {name:<18} {r['median_s'] * 1e3:9.1f} ms  [{r['p10_s'] * 1e3:.1f}, {r['p90_s'] * 1e3:.1f}]  +{r['peak_extra_mb']:.0f} MB", flush=True)
+    if "render" in cfg.cases:
+        r = rows[-1]
+        print(f"synthetic rendering: {1 / r['median_s']:.1f} frames/s = {7 / r['median_s']:.0f} images/s (7 views, 270 x 480, 1 process)")
     ratios = []
     index = {(r["case"], r["scale"], r["nz"]): r for r in rows}
     for case, ref, meaning in RATIOS:

@@ -7,7 +7,7 @@ scales: [cpu, paper]
 nz: [4, 8]
 repeats: 5
 threads: 2
-cases: [lift_naive, lift_ours, lift_ours_cached, occupancy_vh, occupancy_pvh, forward_baseline, forward_pvh, forward_pvh_bf16, train_baseline, train_pvh, train_pvh_bf16]
+cases: [lift_naive, lift_ours, lift_ours_cached, occupancy_vh, occupancy_pvh, forward_baseline, forward_pvh, forward_pvh_bf16, train_baseline, train_pvh, train_pvh_bf16, render]
 out: null
 hydra:
   output_subdir: null

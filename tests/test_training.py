@@ -1,0 +1,120 @@
+"""End to end through the CLI: smoke fit + test, reload, predict, the ablation multiruns and the
+collector, the notebook, and a real learning check."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from omegaconf import OmegaConf
+
+ROOT = Path(__file__).resolve().parents[1]
+PVHDET = [sys.executable, "-m", "pvhdet.cli"]
+
+
+def run(args, timeout=900):
+    proc = subprocess.run([*PVHDET, *args], capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+    if proc.returncode != 0:
+        raise AssertionError(f"pvhdet {' '.join(map(str, args))} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
+    return proc
+
+
+@pytest.fixture(scope="session")
+def data_dir(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("data")
+
+
+@pytest.fixture(scope="session")
+def smoke_run(tmp_path_factory, data_dir) -> Path:
+    out = tmp_path_factory.mktemp("smoke_run")
+    run(["fit", "experiment=smoke", f"paths.data_dir={data_dir}", f"hydra.run.dir={out}", "occupancy=pvh", "fusion=mult_concat"])
+    return out
+
+
+def test_smoke_fit_writes_results(smoke_run):
+    metrics = json.loads((smoke_run / "metrics.json").read_text())
+    assert set(metrics) >= {"moda", "modp", "precision", "recall"} and metrics["frames"] == 1
+    assert (smoke_run / "checkpoints" / "last.ckpt").is_file()
+    assert list((smoke_run / "figures").glob("*.png"))
+    frames = {int(line.split()[0]) for line in (smoke_run / "gt.txt").read_text().splitlines()}
+    assert frames == {9}  # the last 10 % of the 10 smoke frames (0..9)
+
+
+def test_reloaded_checkpoint_gives_the_same_metrics(smoke_run, data_dir, tmp_path):
+    best = next((smoke_run / "checkpoints").glob("epoch*.ckpt"))
+    run(["test", "experiment=smoke", f"paths.data_dir={data_dir}", f"ckpt_path={best}", f"hydra.run.dir={tmp_path}"])
+    before = json.loads((smoke_run / "metrics.json").read_text())
+    after = json.loads((tmp_path / "metrics.json").read_text())
+    assert after == before
+    assert (tmp_path / "test.txt").read_text() == (smoke_run / "test.txt").read_text()
+
+
+def test_predict_writes_detections(smoke_run, data_dir, tmp_path):
+    run(["predict", "experiment=smoke", f"paths.data_dir={data_dir}", f"ckpt_path={smoke_run / 'checkpoints' / 'last.ckpt'}", f"out={tmp_path}", f"hydra.run.dir={tmp_path}"])
+    records = json.loads((tmp_path / "detections.json").read_text())
+    assert [r["frame"] for r in records] == list(range(10))
+    csv_rows = (tmp_path / "detections.csv").read_text().splitlines()
+    assert csv_rows[0] == "frame,x_m,y_m,grid_x,grid_y,score"
+    assert len(csv_rows) - 1 == sum(len(r["detections"]) for r in records)
+
+
+def smoke_overrides(data_dir: Path) -> list[str]:
+    """experiment=smoke's settings as overrides, so an ablation experiment runs at smoke size."""
+    smoke = OmegaConf.load(ROOT / "src/pvhdet/conf/experiment/smoke.yaml")
+    flat = []
+
+    def walk(node, prefix):
+        for key, value in node.items():
+            if key == "defaults":
+                continue
+            if OmegaConf.is_dict(value) and key != "synth":
+                walk(value, f"{prefix}{key}.")
+            else:
+                text = json.dumps(OmegaConf.to_container(value)) if OmegaConf.is_config(value) else ("null" if value is None else str(value))
+                flat.append(f"{prefix}{key}={text}")
+
+    walk(smoke, "")
+    return ["data=synthetic_ring", *flat, f"paths.data_dir={data_dir}", "test_after_fit=true"]
+
+
+@pytest.mark.parametrize("experiment,rows", [("ablation_fusion", 5), ("ablation_hull", 2)])
+def test_ablation_multirun_and_collector(experiment, rows, data_dir, tmp_path):
+    sweep = tmp_path / "sweep"
+    run(["fit", "-m", f"experiment={experiment}", *smoke_overrides(data_dir), f"hydra.sweep.dir={sweep}"], timeout=1500)
+    assert len(list(sweep.glob("*/metrics.json"))) == rows
+    proc = subprocess.run([sys.executable, str(ROOT / "experiments" / "collect.py"), str(sweep)], capture_output=True, text=True, check=True)
+    table = [line for line in proc.stdout.splitlines() if line.startswith("| ") and "MODA" not in line]
+    assert len(table) == rows
+    first = "Baseline" if experiment == "ablation_fusion" else "+VH"
+    assert table[0].startswith(f"| {first} |")
+    assert (sweep / "ablation.png").is_file() and (sweep / "tables.md").is_file()
+
+
+def test_notebook_runs_top_to_bottom(smoke_run, data_dir, tmp_path):
+    import nbformat
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(ROOT / "notebooks" / "inspect_heatmaps.ipynb", as_version=4)
+    os.environ.update(PVHDET_CKPT=str(smoke_run / "checkpoints" / "last.ckpt"), PVHDET_DATA_ROOT=str(data_dir / "smoke_ring"), PVHDET_FIG_DIR=str(tmp_path))
+    NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+    outputs = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
+    assert "mean per-frame MODA" in outputs
+    assert {p.name for p in tmp_path.glob("*.png")} >= {"views.png", "occupancy.png", "bev.png"}
+
+
+def test_training_learns(data_dir, tmp_path):
+    """A short real training run on a small synthetic rig beats the untrained model by far."""
+    common = [
+        "experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/learn_ring", "data.synth.frames=40",
+        "occupancy=pvh", "fusion=mult_concat", "callbacks.figures=null",
+    ]
+    run(["fit", *common, "trainer.max_epochs=0", f"hydra.run.dir={tmp_path / 'untrained'}"])
+    run(["fit", *common, "trainer.max_epochs=10", f"hydra.run.dir={tmp_path / 'trained'}"])
+    untrained = json.loads((tmp_path / "untrained" / "metrics.json").read_text())
+    trained = json.loads((tmp_path / "trained" / "metrics.json").read_text())
+    assert trained["moda"] > untrained["moda"] + 30, (untrained, trained)
+    assert trained["recall"] > 50
