@@ -1,0 +1,104 @@
+"""The per-frame sample: view-consistent augmentation, targets, splits, and read-back of synth data."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from pvhdet.data.augment import Augmentation
+from pvhdet.data.datamodule import MultiviewDataModule, split_frames
+from pvhdet.data.dataset import MultiviewFrames, TargetSpec
+from pvhdet.data.formats import WILDTRACK, load_index, resolve_layout
+from pvhdet.data.synthetic import synthesize
+from pvhdet.geometry import project_points
+
+
+@pytest.fixture(scope="module")
+def wild_synth(tmp_path_factory):
+    """Three frames of the synthetic Wildtrack rig at image_scale 0.25."""
+    out = tmp_path_factory.mktemp("synth") / "wild"
+    synthesize("wildtrack", out, frames=3, image_scale=0.25, workers=1, progress=False)
+    return out
+
+
+def test_synthetic_dataset_reads_through_both_layouts(wild_synth):
+    public = load_index(wild_synth, WILDTRACK)
+    generic = load_index(wild_synth, resolve_layout(wild_synth, "generic"))
+    assert public.frames == generic.frames == [0, 5, 10]
+    assert public.image_size == (270, 480)
+    np.testing.assert_allclose(public.cameras[3].pix_T_world, generic.cameras[3].pix_T_world)
+
+
+def feet_in_view(sample, v):
+    """Projected ground points (network pixels) of the people, and which are in front and inside."""
+    xy = sample["world_xy"][sample["world_mask"]].double()
+    xyz = torch.cat([xy, torch.zeros(len(xy), 1, dtype=torch.float64)], 1)
+    uv, w = project_points(sample["K"][v].double() @ sample["cam_T_world"][v].double(), xyz)
+    H, W = sample["images"].shape[-2:]
+    inside = (w > 0) & (uv[:, 0] >= 1) & (uv[:, 0] < W - 1) & (uv[:, 1] >= 1) & (uv[:, 1] < H - 1)
+    return uv, inside
+
+
+def test_augmented_views_stay_consistent_with_their_cameras(wild_synth):
+    """After random resize/crop, each projected foot lands on the person's transformed silhouette,
+    and the foot-target heatmap peaks there too: images, masks, targets and K moved together."""
+    index = load_index(wild_synth, WILDTRACK)
+    spec = TargetSpec(WILDTRACK.grid.with_cell(0.2), image_stride=4)
+    ds = MultiviewFrames(index, index.frames, (144, 256), spec, Augmentation((0.8, 1.2)), silhouette_source="rendered")
+    torch.manual_seed(3)
+    hits, total, peak_err = 0, 0, []
+    for i in range(len(ds)):
+        sample = ds[i]
+        for v in range(index.num_views):
+            uv, inside = feet_in_view(sample, v)
+            sil = sample["silhouettes"][v, 0]
+            foot_map = sample["img_foot_heatmap"][v, 0]
+            for (u, y), ok in zip(uv.numpy(), inside.numpy()):
+                if not ok:
+                    continue
+                r, c = int(round(y)), int(round(u))
+                patch = sil[max(r - 3, 0) : r + 2, max(c - 2, 0) : c + 3]  # feet are at the bottom of the mask
+                total += 1
+                hits += bool(patch.max() > 0.5)
+                fr, fc = (y + 0.5) / 4 - 0.5, (u + 0.5) / 4 - 0.5
+                win = foot_map[max(int(fr) - 2, 0) : int(fr) + 3, max(int(fc) - 2, 0) : int(fc) + 3]
+                peak_err.append(1.0 - float(win.max()))
+    assert total > 50
+    assert hits / total > 0.8, (hits, total)  # some feet are hidden by occluders or other people
+    assert np.median(peak_err) < 0.2  # a foot target peak (1.0) sits within a feature pixel or two
+
+
+def test_bev_targets_match_positions(wild_synth):
+    index = load_index(wild_synth, WILDTRACK)
+    bev = WILDTRACK.grid.with_cell(0.2)
+    ds = MultiviewFrames(index, index.frames, (144, 256), TargetSpec(bev))
+    sample = ds[1]
+    ann = index.annotation(5)
+    n = int(sample["world_mask"].sum())
+    assert n == len(ann)
+    peaks = set(map(tuple, torch.nonzero(sample["heatmap"][0] == 1.0).tolist()))
+    cells = {(int(np.floor((y + 9.0) / 0.2)), int(np.floor((x + 3.0) / 0.2))) for x, y in ann.xy}
+    assert peaks == cells
+    assert sample["images"].shape == (7, 3, 144, 256) and sample["images"].dtype == torch.float32
+
+
+def test_split_is_ordered_and_disjoint():
+    frames = list(range(0, 2000, 5))
+    train, val, test = split_frames(frames, 0.9, 0.1)
+    assert test == frames[360:] and len(val) == 36 and train + val == frames[:360]
+    train, val, test = split_frames(frames, 0.9, 0.0)
+    assert val == [] and len(train) == 360
+
+
+def test_datamodule_renders_and_loads(tmp_path):
+    dm = MultiviewDataModule(
+        root=str(tmp_path / "ring"), format="generic", num_views=3, input_size=(64, 112), bev_cell=0.4,
+        silhouettes="rendered", synth={"rig": "ring", "frames": 10, "image_scale": 0.1, "ring_cameras": 3, "workers": 1, "progress": False},
+    )
+    dm.prepare_data()
+    dm.setup("fit")
+    batch = next(iter(dm.train_dataloader()))
+    assert batch["images"].shape == (1, 3, 3, 64, 112) and batch["silhouettes"].shape == (1, 3, 1, 64, 112)
+    assert batch["heatmap"].shape == (1, 1, 30, 30)
+    assert len(dm.datasets["train"]) == 8 and len(dm.datasets["val"]) == 1 and len(dm.datasets["test"]) == 1
