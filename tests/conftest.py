@@ -28,3 +28,9 @@ def multiviewx_root() -> Path:
     if not root.is_dir():
         pytest.skip(f"real MultiviewX fixture not found at {root}")
     return root
+
+
+@pytest.fixture(scope="session")
+def data_dir(tmp_path_factory) -> Path:
+    """A data folder shared by the tests that render synthetic datasets through the CLI."""
+    return tmp_path_factory.mktemp("data")

@@ -1,9 +1,16 @@
-"""Shared test helpers: hand-made cameras."""
+"""Shared test helpers: hand-made cameras, running the CLI."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
+
 from pvhdet.geometry import Camera
+
+REPO = Path(__file__).resolve().parents[1]
 
 
 def look_at_camera(name: str, centre, target, f: float, size: tuple[int, int], depth_sign: int = 1) -> Camera:
@@ -22,3 +29,11 @@ def look_at_camera(name: str, centre, target, f: float, size: tuple[int, int], d
         R, t = -R, -t
     return Camera(name=name, K=K, R=R, t=t, image_size=size, depth_sign=depth_sign)
 
+
+
+def run_cli(args, check: bool = True, timeout: float = 900) -> subprocess.CompletedProcess:
+    """Run ``pvhdet <args>`` in a subprocess from the repository root; raise with its output on failure."""
+    proc = subprocess.run([sys.executable, "-m", "pvhdet.cli", *map(str, args)], capture_output=True, text=True, timeout=timeout, cwd=REPO)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"pvhdet {' '.join(map(str, args))} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
+    return proc

@@ -4,19 +4,10 @@ from __future__ import annotations
 
 import json
 import shutil
-import subprocess
-import sys
 
 import pytest
 
-PVHDET = [sys.executable, "-m", "pvhdet.cli"]
-
-
-def run(args, cwd=None, check=True):
-    proc = subprocess.run([*PVHDET, *args], capture_output=True, text=True, cwd=cwd, timeout=600)
-    if check and proc.returncode != 0:
-        raise AssertionError(f"pvhdet {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
-    return proc
+from helpers import run_cli as run
 
 
 def test_help_lists_subcommands():

@@ -8,6 +8,7 @@ stored at half that size, so every source has to scale the annotation boxes.
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -126,6 +127,15 @@ def build_dataset(root: Path, frames: int, people: int, seed: int = 0, images: b
 
 def png_files(root: Path, source: str) -> list[Path]:
     return sorted((root / "silhouettes" / source).rglob("*.png"))
+
+
+@pytest.fixture
+def one_thread():
+    """Single-threaded torch: on the shared 2-core machine, 2 threads are up to 10x slower under load."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
 
 
 @pytest.fixture(scope="module")
@@ -293,7 +303,7 @@ def test_coco_weights_offline_error_names_the_file(tmp_path, monkeypatch):
         maskrcnn.build_model(tmp_path / "nope.pth")
 
 
-def test_maskrcnn_round_trip_from_local_weights(tmp_path, weights_file):
+def test_maskrcnn_round_trip_from_local_weights(tmp_path, weights_file, one_thread):
     build_dataset(tmp_path, frames=3, people=3, seed=3)
     index = load_index(tmp_path, LAYOUT)
     kwargs = dict(weights=weights_file, score_threshold=0.0, **SMALL_MASKRCNN)
@@ -310,7 +320,7 @@ def test_maskrcnn_round_trip_from_local_weights(tmp_path, weights_file):
         assert np.abs(stored - expected).max() <= 1.0 / 255 + 1e-3
 
 
-def test_interrupted_run_resumes_without_corrupt_files(tmp_path, weights_file):
+def test_interrupted_run_resumes_without_corrupt_files(tmp_path, weights_file, one_thread):
     frames = 8
     build_dataset(tmp_path, frames=frames, people=2, seed=4)
     script = textwrap.dedent(
@@ -325,7 +335,8 @@ def test_interrupted_run_resumes_without_corrupt_files(tmp_path, weights_file):
     )
     log = tmp_path / "child.log"
     with open(log, "wb") as err:
-        proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.DEVNULL, stderr=err)
+        env = dict(os.environ, OMP_NUM_THREADS="1")
+        proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.DEVNULL, stderr=err, env=env)
     deadline = time.monotonic() + 90
     try:
         while len(png_files(tmp_path, "maskrcnn")) < 4 and proc.poll() is None and time.monotonic() < deadline:

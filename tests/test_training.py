@@ -12,20 +12,8 @@ from pathlib import Path
 import pytest
 from omegaconf import OmegaConf
 
-ROOT = Path(__file__).resolve().parents[1]
-PVHDET = [sys.executable, "-m", "pvhdet.cli"]
-
-
-def run(args, timeout=900):
-    proc = subprocess.run([*PVHDET, *args], capture_output=True, text=True, timeout=timeout, cwd=ROOT)
-    if proc.returncode != 0:
-        raise AssertionError(f"pvhdet {' '.join(map(str, args))} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
-    return proc
-
-
-@pytest.fixture(scope="session")
-def data_dir(tmp_path_factory) -> Path:
-    return tmp_path_factory.mktemp("data")
+from helpers import REPO as ROOT
+from helpers import run_cli as run
 
 
 @pytest.fixture(scope="session")

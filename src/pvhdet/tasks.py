@@ -35,11 +35,6 @@ def build_datamodule(cfg: DictConfig, needs_silhouettes: bool) -> MultiviewDataM
     if not needs_silhouettes and data_cfg.get("silhouettes"):
         log.info("occupancy=%s needs no silhouettes: not loading '%s'", cfg.occupancy._target_.rsplit(".", 1)[-1], data_cfg["silhouettes"])
         data_cfg["silhouettes"] = None
-    if data_cfg.get("mask_errors"):
-        from pvhdet.silhouettes.degrade import MaskErrorModel
-
-        spec = data_cfg["mask_errors"]
-        data_cfg["mask_errors"] = MaskErrorModel.preset(spec) if isinstance(spec, str) else MaskErrorModel(**spec)
     dm: MultiviewDataModule = hydra.utils.instantiate(data_cfg, _convert_="all")
     dm.prepare_data()
     dm.load()

@@ -57,7 +57,7 @@ class MultiviewDataModule(L.LightningDataModule):
         translation_noise_m: float = 0.0,
         augment: bool = True,
         silhouettes: str | None = None,
-        mask_errors=None,
+        mask_errors: str | dict | None = None,
         bev_sigma_cells: float = 1.0,
         image_sigma: float = 1.0,
         max_objects: int = 128,
@@ -112,6 +112,7 @@ class MultiviewDataModule(L.LightningDataModule):
         frames = index.frames[: self.max_frames] if self.max_frames else index.frames
         train, val, test = split_frames(frames, self.train_fraction, self.val_fraction)
         spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, 4, self.image_sigma, self.max_objects)
+        mask_errors = self.mask_error_model()
 
         def make(split: list[int], augment: bool) -> MultiviewFrames:
             return MultiviewFrames(
@@ -121,11 +122,24 @@ class MultiviewDataModule(L.LightningDataModule):
                 spec,
                 augmentation=self.augmentation if augment else None,
                 silhouette_source=self.silhouettes,
-                mask_errors=self.mask_errors,
+                mask_errors=mask_errors,
                 seed=self.seed,
             )
 
         self.datasets = {"train": make(train, True), "val": make(val or test, False), "test": make(test, False), "predict": make(frames, False)}
+
+    def mask_error_model(self):
+        """The configured silhouette error model (a preset name or MaskErrorModel fields), or None.
+
+        Preset pixel sizes are stated for 1080-row images and scaled to the stored mask height."""
+        if not self.mask_errors or self.silhouettes is None:
+            return None
+        from pvhdet.silhouettes.degrade import MaskErrorModel
+
+        if isinstance(self.mask_errors, str):
+            height = self.index.image_size[0] if self.index.image_size else self.index.layout.calibration_size[0]
+            return MaskErrorModel.preset(self.mask_errors, image_height=height, seed=self.seed)
+        return MaskErrorModel(**self.mask_errors)
 
     def _loader(self, split: str, shuffle: bool) -> DataLoader:
         return DataLoader(

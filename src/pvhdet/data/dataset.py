@@ -18,6 +18,7 @@ Shapes for V views and network input H x W (``M = max_objects``, BEV grid Y x X,
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import cv2
 import numpy as np
@@ -43,7 +44,11 @@ class TargetSpec:
 
 
 class MultiviewFrames(Dataset):
-    """Frames ``frames`` of ``index`` as network samples (see the module docstring for the dict)."""
+    """Frames ``frames`` of ``index`` as network samples (see the module docstring for the dict).
+
+    ``mask_errors`` (e.g. a :class:`~pvhdet.silhouettes.degrade.MaskErrorModel`) degrades each
+    stored silhouette given the people's boxes in mask pixels before the view transform.
+    """
 
     def __init__(
         self,
@@ -53,7 +58,7 @@ class MultiviewFrames(Dataset):
         targets: TargetSpec,
         augmentation: Augmentation | None = None,
         silhouette_source: str | None = None,
-        mask_errors=None,
+        mask_errors: Callable[[np.ndarray, np.ndarray, np.random.Generator], np.ndarray] | None = None,
         seed: int = 0,
     ) -> None:
         if index.image_paths is None:
