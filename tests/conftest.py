@@ -14,20 +14,21 @@ os.environ.setdefault("PVHDET_OFFLINE", "1")  # never try to download weights in
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "datasets"
 
 
+def shared_dataset(name: str) -> Path:
+    root = SHARED / name
+    if not root.is_dir():
+        pytest.skip(f"real {name} fixture not found at {root}")
+    return root
+
+
 @pytest.fixture(scope="session")
 def wildtrack_root() -> Path:
-    root = SHARED / "wildtrack"
-    if not root.is_dir():
-        pytest.skip(f"real Wildtrack fixture not found at {root}")
-    return root
+    return shared_dataset("wildtrack")
 
 
 @pytest.fixture(scope="session")
 def multiviewx_root() -> Path:
-    root = SHARED / "multiviewx"
-    if not root.is_dir():
-        pytest.skip(f"real MultiviewX fixture not found at {root}")
-    return root
+    return shared_dataset("multiviewx")
 
 
 @pytest.fixture(scope="session")

@@ -148,6 +148,7 @@ class MultiviewFrames(Dataset):
         index = self.index
         mask = read_mask(silhouette_path(index.root, index.layout, self.silhouette_source, view, frame), stored_size)
         if self.mask_errors is not None:
-            scale = np.array([stored_size[1], stored_size[0]] * 2) / np.array(index.layout.calibration_size[::-1] * 2)
-            mask = self.mask_errors(mask, calib_boxes * scale, rng)
+            from pvhdet.silhouettes.boxes import scale_boxes
+
+            mask = self.mask_errors(mask, scale_boxes(calib_boxes, index.layout.calibration_size, stored_size), rng)
         return tf.apply_image(mask.astype(np.float32), interpolation=cv2.INTER_AREA)
