@@ -53,3 +53,13 @@ def test_data_check_broken_dataset_prints_one_line(tmp_path, wildtrack_root):
     assert proc.returncode == 2
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and "00000000.json" in lines[0] and "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("content", [b"", b"not a zip at all", b"PK\x03\x04" + bytes(range(256)) * 4])
+def test_corrupt_checkpoint_prints_one_line(tmp_path, content):
+    ckpt = tmp_path / "broken.ckpt"
+    ckpt.write_bytes(content)
+    proc = run(["test", "experiment=smoke", f"ckpt_path={ckpt}", f"paths.data_dir={tmp_path}", f"hydra.run.dir={tmp_path / 'run'}"], check=False)
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert len(lines) == 1 and "broken.ckpt" in lines[0] and "Traceback" not in proc.stderr

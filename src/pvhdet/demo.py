@@ -17,8 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 from rich.console import Console
 from rich.table import Table
 
-from pvhdet.lit.module import PVHLitModule
-from pvhdet.tasks import build_datamodule, fit
+from pvhdet.tasks import build_datamodule, fit, load_checkpoint
 
 COLUMNS = ("moda", "modp", "precision", "recall")
 
@@ -76,7 +75,7 @@ def draw_figures(cfg: DictConfig, run_cfgs: dict[str, DictConfig], out: Path) ->
     for name, run_cfg in run_cfgs.items():
         ckpt = next((Path(run_cfg.paths.output_dir) / "checkpoints").glob("epoch*.ckpt"), None)
         ckpt = ckpt or Path(run_cfg.paths.output_dir) / "checkpoints" / "last.ckpt"
-        modules[name] = PVHLitModule.load_from_checkpoint(ckpt, map_location="cpu").eval()
+        modules[name] = load_checkpoint(ckpt).eval()
     dm = build_datamodule(run_cfgs[list(run_cfgs)[-1]], needs_silhouettes=True)
     dm.setup("test")
     test = dm.datasets["test"]

@@ -20,3 +20,11 @@ class DatasetError(PvhdetError, ValueError):
 
 class ConfigError(PvhdetError, ValueError):
     """A configuration value is inconsistent with the data or with another value."""
+
+
+class CheckpointError(PvhdetError):
+    """A checkpoint file cannot be read, or was not written by pvhdet."""
+
+    def __init__(self, path: Path | str, problem: str) -> None:
+        self.path = Path(path)
+        super().__init__(f"{self.path}: {problem}")

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import json
 import logging
+import pickle
+import zipfile
 from dataclasses import asdict
 from pathlib import Path
 
@@ -19,7 +21,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from pvhdet.data.datamodule import MultiviewDataModule
-from pvhdet.errors import ConfigError
+from pvhdet.errors import CheckpointError, ConfigError
 from pvhdet.lit.module import PVHLitModule
 
 log = logging.getLogger(__name__)
@@ -98,10 +100,18 @@ def read_metrics(out: Path) -> dict[str, float]:
     return json.loads(path.read_text()) if path.is_file() else {}
 
 
+def load_checkpoint(path: str | Path) -> PVHLitModule:
+    """A PVHLitModule from ``path``; CheckpointError (naming the file) when it is corrupt or foreign."""
+    try:
+        return PVHLitModule.load_from_checkpoint(path, map_location="cpu")
+    except (RuntimeError, EOFError, OSError, KeyError, TypeError, ValueError, pickle.UnpicklingError, zipfile.BadZipFile) as exc:
+        raise CheckpointError(path, f"not a readable pvhdet checkpoint ({exc.__class__.__name__}: {str(exc)[:200]})") from None
+
+
 def load_module(cfg: DictConfig) -> tuple[PVHLitModule, MultiviewDataModule]:
     """The checkpoint's module and a DataModule from ``cfg.data`` checked against its grid."""
     ckpt = resolve_ckpt(cfg, required=True)
-    module = PVHLitModule.load_from_checkpoint(ckpt, map_location="cpu")
+    module = load_checkpoint(ckpt)
     uses_sil = module.net.needs_silhouettes
     dm = build_datamodule(cfg, uses_sil)
     if asdict(dm.bev_grid) != {**module.hparams.bev, "origin": tuple(module.hparams.bev["origin"])}:
