@@ -67,16 +67,22 @@ def build_trainer(cfg: DictConfig) -> L.Trainer:
 
 
 def resolve_ckpt(cfg: DictConfig, required: bool) -> str | None:
-    """``ckpt_path`` as a file path; ``last`` means this run folder's checkpoints/last.ckpt."""
+    """``ckpt_path`` as a file path. ``last`` means the newest of this run folder's
+    ``checkpoints/last.ckpt`` (end of epoch) and ``checkpoints/last-step.ckpt`` (every N steps)."""
     ckpt = cfg.get("ckpt_path")
     if ckpt is None:
         if required:
             raise ConfigError(f"`pvhdet {cfg.task_name}` needs ckpt_path=<file.ckpt>")
         return None
-    path = output_dir(cfg) / "checkpoints" / "last.ckpt" if ckpt == "last" else Path(ckpt)
-    if not path.is_file():
-        raise ConfigError(f"checkpoint not found: {path}")
-    return str(path)
+    if ckpt == "last":
+        folder = output_dir(cfg) / "checkpoints"
+        candidates = [p for p in (folder / "last.ckpt", folder / "last-step.ckpt") if p.is_file()]
+        if not candidates:
+            raise ConfigError(f"ckpt_path=last: no last.ckpt or last-step.ckpt in {folder} (give hydra.run.dir=<the run to resume>)")
+        return str(max(candidates, key=lambda p: p.stat().st_mtime))
+    if not Path(ckpt).is_file():
+        raise ConfigError(f"checkpoint not found: {ckpt}")
+    return str(ckpt)
 
 
 def fit(cfg: DictConfig) -> dict[str, float]:

@@ -7,6 +7,14 @@ model_checkpoint:
   save_top_k: 1
   filename: "epoch{epoch:03d}-moda{val/moda:.1f}"
   auto_insert_metric_name: false
+step_checkpoint:   # a long epoch killed mid-way loses at most this many steps (resume: ckpt_path=last)
+  _target_: lightning.pytorch.callbacks.ModelCheckpoint
+  dirpath: ${paths.output_dir}/checkpoints
+  filename: last-step
+  every_n_train_steps: 100
+  save_top_k: 1
+  monitor: null
+  enable_version_counter: false
 on_exception:
   _target_: lightning.pytorch.callbacks.OnExceptionCheckpoint
   dirpath: ${paths.output_dir}/checkpoints
