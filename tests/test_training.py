@@ -52,20 +52,24 @@ def test_predict_writes_detections(smoke_run, data_dir, tmp_path):
 
 def smoke_overrides(data_dir: Path) -> list[str]:
     """experiment=smoke's settings as overrides, so an ablation experiment runs at smoke size."""
-    smoke = OmegaConf.load(ROOT / "src/pvhdet/conf/experiment/smoke.yaml")
+    smoke = OmegaConf.to_container(OmegaConf.load(ROOT / "src/pvhdet/conf/experiment/smoke.yaml"), resolve=False)
     flat = []
 
-    def walk(node, prefix):
+    def hydra_value(value) -> str:  # Hydra's override grammar: {k:v,...}, [a,b], null, true
+        if isinstance(value, dict):
+            return "{" + ",".join(f"{k}:{hydra_value(v)}" for k, v in value.items()) + "}"
+        if isinstance(value, list):
+            return "[" + ",".join(hydra_value(v) for v in value) + "]"
+        return "null" if value is None else str(value).lower() if isinstance(value, bool) else str(value)
+
+    def walk(node: dict, prefix: str) -> None:
         for key, value in node.items():
-            if key == "defaults":
-                continue
-            if OmegaConf.is_dict(value) and key != "synth":
+            if isinstance(value, dict):
                 walk(value, f"{prefix}{key}.")
             else:
-                text = json.dumps(OmegaConf.to_container(value)) if OmegaConf.is_config(value) else ("null" if value is None else str(value))
-                flat.append(f"{prefix}{key}={text}")
+                flat.append(f"++{prefix}{key}={hydra_value(value)}")  # ++: set, adding the key if new
 
-    walk(smoke, "")
+    walk({k: v for k, v in smoke.items() if k != "defaults"}, "")
     return ["data=synthetic_ring", *flat, f"paths.data_dir={data_dir}", "test_after_fit=true"]
 
 

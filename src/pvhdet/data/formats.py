@@ -67,8 +67,12 @@ class Layout:
         path = Path(path)
         try:
             spec = yaml.safe_load(path.read_text())
-        except (OSError, yaml.YAMLError) as exc:
-            raise DatasetError(path, f"cannot read YAML ({exc.__class__.__name__}: {exc})") from None
+        # Besides YAMLError, PyYAML's constructors raise ValueError / KeyError / IndexError /
+        # AttributeError on bad explicitly tagged scalars ("!!int x", "!!bool x", "!!timestamp x",
+        # "2001-13-45") and RecursionError on deep nesting; UnicodeDecodeError is a ValueError.
+        except (OSError, ValueError, KeyError, IndexError, AttributeError, RecursionError, yaml.YAMLError) as exc:
+            problem = " ".join(f"{exc.__class__.__name__}: {exc}".split())  # one line
+            raise DatasetError(path, f"cannot read YAML ({problem})") from None
         if not isinstance(spec, dict):
             raise DatasetError(path, "expected a mapping at top level")
         try:
@@ -93,7 +97,7 @@ class Layout:
                 image_digits=int(spec.get("image_digits", 8)),
                 image_ext="." + str(spec.get("image_ext", "png")).lstrip("."),
             )
-        except (KeyError, TypeError, ValueError, IndexError) as exc:
+        except (KeyError, TypeError, ValueError, IndexError, OverflowError) as exc:  # OverflowError: int(.inf)
             raise DatasetError(path, f"malformed dataset.yaml: missing or bad key ({exc!r})") from None
         layout.validate(path)
         return layout
@@ -108,6 +112,8 @@ class Layout:
             raise DatasetError(source, f"depth_sign must be 1, -1 or auto, got {self.depth_sign!r}")
         if len(self.camera_names) == 0 or len(self.camera_names) != len(self.image_dirs):
             raise DatasetError(source, "cameras: need at least one, each with a name and an image folder")
+        if not all(s > 0 for s in self.calibration_size):  # image checks divide by it
+            raise DatasetError(source, f"calibration_size must be a positive (H, W), got {list(self.calibration_size)}")
         if self.grid.nx < 1 or self.grid.ny < 1 or not self.grid.cell > 0:
             raise DatasetError(source, f"grid: bad shape/cell {self.grid}")
 
@@ -194,6 +200,23 @@ def _parse_xml(path: Path) -> ET.Element:
         raise DatasetError(path, f"malformed XML ({exc})") from None
 
 
+def _check_matrix_header(path: Path, node: ET.Element, size: int) -> None:
+    """An ``opencv-matrix`` node must declare ``size`` elements before OpenCV reads it.
+
+    OpenCV trusts ``rows`` / ``cols``: negative ones corrupt its heap and abort the process.
+    """
+    fields = {k: [(e.text or "").strip() for e in node.findall(k)] for k in ("rows", "cols", "dt", "data")}
+    if any(len(v) != 1 for v in fields.values()):
+        raise DatasetError(path, f"<{node.tag}> needs exactly one <rows>, <cols>, <dt> and <data>")
+    (rows,), (cols,), (dt,) = fields["rows"], fields["cols"], fields["dt"]
+    match = re.fullmatch(r"([1-4]?)[a-zA-Z]", dt)
+    if not (re.fullmatch(r"[0-9]{1,6}", rows) and re.fullmatch(r"[0-9]{1,6}", cols) and match):
+        raise DatasetError(path, f"<{node.tag}> has a malformed header: rows={rows!r}, cols={cols!r}, dt={dt!r}")
+    count = int(rows) * int(cols) * int(match.group(1) or 1)
+    if count != size:
+        raise DatasetError(path, f"<{node.tag}> is declared {rows} x {cols} ({dt}), {count} numbers, expected {size}")
+
+
 def read_xml_array(path: Path, key: str, size: int) -> np.ndarray:
     """Read node ``key`` of an OpenCV storage file as ``size`` finite float64 numbers.
 
@@ -205,11 +228,13 @@ def read_xml_array(path: Path, key: str, size: int) -> np.ndarray:
     if node is None:
         raise DatasetError(path, f"no <{key}> node")
     if node.get("type_id") == "opencv-matrix":
-        storage = cv2.FileStorage(str(path), cv2.FILE_STORAGE_READ)
+        _check_matrix_header(path, node, size)
+        storage = cv2.FileStorage()  # open() raises cv2.error; the constructor turns it into SystemError
         try:
+            storage.open(str(path), cv2.FILE_STORAGE_READ)
             mat = storage.getNode(key).mat()
         except cv2.error as exc:
-            raise DatasetError(path, f"<{key}> is not a readable opencv-matrix ({exc})") from None
+            raise DatasetError(path, f"<{key}> is not a readable opencv-matrix ({' '.join(str(exc).split())})") from None
         finally:
             storage.release()
         if mat is None:
@@ -239,6 +264,8 @@ def read_camera(root: Path, layout: Layout, view: int) -> Camera:
     rvec = read_xml_array(extr, "rvec", 3)
     tvec = read_xml_array(extr, "tvec", 3) * layout.metres_per_unit
     R, _ = cv2.Rodrigues(rvec)
+    if not np.isfinite(R).all():  # |rvec| beyond ~1e154 overflows inside Rodrigues
+        raise DatasetError(extr, f"rvec {rvec.tolist()} is not a usable rotation vector (rotation matrix is not finite)")
     return Camera(name=name, K=K, R=R, t=tvec, image_size=layout.calibration_size, depth_sign=layout.depth_sign or 1)
 
 
@@ -290,7 +317,7 @@ def read_annotation(path: Path, layout: Layout, frame: int) -> FrameAnnotation:
     path = Path(path)
     try:
         people = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:  # RecursionError: deep nesting
         raise DatasetError(path, f"cannot read annotation JSON ({exc.__class__.__name__}: {exc})") from None
     if not isinstance(people, list):
         raise DatasetError(path, "expected a JSON list of people")
@@ -298,8 +325,8 @@ def read_annotation(path: Path, layout: Layout, frame: int) -> FrameAnnotation:
     pids, pos, boxes = [], [], np.full((len(people), V, 4), np.nan)
     for n, person in enumerate(people):
         try:
-            pids.append(int(person["personID"]))
-            pos.append(int(person["positionID"]))
+            pids.append(np.int64(int(person["personID"])))  # OverflowError beyond 64 bits
+            pos.append(np.int64(int(person["positionID"])))
             views = person["views"]
             if len(views) != V:
                 raise DatasetError(path, f"person {n} has {len(views)} views but the rig has {V} cameras (camera count mismatch)")

@@ -1,10 +1,9 @@
+# Run folders: outputs/<subcommand>/<date_time>; multirun jobs: multirun/<subcommand>/<date_time>/<job number>
+# (each job's .hydra/overrides.yaml and config.yaml say what it ran; experiments/collect.py reads them).
 run:
   dir: outputs/${task_name}/${now:%Y-%m-%d_%H-%M-%S}
 sweep:
   dir: multirun/${task_name}/${now:%Y-%m-%d_%H-%M-%S}
-  subdir: ${hydra.job.num}_${hydra.job.override_dirname}
+  subdir: ${hydra.job.num}
 job:
   chdir: false
-  config:
-    override_dirname:
-      exclude_keys: [experiment, paths.data_dir, hydra.run.dir, hydra.sweep.dir, task_name]

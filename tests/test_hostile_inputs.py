@@ -1,0 +1,542 @@
+"""Hostile inputs: randomly corrupted dataset files end in pvhdet's own errors, never a raw traceback.
+
+Each property takes a real file (Wildtrack / MultiviewX calibrations and annotations, MultiviewX
+JPEG frames) or a valid file written by the package, corrupts it at random, and runs the reader.
+Every example must either succeed (the corruption was harmless, and the result is still sane) or
+raise :class:`DatasetError` whose ``.path`` is the corrupted file. Any other exception (cv2.error,
+OverflowError, RecursionError, UnicodeDecodeError, ZeroDivisionError, a bare ValueError...) fails.
+
+========================  ==================================================  ============
+suite                     reader                                              max_examples
+========================  ==================================================  ============
+calibration XML           load_index -> read_camera -> read_xml_array         60
+annotation JSON           check_dataset -> read_annotation                    60
+dataset.yaml              resolve_layout(root, "generic") -> Layout.from_yaml 40
+image files               check_dataset -> image_size_of, check_image_size    30
+mask files                read_mask                                           30
+reference result files    read_reference                                      40
+CLI end to end            pvhdet data-check (4 fixed cases, no hypothesis)    --
+========================  ==================================================  ============
+
+Checkpoint files are covered elsewhere (tests/test_cli.py).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import re
+import shutil
+import struct
+import zlib
+from collections.abc import Callable
+from pathlib import Path
+from typing import TypeVar
+
+import cv2
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from helpers import run_cli
+from pvhdet.data.check import check_dataset
+from pvhdet.data.formats import MULTIVIEWX, WILDTRACK, Layout, load_index, resolve_layout
+from pvhdet.errors import DatasetError
+from pvhdet.metrics.reference import read_reference
+from pvhdet.silhouettes.store import read_mask, write_mask_atomic
+
+T = TypeVar("T")
+
+
+def hostile(n: int):
+    """Hypothesis settings of these suites: ``n`` examples, no deadline, files in tmp_path reused."""
+    return settings(
+        max_examples=n,
+        deadline=None,
+        database=None,  # no .hypothesis/ folder in the working tree
+        suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+    )
+
+
+def succeeds_or_names(path: Path, call: Callable[[], T]) -> T | None:
+    """``call()``'s result, or None when it raised DatasetError naming ``path`` (anything else propagates)."""
+    try:
+        return call()
+    except DatasetError as exc:
+        assert exc.path.resolve() == path.resolve(), f"error names {exc.path}, but {path} was corrupted: {exc}"
+        assert path.name in str(exc) and exc.problem.strip()
+        assert "\n" not in str(exc), f"the CLI prints errors as one line: {str(exc)!r}"
+        return None
+
+
+# --------------------------------------------------------------------------------------------
+# Small writable copies of the real fixtures
+
+
+def copy_file(src: Path, dst: Path) -> None:
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(src, dst)
+    dst.chmod(0o644)  # the fixtures are read-only
+
+
+def calibration_files(root: Path, layout: Layout) -> list[Path]:
+    calib = root / "calibrations"
+    return [
+        path
+        for name in layout.camera_names
+        for path in (calib / layout.intrinsic_dir / f"intr_{name}.xml", calib / "extrinsic" / f"extr_{name}.xml")
+    ]
+
+
+def small_copy(src: Path, dst: Path, layout: Layout, frames: list[int], image_frames: list[int] = ()) -> Path:
+    """Calibrations, the annotations of ``frames`` and the JPEG frames ``image_frames`` of ``src``."""
+    for path in calibration_files(src, layout):
+        copy_file(path, dst / path.relative_to(src))
+    for frame in frames:
+        name = Path("annotations_positions") / layout.annotation_name(frame)
+        copy_file(src / name, dst / name)
+    for frame in image_frames:
+        for d in layout.image_dirs:
+            name = Path("Image_subsets") / d / f"{frame:0{layout.image_digits}d}.jpg"
+            copy_file(src / name, dst / name)
+    return dst
+
+
+# --------------------------------------------------------------------------------------------
+# Corruptions
+
+
+ODD_BYTES = st.sampled_from([b"\xff\xfe", b"\x80", b"\x00", b"\xc3\x28", b"\xed\xa0\x80", b"\t", b"<", b"&"])
+
+
+@st.composite
+def byte_edit(draw, data: bytes) -> bytes:
+    """Truncate, delete / duplicate / swap characters, inject random (often non-UTF-8) bytes, or empty."""
+    op = draw(st.sampled_from(["truncate", "delete", "duplicate", "swap", "inject", "empty"]))
+    if op == "empty" or not data:
+        return b""
+    i = draw(st.integers(0, len(data) - 1))
+    j = draw(st.integers(i, min(len(data), i + 16)))
+    if op == "truncate":
+        return data[:i]
+    if op == "delete":
+        return data[:i] + data[j:]
+    if op == "duplicate":
+        return data[:j] + data[i:j] + data[j:]
+    if op == "swap":
+        out = bytearray(data)
+        k = draw(st.integers(0, len(data) - 1))
+        out[i], out[k] = out[k], out[i]
+        return bytes(out)
+    return data[:i] + draw(st.binary(min_size=1, max_size=8) | ODD_BYTES) + data[i:]
+
+
+NUMBER = re.compile(rb"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?")
+ELEMENT = re.compile(rb"<(\w+)[^>]*>.*?</\1>\s*", re.S)
+BAD_NUMBERS = st.sampled_from(
+    [b"abc", b"nan", b"NaN", b"inf", b"-inf", b"1e999", b"1e308", b"-1e308", b"1e200", b"1e-320", b"0", b"-0", b"",
+     b"0x10", b"1,5", b"9" * 400, b"--1", b"1e"]
+) | st.floats().map(lambda f: repr(f).encode())
+MATRIX_HEADER = {
+    b"rows": [b"-1", b"0", b"1", b"2", b"4", b"9", b"2147483648", b"x", b""],
+    b"cols": [b"-1", b"0", b"1", b"3", b"9", b"99999999", b"1.5", b""],
+    b"dt": [b"f", b"u", b"i", b"c", b"2d", b"3d", b"zz", b""],
+}
+
+
+@st.composite
+def xml_edit(draw, data: bytes) -> bytes:
+    """Replace a number, drop an element, or change an opencv-matrix's rows / cols / dt."""
+    op = draw(st.sampled_from(["number", "drop_node", "matrix_header"]))
+    if op == "number":
+        spans = [m.span() for m in NUMBER.finditer(data)]
+        if spans:
+            a, b = draw(st.sampled_from(spans))
+            return data[:a] + draw(BAD_NUMBERS) + data[b:]
+    elif op == "drop_node":
+        spans = [m.span() for m in ELEMENT.finditer(data)]
+        spans += [m.span() for m in ELEMENT.finditer(data, data.find(b">", data.find(b"<opencv_storage")) + 1)]
+        if spans:
+            a, b = draw(st.sampled_from(spans))
+            return data[:a] + data[b:]
+    else:
+        tag = draw(st.sampled_from(sorted(MATRIX_HEADER)))
+        value = draw(st.sampled_from(MATRIX_HEADER[tag]))
+        return re.sub(rb"<%s>[^<]*</%s>" % (tag, tag), b"<%s>%s</%s>" % (tag, value, tag), data, count=1)
+    return data
+
+
+@st.composite
+def corrupted_xml(draw, data: bytes) -> bytes:
+    for _ in range(draw(st.integers(1, 3))):
+        data = draw(st.one_of(byte_edit(data), xml_edit(data)))
+    return data
+
+
+HOSTILE_VALUES = st.one_of(
+    st.text(max_size=4),
+    st.none(),
+    st.booleans(),
+    st.lists(st.integers(-3, 3), max_size=3),
+    st.dictionaries(st.text(max_size=2), st.integers(-3, 3), max_size=2),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.integers(-(2**70), 2**70),
+    st.sampled_from([-1, 0, 10**30, -(10**30), 2**63, 2**63 - 1, 10**400, "7", "nan", "1e999", "-1", [], {}]),
+)
+
+
+def key_paths(obj) -> list[tuple]:
+    """Every key / index path into nested lists and dicts (the empty path is the whole object)."""
+    out: list[tuple] = [()]
+    items = obj.items() if isinstance(obj, dict) else enumerate(obj) if isinstance(obj, list) else ()
+    for key, value in items:
+        out += [(key, *rest) for rest in key_paths(value)]
+    return out
+
+
+@st.composite
+def mutated_tree(draw, obj, max_edits: int = 3):
+    """``obj`` (JSON / YAML data) with values replaced by hostile ones, keys deleted, list items added."""
+    obj = copy.deepcopy(obj)
+    for _ in range(draw(st.integers(1, max_edits))):
+        path = draw(st.sampled_from(key_paths(obj)))
+        if not path:
+            obj = draw(HOSTILE_VALUES | st.builds(lambda o: {"data": o}, st.just(obj)))
+            continue
+        *parent_path, key = path
+        parent = obj
+        for k in parent_path:
+            parent = parent[k]
+        op = draw(st.sampled_from(["set", "delete", "append"]))
+        if op == "set":
+            parent[key] = draw(HOSTILE_VALUES)
+        elif op == "delete":
+            del parent[key]
+        elif isinstance(parent, list):  # an extra person / view / coordinate
+            parent.append(copy.deepcopy(parent[key]) if draw(st.booleans()) else draw(HOSTILE_VALUES))
+        else:
+            parent[draw(st.text(min_size=1, max_size=6))] = draw(HOSTILE_VALUES)
+    return obj
+
+
+@st.composite
+def wrapped_bytes(draw, data: bytes) -> bytes:
+    """``data`` unchanged, byte-edited, or nested inside up to 100000 brackets."""
+    op = draw(st.sampled_from(["none", "bytes", "nest"]))
+    if op == "bytes":
+        return draw(byte_edit(data))
+    if op == "nest":
+        depth = draw(st.sampled_from([1, 50, 5000, 100_000]))
+        return b"[" * depth + data + b"]" * depth
+    return data
+
+
+# --------------------------------------------------------------------------------------------
+# 1. Calibration XML
+
+
+@pytest.fixture
+def calibrated_copies(tmp_path, wildtrack_root, multiviewx_root) -> dict[str, tuple[Path, Layout]]:
+    """Wildtrack (plain-text extrinsics) and MultiviewX (opencv-matrix) calibrations + one annotation."""
+    return {
+        "wildtrack": (small_copy(wildtrack_root, tmp_path / "wildtrack", WILDTRACK, [0]), WILDTRACK),
+        "multiviewx": (small_copy(multiviewx_root, tmp_path / "multiviewx", MULTIVIEWX, [1]), MULTIVIEWX),
+    }
+
+
+@hostile(60)
+@given(data=st.data())
+def test_corrupted_calibration_xml_is_reported_with_its_file(calibrated_copies, data):
+    root, layout = calibrated_copies[data.draw(st.sampled_from(sorted(calibrated_copies)), label="dataset")]
+    target = data.draw(st.sampled_from(calibration_files(root, layout)), label="file")
+    original = target.read_bytes()
+    target.write_bytes(data.draw(corrupted_xml(original), label="content"))
+    try:
+        index = succeeds_or_names(target, lambda: load_index(root, layout))
+    finally:
+        target.write_bytes(original)
+    if index is not None:  # a harmless corruption: the cameras must still be usable
+        for cam in index.cameras:
+            assert np.isfinite(cam.K).all() and np.isfinite(cam.R).all() and np.isfinite(cam.t).all(), cam
+            assert cam.K[0, 0] > 0 and cam.K[1, 1] > 0 and cam.K[2, 2] == pytest.approx(1.0)
+            np.testing.assert_allclose(cam.R @ cam.R.T, np.eye(3), atol=1e-6)
+
+
+@pytest.mark.parametrize("value", ["1e200", "-1e308"])
+def test_overflowing_rotation_vector_is_reported(calibrated_copies, value):
+    """A finite but huge rvec makes Rodrigues return NaN: rare for the random search, so pinned here."""
+    root, layout = calibrated_copies["wildtrack"]
+    target = root / "calibrations" / "extrinsic" / "extr_CVLab2.xml"
+    target.write_text(target.read_text().replace("0.6167870163917542", value))
+    with pytest.raises(DatasetError, match="rvec") as info:
+        load_index(root, layout)
+    assert info.value.path == target
+
+
+# --------------------------------------------------------------------------------------------
+# 2. Annotation JSON
+
+
+@pytest.fixture
+def annotated_copy(tmp_path, wildtrack_root) -> Path:
+    return small_copy(wildtrack_root, tmp_path / "wildtrack", WILDTRACK, [0, 5])
+
+
+@hostile(60)
+@given(data=st.data())
+def test_corrupted_annotation_json_is_reported_with_its_file(annotated_copy, data):
+    target = data.draw(st.sampled_from(sorted((annotated_copy / "annotations_positions").iterdir())), label="file")
+    original = target.read_bytes()
+    people = data.draw(mutated_tree(json.loads(original)), label="people")
+    target.write_bytes(data.draw(wrapped_bytes(json.dumps(people).encode()), label="content"))
+    try:
+        report = succeeds_or_names(target, lambda: check_dataset(annotated_copy, WILDTRACK))
+    finally:
+        target.write_bytes(original)
+    if report is not None:
+        assert report.frames == 2 and all(c.people >= 0 for c in report.cameras)
+
+
+def test_unmutated_annotations_pass(annotated_copy):
+    """The property above is not vacuous: the untouched copy checks clean."""
+    report = check_dataset(annotated_copy, WILDTRACK)
+    assert report.frames == 2 and report.people > 0
+
+
+# --------------------------------------------------------------------------------------------
+# 3. dataset.yaml
+
+
+YAML_FRAGMENTS = st.sampled_from(
+    ["2001-13-45", "2001-02-29", ".inf", "-.inf", ".nan", "~", "!!int abc", "!!float x", "!!binary '***'", "0o99",
+     "*undefined", "&a [*a]", "!!python/object:os.system x", "{a: 1", "[1, 2", "'unterminated", "\t1", "yes", "1e999",
+     "[0, 0]", "[-1080, 1920]", "[[1, 2]]", "{x: 1}", "!!set {a, b}", "? [1]\n: 2", "!!bool x", "!!int", "!!timestamp x"]
+) | st.text(max_size=6)
+
+
+@st.composite
+def yaml_line_edit(draw, text: str) -> str:
+    """Replace one ``key: value`` value by a raw YAML fragment, or indent a line with a tab."""
+    lines = text.splitlines()
+    n = draw(st.integers(0, len(lines) - 1))
+    if draw(st.booleans()) and ":" in lines[n]:
+        key = lines[n].split(":", 1)[0]
+        lines[n] = f"{key}: {draw(YAML_FRAGMENTS)}"
+    else:
+        lines[n] = "\t" + lines[n]
+    return "\n".join(lines)
+
+
+YAML_DOCUMENTS = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=5),
+    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=5), inner, max_size=3),
+    max_leaves=8,
+).map(yaml.safe_dump)
+
+
+@hostile(40)
+@given(data=st.data())
+def test_corrupted_dataset_yaml_is_reported_with_its_file(tmp_path, data):
+    target = tmp_path / "dataset.yaml"
+    WILDTRACK.to_yaml(target)
+    valid = yaml.safe_load(target.read_text())
+    op = data.draw(st.sampled_from(["tree", "line", "bytes", "random"]), label="op")
+    if op == "tree":
+        content = yaml.safe_dump(data.draw(mutated_tree(valid), label="spec")).encode()
+    elif op == "line":
+        content = data.draw(yaml_line_edit(yaml.safe_dump(valid, sort_keys=False)), label="text").encode()
+    elif op == "bytes":
+        content = data.draw(byte_edit(target.read_bytes()) | wrapped_bytes(target.read_bytes()), label="bytes")
+    else:
+        content = data.draw(YAML_DOCUMENTS.map(str.encode) | st.binary(max_size=64) | st.text(max_size=40).map(str.encode))
+    target.write_bytes(content)
+    layout = succeeds_or_names(target, lambda: resolve_layout(tmp_path, "generic"))
+    if layout is not None:  # everything later code divides by or indexes with is usable
+        assert layout.num_views >= 1 and len(layout.image_dirs) == layout.num_views
+        assert layout.grid.nx >= 1 and layout.grid.ny >= 1 and layout.grid.cell > 0
+        assert all(isinstance(s, int) and s > 0 for s in layout.calibration_size), layout.calibration_size
+        assert layout.unit in ("m", "cm", "mm") and layout.depth_sign in (None, 1, -1)
+
+
+# --------------------------------------------------------------------------------------------
+# 4. Image and mask files
+
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+MAGIC = [PNG_SIGNATURE, b"\xff\xd8\xff\xe0", b"BM", b"GIF89a", b"II*\x00", b"MM\x00*", b"P5\n", b"P6\n",
+         b"RIFF\x00\x00\x00\x00WEBPVP8 ", b"\x00\x00\x01\x00", b"8BPS", b"DDS ", b"\x00\x00\x00\x0cjP  "]
+
+
+def png_chunk(kind: bytes, payload: bytes) -> bytes:
+    return struct.pack(">I", len(payload)) + kind + payload + struct.pack(">I", zlib.crc32(kind + payload))
+
+
+@st.composite
+def crafted_png(draw) -> bytes:
+    """A PNG with valid chunk structure (correct CRCs) but hostile dimensions, pixel format or data."""
+    side = st.sampled_from([0, 1, 6, 8, 54, 96, 1080, 1920, 2**31 - 1, 2**32 - 1])
+    ihdr = struct.pack(
+        ">IIBBBBB", draw(side), draw(side), draw(st.sampled_from([0, 1, 3, 8, 16])), draw(st.sampled_from([0, 2, 3, 4, 5, 6])),
+        draw(st.integers(0, 1)), draw(st.integers(0, 1)), draw(st.integers(0, 2)),
+    )
+    body = draw(st.binary(max_size=64))
+    idat = zlib.compress(body) if draw(st.booleans()) else body
+    return PNG_SIGNATURE + png_chunk(b"IHDR", ihdr) + png_chunk(b"IDAT", idat) + png_chunk(b"IEND", b"")
+
+
+@st.composite
+def encoded_image(draw, aspect_of: tuple[int, int] | None) -> bytes:
+    """A valid PNG / JPEG / BMP of random size, with an aspect ratio far from ``aspect_of`` (H, W) if given."""
+    h, w = draw(st.tuples(st.integers(1, 48), st.integers(1, 48)))
+    if aspect_of is not None and abs((w / h) / (aspect_of[1] / aspect_of[0]) - 1) < 0.05:
+        w += w // 2 + 1  # >= 1.5x wider: certainly another aspect ratio
+    channels = draw(st.sampled_from([1, 3]))
+    pixels = np.random.default_rng(draw(st.integers(0, 99))).integers(0, 256, (h, w, channels), dtype=np.uint8)
+    ok, buf = cv2.imencode(draw(st.sampled_from([".png", ".jpg", ".bmp"])), pixels)
+    assert ok
+    return buf.tobytes()
+
+
+@st.composite
+def corrupted_image(draw, data: bytes, aspect_of: tuple[int, int] | None) -> bytes:
+    op = draw(st.sampled_from(["bytes", "truncate", "random", "magic", "header", "png", "other"]))
+    if op == "bytes":
+        return draw(byte_edit(data))
+    if op == "truncate":
+        return data[: draw(st.integers(0, min(len(data), 4096)) | st.integers(0, len(data)))]
+    if op == "random":
+        return draw(st.binary(max_size=256))
+    if op == "magic":
+        return draw(st.sampled_from(MAGIC)) + draw(st.binary(max_size=256))
+    if op == "header":  # overwrite a few bytes inside the header
+        out = bytearray(data)
+        for _ in range(draw(st.integers(1, 4))):
+            out[draw(st.integers(0, min(len(out), 1024) - 1))] = draw(st.integers(0, 255))
+        return bytes(out)
+    if op == "png":
+        return draw(crafted_png())
+    return draw(encoded_image(aspect_of))
+
+
+@pytest.fixture
+def imaged_copy(tmp_path, multiviewx_root) -> Path:
+    """MultiviewX calibrations, annotations 1..3 and the real 1920x1080 JPEG frames 1..3 of all 6 cameras."""
+    return small_copy(multiviewx_root, tmp_path / "multiviewx", MULTIVIEWX, [1, 2, 3], [1, 2, 3])
+
+
+@hostile(30)
+@given(data=st.data())
+def test_corrupted_image_is_reported_with_its_file(imaged_copy, data):
+    images = sorted((imaged_copy / "Image_subsets").glob("C*/*.jpg"))
+    target = data.draw(st.sampled_from(images), label="file")
+    original = target.read_bytes()
+    target.write_bytes(data.draw(corrupted_image(original, MULTIVIEWX.calibration_size), label="content"))
+    first = imaged_copy / "Image_subsets" / "C1" / "0001.jpg"  # sets the dataset's image size
+    try:
+        report = check_dataset(imaged_copy, MULTIVIEWX)
+    except DatasetError as exc:
+        if exc.path != target:  # an image of the right aspect ratio but another size, checked first,
+            # is reported at the next image: the message then gives both sizes
+            assert target == first and "differs from the dataset's" in exc.problem, exc
+        else:
+            assert target.name in str(exc) and "\n" not in str(exc)
+        report = None
+    finally:
+        target.write_bytes(original)
+    if report is not None:
+        assert report.images_checked == len(images) == 18
+
+
+def test_unmodified_images_pass(imaged_copy):
+    report = check_dataset(imaged_copy, MULTIVIEWX)
+    assert report.images_checked == 18 and report.index.image_size == (1080, 1920)
+
+
+MASK_SIZE = (6, 8)
+
+
+def mask_variant(kind: str) -> bytes:
+    """A well-formed PNG that is not an 8-bit single-channel 6 x 8 mask."""
+    pixels = {"rgb": np.zeros((*MASK_SIZE, 3), np.uint8), "16bit": np.zeros(MASK_SIZE, np.uint16), "size": np.zeros((8, 6), np.uint8)}
+    return cv2.imencode(".png", pixels[kind])[1].tobytes()
+
+
+@hostile(30)
+@given(data=st.data())
+def test_corrupted_mask_is_reported_with_its_file(tmp_path, data):
+    target = tmp_path / "silhouettes" / "boxes" / "C1" / "0001.png"
+    mask = np.random.default_rng(0).integers(0, 2, MASK_SIZE, dtype=np.uint8) * 255
+    write_mask_atomic(target, mask)
+    variant = st.sampled_from(["rgb", "16bit", "size"]).map(mask_variant)
+    target.write_bytes(data.draw(corrupted_image(target.read_bytes(), None) | variant, label="content"))
+    out = succeeds_or_names(target, lambda: read_mask(target, MASK_SIZE))
+    if out is not None:
+        assert out.shape == MASK_SIZE and out.dtype == np.float32 and ((out >= 0) & (out <= 1)).all()
+
+
+# --------------------------------------------------------------------------------------------
+# 5. Reference result files
+
+
+TOKENS = st.one_of(
+    st.integers(-(10**6), 10**6).map(str),
+    st.floats().map(repr),
+    st.sampled_from(["nan", "inf", "-inf", "1e999", "9" * 400, "1_000", "0x10", "\u0661\u0662", "1.5", "abc", "1e308", "-0", "+3"]),
+    st.text(max_size=4),
+)
+RESULT_TEXT = st.lists(st.lists(TOKENS, max_size=4).map(" ".join), max_size=6).map("\n".join) | st.text(max_size=60)
+
+
+@hostile(40)
+@given(content=RESULT_TEXT.map(str.encode) | st.binary(max_size=64))
+def test_corrupted_reference_file_is_reported_with_its_file(tmp_path, content):
+    target = tmp_path / "test.txt"
+    target.write_bytes(content)
+    result = succeeds_or_names(target, lambda: read_reference(target))
+    if result is not None:  # every non-blank line is one finite detection
+        lines = content.decode("utf-8").splitlines()
+        assert sum(len(xy) for xy in result.values()) == sum(1 for line in lines if line.split())
+        for frame, xy in result.items():
+            assert isinstance(frame, int) and xy.ndim == 2 and xy.shape[1] == 2 and np.isfinite(xy).all()
+
+
+# --------------------------------------------------------------------------------------------
+# 6. The CLI: one line on stderr naming the file, exit 2
+
+
+def truncate_half(path: Path) -> None:
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+
+
+def drop_xml_declaration(path: Path) -> None:  # ElementTree accepts it, OpenCV then tries YAML
+    path.write_text(path.read_text().replace('<?xml version="1.0"?>\n', ""))
+
+
+def huge_position_id(path: Path) -> None:
+    people = json.loads(path.read_text())
+    people[0]["positionID"] = 10**30
+    path.write_text(json.dumps(people))
+
+
+def deep_nesting(path: Path) -> None:
+    path.write_text("[" * 100_000 + path.read_text() + "]" * 100_000)
+
+
+@pytest.mark.parametrize(
+    ("name", "corrupt"),
+    [
+        ("calibrations/extrinsic/extr_CVLab3.xml", truncate_half),
+        ("calibrations/intrinsic_zero/intr_IDIAP1.xml", drop_xml_declaration),
+        ("annotations_positions/00000000.json", huge_position_id),
+        ("annotations_positions/00000000.json", deep_nesting),
+    ],
+)
+def test_data_check_cli_reports_corrupted_file_in_one_line(tmp_path, wildtrack_root, name, corrupt):
+    root = small_copy(wildtrack_root, tmp_path / "w", WILDTRACK, [0])
+    corrupt(root / name)
+    proc = run_cli(["data-check", "data=wildtrack", f"data.root={root}", f"hydra.run.dir={tmp_path / 'run'}"], check=False)
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert proc.returncode == 2, proc.stderr[-3000:]
+    assert len(lines) == 1 and Path(name).name in lines[0] and "Traceback" not in proc.stderr, proc.stderr[-3000:]
