@@ -18,6 +18,9 @@ reference result files    read_reference                                      40
 CLI end to end            pvhdet data-check (4 fixed cases, no hypothesis)    --
 ========================  ==================================================  ============
 
+Rare cases, found by the search once (opencv-matrix headers that crash OpenCV) or by reading the
+code (an rvec that overflows Rodrigues), are pinned as plain tests next to their property. Run with
+``--hypothesis-show-statistics`` to see how many examples were harmless and how many raised.
 Checkpoint files are covered elsewhere (tests/test_cli.py).
 """
 
@@ -37,7 +40,7 @@ import cv2
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from helpers import run_cli
@@ -63,12 +66,15 @@ def hostile(n: int):
 def succeeds_or_names(path: Path, call: Callable[[], T]) -> T | None:
     """``call()``'s result, or None when it raised DatasetError naming ``path`` (anything else propagates)."""
     try:
-        return call()
+        result = call()
     except DatasetError as exc:
         assert exc.path.resolve() == path.resolve(), f"error names {exc.path}, but {path} was corrupted: {exc}"
         assert path.name in str(exc) and exc.problem.strip()
         assert "\n" not in str(exc), f"the CLI prints errors as one line: {str(exc)!r}"
+        event("DatasetError")  # --hypothesis-show-statistics shows how often each branch ran
         return None
+    event("harmless")
+    return result
 
 
 # --------------------------------------------------------------------------------------------
@@ -275,6 +281,22 @@ def test_overflowing_rotation_vector_is_reported(calibrated_copies, value):
     assert info.value.path == target
 
 
+@pytest.mark.parametrize(
+    "header",
+    ["<rows>3</rows><cols>-3</cols>", "<rows>3</rows><rows>-3</rows><cols>3</cols>", "<rows>3.0</rows><cols>3</cols>", "<rows>1</rows><cols>3</cols>"],
+)
+def test_opencv_matrix_header_is_checked_before_opencv_reads_it(calibrated_copies, header):
+    """OpenCV corrupts its heap on negative dimensions (the process aborts): pinned, found by the search above."""
+    root, layout = calibrated_copies["multiviewx"]
+    target = root / "calibrations" / "intrinsic" / "intr_Camera4.xml"
+    text = target.read_text()
+    target.write_text(text.replace("<rows>3</rows>\n  <cols>3</cols>", header, 1))
+    assert target.read_text() != text
+    with pytest.raises(DatasetError, match="camera_matrix") as info:
+        load_index(root, layout)
+    assert info.value.path == target
+
+
 # --------------------------------------------------------------------------------------------
 # 2. Annotation JSON
 
@@ -358,6 +380,8 @@ def test_corrupted_dataset_yaml_is_reported_with_its_file(tmp_path, data):
         assert layout.grid.nx >= 1 and layout.grid.ny >= 1 and layout.grid.cell > 0
         assert all(isinstance(s, int) and s > 0 for s in layout.calibration_size), layout.calibration_size
         assert layout.unit in ("m", "cm", "mm") and layout.depth_sign in (None, 1, -1)
+        assert np.isfinite([*layout.grid.origin, layout.grid.cell]).all()
+        assert int(Path(layout.annotation_name(7)).stem) == 7 and layout.image_name(7).endswith(layout.image_ext)
 
 
 # --------------------------------------------------------------------------------------------
@@ -442,10 +466,12 @@ def test_corrupted_image_is_reported_with_its_file(imaged_copy, data):
             assert target == first and "differs from the dataset's" in exc.problem, exc
         else:
             assert target.name in str(exc) and "\n" not in str(exc)
+        event("DatasetError")
         report = None
     finally:
         target.write_bytes(original)
     if report is not None:
+        event("harmless")
         assert report.images_checked == len(images) == 18
 
 
@@ -506,10 +532,6 @@ def test_corrupted_reference_file_is_reported_with_its_file(tmp_path, content):
 # 6. The CLI: one line on stderr naming the file, exit 2
 
 
-def truncate_half(path: Path) -> None:
-    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
-
-
 def drop_xml_declaration(path: Path) -> None:  # ElementTree accepts it, OpenCV then tries YAML
     path.write_text(path.read_text().replace('<?xml version="1.0"?>\n', ""))
 
@@ -524,19 +546,25 @@ def deep_nesting(path: Path) -> None:
     path.write_text("[" * 100_000 + path.read_text() + "]" * 100_000)
 
 
+def tab_indented_yaml(path: Path) -> None:  # YAML's own messages span several lines
+    WILDTRACK.to_yaml(path)
+    path.write_text(path.read_text().replace("  cell:", "\tcell:"))
+
+
 @pytest.mark.parametrize(
-    ("name", "corrupt"),
+    ("data", "name", "corrupt"),
     [
-        ("calibrations/extrinsic/extr_CVLab3.xml", truncate_half),
-        ("calibrations/intrinsic_zero/intr_IDIAP1.xml", drop_xml_declaration),
-        ("annotations_positions/00000000.json", huge_position_id),
-        ("annotations_positions/00000000.json", deep_nesting),
+        ("wildtrack", "calibrations/intrinsic_zero/intr_IDIAP1.xml", drop_xml_declaration),
+        ("wildtrack", "annotations_positions/00000000.json", huge_position_id),
+        ("wildtrack", "annotations_positions/00000000.json", deep_nesting),
+        ("generic", "dataset.yaml", tab_indented_yaml),
     ],
+    ids=["xml-without-declaration", "positionID-1e30", "json-nested-1e5-deep", "yaml-with-tab"],
 )
-def test_data_check_cli_reports_corrupted_file_in_one_line(tmp_path, wildtrack_root, name, corrupt):
+def test_data_check_cli_reports_corrupted_file_in_one_line(tmp_path, wildtrack_root, data, name, corrupt):
     root = small_copy(wildtrack_root, tmp_path / "w", WILDTRACK, [0])
     corrupt(root / name)
-    proc = run_cli(["data-check", "data=wildtrack", f"data.root={root}", f"hydra.run.dir={tmp_path / 'run'}"], check=False)
+    proc = run_cli(["data-check", f"data={data}", f"data.root={root}", f"hydra.run.dir={tmp_path / 'run'}"], check=False)
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert proc.returncode == 2, proc.stderr[-3000:]
     assert len(lines) == 1 and Path(name).name in lines[0] and "Traceback" not in proc.stderr, proc.stderr[-3000:]

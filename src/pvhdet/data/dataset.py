@@ -103,6 +103,8 @@ class MultiviewFrames(Dataset):
             image = cv2.imread(str(path), cv2.IMREAD_COLOR)
             if image is None:
                 raise DatasetError(path, "not a readable image")
+            if image.shape[:2] != index.image_size:
+                raise DatasetError(path, f"image size {image.shape[1]}x{image.shape[0]} differs from the dataset's {index.image_size[1]}x{index.image_size[0]}")
             tf = self.augmentation.sample(self.input_size, rng) if self.augmentation else identity_transform(self.input_size)
             images.append(tf.apply_image(cv2.cvtColor(image, cv2.COLOR_BGR2RGB)))
             cam = tf.apply_camera(index.cameras[v])

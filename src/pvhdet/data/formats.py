@@ -65,11 +65,11 @@ class Layout:
     def from_yaml(cls, path: Path) -> "Layout":
         """Read a ``dataset.yaml``; every missing or malformed key is reported with the file name."""
         path = Path(path)
-        try:
-            spec = yaml.safe_load(path.read_text())
         # Besides YAMLError, PyYAML's constructors raise ValueError / KeyError / IndexError /
         # AttributeError on bad explicitly tagged scalars ("!!int x", "!!bool x", "!!timestamp x",
         # "2001-13-45") and RecursionError on deep nesting; UnicodeDecodeError is a ValueError.
+        try:
+            spec = yaml.safe_load(path.read_text())
         except (OSError, ValueError, KeyError, IndexError, AttributeError, RecursionError, yaml.YAMLError) as exc:
             problem = " ".join(f"{exc.__class__.__name__}: {exc}".split())  # one line
             raise DatasetError(path, f"cannot read YAML ({problem})") from None
@@ -114,8 +114,12 @@ class Layout:
             raise DatasetError(source, "cameras: need at least one, each with a name and an image folder")
         if not all(s > 0 for s in self.calibration_size):  # image checks divide by it
             raise DatasetError(source, f"calibration_size must be a positive (H, W), got {list(self.calibration_size)}")
-        if self.grid.nx < 1 or self.grid.ny < 1 or not self.grid.cell > 0:
-            raise DatasetError(source, f"grid: bad shape/cell {self.grid}")
+        finite = np.isfinite([*self.grid.origin, self.grid.cell]).all()
+        if self.grid.nx < 1 or self.grid.ny < 1 or not self.grid.cell > 0 or not finite:
+            raise DatasetError(source, f"grid: bad shape/cell/origin {self.grid}")
+        if not (1 <= self.annotation_digits <= 16 and 1 <= self.image_digits <= 16):  # used as format widths
+            digits = (self.annotation_digits, self.image_digits)
+            raise DatasetError(source, f"annotation_digits and image_digits must be 1..16, got {digits}")
 
     def to_yaml(self, path: Path) -> None:
         """Write this layout as ``dataset.yaml`` (the inverse of :meth:`from_yaml`)."""
