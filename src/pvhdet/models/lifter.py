@@ -104,7 +104,7 @@ class FeaturePullingLifter(nn.Module):
 
     Built with the BEV grid known at run time; ``z_range``/``nz`` place the voxel levels.
     ``plan(...)`` -> SamplingPlan; ``forward(feat, plan)``: feat B*V x C x h x w ->
-    B x C x Z x Y x X, mean over valid views.
+    B x C x Z x Y x X (a channels-last view), mean over valid views.
     """
 
     def __init__(self, bev: WorldGrid, z_range: tuple[float, float] = (0.0, 2.0), nz: int = 4, cache_plans: bool = True) -> None:
@@ -133,7 +133,8 @@ class FeaturePullingLifter(nn.Module):
         table = feat.permute(0, 2, 3, 1).reshape(BV * h * w, C)  # channels-last lookup table
         pulled = plan.sample(table, mean=True)  # B*N x C
         Z, Y, X = plan.volume
-        return pulled.reshape(plan.batch, Z, Y, X, C).permute(0, 4, 1, 2, 3).contiguous()  # B x C x Z x Y x X
+        # B x C x Z x Y x X, channels-last in memory: no second copy of the volume is made here
+        return pulled.reshape(plan.batch, Z, Y, X, C).permute(0, 4, 1, 2, 3)
 
 
 class GroundHomographyLifter(FeaturePullingLifter):
