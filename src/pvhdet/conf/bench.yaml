@@ -11,5 +11,3 @@ cases: [lift_naive, lift_ours, lift_ours_cached, occupancy_vh, occupancy_pvh, fo
 out: null
 hydra:
   output_subdir: null
-  run:
-    dir: .

@@ -11,5 +11,3 @@ mvdet_compat: false   # only frames with predictions count, MODA clipped at 0 (t
 json: null
 hydra:
   output_subdir: null
-  run:
-    dir: .
