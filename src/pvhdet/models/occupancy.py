@@ -52,6 +52,8 @@ class Occupancy(nn.Module):
 
     #: channels this occupancy adds to a fusion that concatenates it
     out_channels: int = 1
+    #: whether batches must carry silhouettes
+    needs_silhouettes: bool = True
 
     def __init__(self, blur_sigma: float = 1.0) -> None:
         super().__init__()
@@ -75,8 +77,6 @@ class NoOccupancy(Occupancy):
 class VisualHull(Occupancy):
     """Binary visual hull: 1 where every valid view's silhouette sample is > 0."""
 
-    needs_silhouettes = True
-
     @torch.no_grad()
     def forward(self, silhouettes: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
         hull, _ = hull_and_product(per_view_samples(silhouettes, plan, self.blur_sigma), plan)
@@ -85,8 +85,6 @@ class VisualHull(Occupancy):
 
 class ProbabilisticVisualHull(Occupancy):
     """PVH: product of the valid views' silhouette samples inside the visual hull, 0 elsewhere."""
-
-    needs_silhouettes = True
 
     @torch.no_grad()
     def forward(self, silhouettes: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
