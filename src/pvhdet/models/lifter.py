@@ -32,6 +32,8 @@ class SamplingPlan:
     corner:  E x 4  flat feature-pixel index in [0, B * V * h * w) of the bilinear corners
     weight:  E x 4  bilinear weights (0 for corners outside the feature map)
     count:   B * N  number of valid views per voxel
+    bag_offset:  B * N  start of each voxel's corners in ``corner.reshape(-1)`` (embedding_bag offsets)
+    mean_weight: E x 4  ``weight / count`` of the pair's voxel (the mean over valid views)
     """
 
     voxel: torch.Tensor
@@ -39,6 +41,8 @@ class SamplingPlan:
     corner: torch.Tensor
     weight: torch.Tensor
     count: torch.Tensor
+    bag_offset: torch.Tensor
+    mean_weight: torch.Tensor
     batch: int
     views: int
     volume: tuple[int, int, int]  # (Z, Y, X)
@@ -52,10 +56,8 @@ class SamplingPlan:
         """
         if not mean:
             return F.embedding_bag(self.corner, table, per_sample_weights=self.weight.to(table.dtype), mode="sum")
-        offsets = torch.zeros(self.count.numel(), dtype=torch.long, device=self.count.device)
-        offsets[1:] = torch.cumsum(self.count, 0)[:-1] * 4
-        w = self.weight / self.count[self.voxel].clamp(min=1).to(self.weight.dtype)[:, None]
-        return F.embedding_bag(self.corner.reshape(-1), table, offsets, mode="sum", per_sample_weights=w.reshape(-1).to(table.dtype))
+        weights = self.mean_weight.reshape(-1).to(table.dtype)
+        return F.embedding_bag(self.corner.reshape(-1), table, self.bag_offset, mode="sum", per_sample_weights=weights)
 
 
 def build_plan(
@@ -94,8 +96,13 @@ def build_plan(
         view = b * V + vi
         corner = (view[:, None] * h + ys.clamp(0, h - 1)) * w + xs.clamp(0, w - 1)
         count = valid.sum(1).reshape(-1)  # B*N
+        voxel = b * N + n
+        bag_offset = torch.zeros_like(count)
+        bag_offset[1:] = torch.cumsum(count, 0)[:-1] * 4
+        mean_weight = weight / count[voxel].clamp(min=1).to(weight.dtype)[:, None]
     return SamplingPlan(
-        voxel=b * N + n, view=view, corner=corner, weight=weight, count=count, batch=B, views=V, volume=volume, feat_size=(h, w)
+        voxel=voxel, view=view, corner=corner, weight=weight, count=count, bag_offset=bag_offset, mean_weight=mean_weight,
+        batch=B, views=V, volume=volume, feat_size=(h, w),
     )
 
 
