@@ -120,3 +120,18 @@ def test_pvh_is_product_of_per_view_samples_and_unseen_is_zero():
     # A voxel whose silhouette sample is 0 in one valid view leaves the hull.
     vh = VisualHull(blur_sigma=0.0)(torch.zeros_like(sil), plan)
     assert vh.max() == 0
+
+
+@pytest.mark.parametrize("sign", [1, -1])
+def test_voxel_behind_the_camera_is_invalid_even_if_it_projects_inside(sign):
+    """A point straight behind a camera projects onto the principal point; only the depth-sign
+    test can reject it, for either calibration convention."""
+    cam = look_at_camera("c", (0.0, 0.0, 1.5), (10.0, 0.0, 0.0), 60.0, SIZE, sign)
+    fwd = np.array([10.0, 0.0, -1.5]) / np.linalg.norm([10.0, 0.0, -1.5])
+    behind, ahead = np.array([0.0, 0.0, 1.5]) - 5 * fwd, np.array([0.0, 0.0, 1.5]) + 5 * fwd
+    uv, _ = cam.project(np.stack([behind, ahead]))
+    assert (np.abs(uv - [(SIZE[1] - 1) / 2, (SIZE[0] - 1) / 2]) < 1e-6).all()  # both on the principal point
+    xyz = torch.tensor(np.stack([behind, ahead]), dtype=torch.float32)
+    P = torch.tensor(cam.pix_T_world, dtype=torch.float32)[None, None]
+    plan = build_plan(xyz, P, torch.full((1, 1), float(sign)), SIZE, (16, 24), (1, 1, 2))
+    assert plan.count.tolist() == [0, 1]
