@@ -17,6 +17,7 @@ from torch.utils.data import DataLoader
 from pvhdet.data.augment import Augmentation
 from pvhdet.data.dataset import MultiviewFrames, TargetSpec
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
+from pvhdet.data.sampling import EpochSampler, ResumableLoader
 from pvhdet.errors import ConfigError
 from pvhdet.geometry import WorldGrid
 
@@ -141,23 +142,32 @@ class MultiviewDataModule(L.LightningDataModule):
             return MaskErrorModel.preset(self.mask_errors, image_height=height, seed=self.seed)
         return MaskErrorModel(**self.mask_errors)
 
-    def _loader(self, split: str, shuffle: bool) -> DataLoader:
-        return DataLoader(
+    def _loader(self, split: str, sampler: EpochSampler | None = None) -> DataLoader:
+        loader = DataLoader if sampler is None else ResumableLoader
+        return loader(
             self.datasets[split],
             batch_size=self.batch_size,
-            shuffle=shuffle,
+            sampler=sampler,
             num_workers=self.num_workers,
             persistent_workers=self.num_workers > 0,
         )
 
     def train_dataloader(self) -> DataLoader:
-        return self._loader("train", True)
+        """Shuffled per (seed, epoch) and resumed where the trainer's restored loop counters say
+        (see :mod:`pvhdet.data.sampling`): a killed run continues with the frames it had not seen."""
+        trainer = self.trainer
+        world, rank, resume = 1, 0, (0, 0)
+        if trainer is not None:
+            world, rank = trainer.world_size, trainer.global_rank
+            resume = (trainer.current_epoch, trainer.fit_loop.epoch_loop.batch_progress.current.processed)
+        sampler = EpochSampler(len(self.datasets["train"]), self.batch_size, self.seed, num_replicas=world, rank=rank, resume=resume)
+        return self._loader("train", sampler)
 
     def val_dataloader(self) -> DataLoader:
-        return self._loader("val", False)
+        return self._loader("val")
 
     def test_dataloader(self) -> DataLoader:
-        return self._loader("test", False)
+        return self._loader("test")
 
     def predict_dataloader(self) -> DataLoader:
-        return self._loader("predict", False)
+        return self._loader("predict")

@@ -86,15 +86,13 @@ class MultiviewFrames(Dataset):
     def __len__(self) -> int:
         return len(self.frames)
 
-    def _rng(self, i: int) -> np.random.Generator:
-        """Augmentation randomness: drawn from torch's RNG (seeded per worker and epoch by the
-        DataLoader, reproducible under ``seed_everything``), mixed with the frame number."""
-        draw = int(torch.randint(0, 2**31 - 1, ()).item()) if self.augmentation else 0
-        return np.random.default_rng([self.seed, draw, self.frames[i]])
-
-    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+    def __getitem__(self, key: int | tuple[int, int]) -> dict[str, torch.Tensor]:
+        """Sample ``key`` = index, or ``(index, epoch)`` as :class:`~pvhdet.data.sampling.EpochSampler`
+        yields: the augmentation and mask-error randomness is a function of (seed, epoch, frame)
+        alone, so a resumed or repeated run draws the same samples."""
+        i, epoch = key if isinstance(key, tuple) else (key, 0)
         frame = self.frames[i]
-        rng = self._rng(i)
+        rng = np.random.default_rng([self.seed, epoch, frame])
         index, spec = self.index, self.targets
         ann = index.annotation(frame)
         calib_size = index.layout.calibration_size

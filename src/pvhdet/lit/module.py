@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +20,7 @@ import lightning as L
 import torch
 from omegaconf import DictConfig, OmegaConf
 
+from pvhdet.errors import ConfigError
 from pvhdet.geometry import WorldGrid
 from pvhdet.metrics import MODA, decode_bev, write_reference
 from pvhdet.models import MultiviewDetector
@@ -149,8 +151,28 @@ class PVHLitModule(L.LightningModule):
         return [{"frame": int(f), "xy": d["xy"].cpu(), "score": d["score"].cpu()} for f, d in zip(batch["frame"], dets)]
 
     # --- optimisation -----------------------------------------------------------------------
+    def total_steps(self) -> int:
+        """Optimizer steps of the whole run (OneCycle's length), from the length of the
+        DataModule's training loader. Not ``trainer.estimated_stepping_batches``: that makes
+        Lightning build and start iterating the training loader before a resumed run's loop
+        counters are restored, so the resumed epoch would replay its first batches."""
+        t = self.trainer
+        if t.datamodule is None:
+            return max(1, int(t.estimated_stepping_batches))
+        batches = len(t.datamodule.train_dataloader())  # batches of this process per epoch
+        limit = t.limit_train_batches
+        batches = min(batches, int(limit)) if isinstance(limit, int) else int(batches * limit)
+        per_epoch = math.ceil(batches / t.accumulate_grad_batches)
+        epochs = t.max_epochs if t.max_epochs is not None and t.max_epochs >= 0 else None
+        candidates = [per_epoch * epochs] if epochs is not None else []
+        if t.max_steps is not None and t.max_steps >= 0:
+            candidates.append(t.max_steps)
+        if not candidates:
+            raise ConfigError("OneCycle needs a finite run: set trainer.max_epochs or trainer.max_steps")
+        return max(1, min(candidates))
+
     def configure_optimizers(self):
         opt = torch.optim.Adam(self.parameters(), lr=self.hparams.lr, weight_decay=self.hparams.weight_decay)
-        steps = max(1, int(self.trainer.estimated_stepping_batches))
+        steps = self.total_steps()
         sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=self.hparams.lr, total_steps=steps, pct_start=self.hparams.pct_start)
         return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}
