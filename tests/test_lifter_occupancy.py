@@ -135,3 +135,16 @@ def test_voxel_behind_the_camera_is_invalid_even_if_it_projects_inside(sign):
     P = torch.tensor(cam.pix_T_world, dtype=torch.float32)[None, None]
     plan = build_plan(xyz, P, torch.full((1, 1), float(sign)), SIZE, (16, 24), (1, 1, 2))
     assert plan.count.tolist() == [0, 1]
+
+
+def test_a_camera_that_sees_nothing_is_reported_and_the_others_still_lift():
+    cams, P, sign = rig()
+    away = look_at_camera("away", (10.0, 0.0, 2.5), (20.0, 0.0, 0.8), 60.0, SIZE)  # the grid is behind it
+    P4 = torch.cat([P, torch.tensor(away.pix_T_world, dtype=torch.float32)[None, None]], 1)
+    sign4 = torch.cat([sign, torch.ones(1, 1)], 1)
+    lifter = FeaturePullingLifter(BEV, nz=2, cache_plans=False)
+    feat = torch.randn(4, 3, 16, 24)
+    with pytest.warns(UserWarning, match=r"view\(s\) \[3\] see none of the 800 voxels"):
+        four = lifter(feat, lifter.plan(P4, sign4, SIZE, (16, 24)))
+    three = lifter(feat[:3], lifter.plan(P, sign, SIZE, (16, 24)))
+    torch.testing.assert_close(four, three)

@@ -27,4 +27,6 @@ class ZCompressor(nn.Module):
                 f"got shape {tuple(volume.shape)}"
             )
         b, c, z, y, x = volume.shape
-        return self.conv(volume.reshape(b, c * z, y, x))  # B x out_channels x Y x X
+        # one copy into channels-last memory (B x Y x X x C*Z), viewed as B x C*Z x Y x X
+        folded = volume.permute(0, 3, 4, 1, 2).reshape(b, y, x, c * z).permute(0, 3, 1, 2)
+        return self.conv(folded)  # B x out_channels x Y x X

@@ -105,7 +105,7 @@ def upsample_concat(deep: Tensor, shallow: Tensor) -> Tensor:
 
 
 class ResNetEncoder(nn.Module):
-    """Images BV x 3 x H x W in [0, 1] -> features BV x out_channels x H/4 x W/4.
+    """Images BV x 3 x H x W in [0, 1] -> features BV x out_channels x H/4 x W/4 (channels-last memory).
 
     ResNet stem + layer1 (stride 4), layer2 (8), layer3 (16); layer3 is upsampled to layer2's
     size, concatenated, conv3x3+BN+ReLU; that is upsampled to layer1's size, concatenated,
@@ -140,7 +140,9 @@ class ResNetEncoder(nn.Module):
         h, w = images.shape[-2:]
         if h % 16 or w % 16:
             raise ValueError(f"image height and width must be multiples of 16, got {h} x {w}")
-        x = (images - self.mean) / self.std  # BV x 3 x H x W
+        # channels-last from here on: the convolutions keep it (2x faster under bf16 on CPU), and the
+        # lifter reads the features as a (pixel x channel) table without a copy
+        x = ((images - self.mean) / self.std).contiguous(memory_format=torch.channels_last)  # BV x 3 x H x W
         x1 = self.layer1(self.stem(x))  # BV x c1 x H/4 x W/4
         x2 = self.layer2(x1)  # BV x c2 x H/8 x W/8
         x3 = self.layer3(x2)  # BV x c3 x H/16 x W/16

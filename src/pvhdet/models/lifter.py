@@ -14,6 +14,7 @@ volumes are never materialised. Plans are cached while the cameras do not change
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import torch
@@ -28,8 +29,8 @@ class SamplingPlan:
     """Valid (voxel, view) samples of a batch, sorted by voxel. ``E`` = number of valid pairs.
 
     voxel:   E      flat voxel index in [0, B * N), N = Z * Y * X
-    view:    E      flat view index in [0, B * V)
-    corner:  E x 4  flat feature-pixel index in [0, B * V * h * w) of the bilinear corners
+    corner:  E x 4  flat feature-pixel index in [0, B * V * h * w) of the bilinear corners (int32
+                    when every index fits, like count and bag_offset)
     weight:  E x 4  bilinear weights (0 for corners outside the feature map)
     count:   B * N  number of valid views per voxel
     bag_offset:  B * N  start of each voxel's corners in ``corner.reshape(-1)`` (embedding_bag offsets)
@@ -37,7 +38,6 @@ class SamplingPlan:
     """
 
     voxel: torch.Tensor
-    view: torch.Tensor
     corner: torch.Tensor
     weight: torch.Tensor
     count: torch.Tensor
@@ -79,31 +79,60 @@ def build_plan(
     h, w = feat_size
     N = voxel_xyz.shape[0]
     with torch.no_grad():
-        uv, z = project_points(pix_T_world.double(), voxel_xyz.double()[None, None])  # B x V x N x 2, B x V x N
-        u, v = uv[..., 0], uv[..., 1]
-        valid = (depth_sign.double()[..., None] * z > 1e-6) & (u >= -0.5) & (u <= W - 0.5) & (v >= -0.5) & (v <= H - 0.5)
-        b, n, vi = valid.permute(0, 2, 1).nonzero(as_tuple=True)  # sorted by (b, n, v)
-        xf = ((u[b, vi, n] + 0.5) * (w / W) - 0.5).float()  # feature-pixel coordinates
-        yf = ((v[b, vi, n] + 0.5) * (h / H) - 0.5).float()
+        voxel, view, xf, yf = _valid_projections(voxel_xyz, pix_T_world, depth_sign, image_size, feat_size)
         x0, y0 = xf.floor(), yf.floor()
         ax, ay = xf - x0, yf - y0
-        x0, y0 = x0.long(), y0.long()
+        index = torch.int32 if max(B * V * h * w, 4 * len(voxel)) < 2**31 else torch.int64  # int32 halves the plan
+        x0, y0 = x0.to(index), y0.to(index)
         xs = torch.stack([x0, x0 + 1, x0, x0 + 1], 1)  # E x 4
         ys = torch.stack([y0, y0, y0 + 1, y0 + 1], 1)
         weight = torch.stack([(1 - ax) * (1 - ay), ax * (1 - ay), (1 - ax) * ay, ax * ay], 1)
-        inside = (xs >= 0) & (xs < w) & (ys >= 0) & (ys < h)
-        weight = weight * inside
-        view = b * V + vi
-        corner = (view[:, None] * h + ys.clamp(0, h - 1)) * w + xs.clamp(0, w - 1)
-        count = valid.sum(1).reshape(-1)  # B*N
-        voxel = b * N + n
+        weight.mul_((xs >= 0) & (xs < w) & (ys >= 0) & (ys < h))
+        corner = (view.to(index)[:, None] * h + ys.clamp_(0, h - 1)) * w + xs.clamp_(0, w - 1)
+        warn_blind_views(torch.bincount(view, minlength=B * V).reshape(B, V), N)
+        del xs, ys, view
+        count = torch.zeros(B * N, dtype=index, device=voxel.device).index_add_(0, voxel, torch.ones_like(voxel, dtype=index))
         bag_offset = torch.zeros_like(count)
-        bag_offset[1:] = torch.cumsum(count, 0)[:-1] * 4
+        bag_offset[1:] = torch.cumsum(count, 0, dtype=index)[:-1] * 4
         mean_weight = weight / count[voxel].clamp(min=1).to(weight.dtype)[:, None]
     return SamplingPlan(
-        voxel=voxel, view=view, corner=corner, weight=weight, count=count, bag_offset=bag_offset, mean_weight=mean_weight,
+        voxel=voxel, corner=corner, weight=weight, count=count, bag_offset=bag_offset, mean_weight=mean_weight,
         batch=B, views=V, volume=volume, feat_size=(h, w),
     )
+
+
+def warn_blind_views(pairs_per_view: torch.Tensor, voxels: int) -> None:
+    """Warn (once per message) about views that see none of the voxels (B x V valid-pair counts):
+    a wrong calibration, or a camera pointed away from the area; they add nothing to the volume."""
+    blind = sorted({int(v) for v in (pairs_per_view == 0).nonzero()[:, 1]})
+    if blind:
+        warnings.warn(f"view(s) {blind} see none of the {voxels} voxels: check their calibration; the lift averages the other views", stacklevel=3)
+
+
+def _valid_projections(
+    voxel_xyz: torch.Tensor, pix_T_world: torch.Tensor, depth_sign: torch.Tensor, image_size: tuple[int, int], feat_size: tuple[int, int],
+    chunk: int = 1 << 16,
+) -> tuple[torch.Tensor, ...]:
+    """The valid (voxel, view) pairs sorted by flat voxel then view, as flat indices (E each,
+    int64: voxel in [0, B * N), view in [0, B * V)), and their feature-pixel coordinates
+    (float32). Projected in float64, one sample and ``chunk`` voxels at a time, so no
+    B x V x N intermediate is ever materialised."""
+    H, W = image_size
+    h, w = feat_size
+    B, V = pix_T_world.shape[:2]
+    N = voxel_xyz.shape[0]
+    P, sign = pix_T_world.double(), depth_sign.double()[..., None]  # B x V x 3 x 4, B x V x 1
+    parts = []
+    for bi in range(B):
+        for start in range(0, N, chunk):
+            uv, z = project_points(P[bi], voxel_xyz[start : start + chunk].double()[None])  # V x n x 2, V x n
+            u, v = uv[..., 0], uv[..., 1]
+            valid = (sign[bi] * z > 1e-6) & (u >= -0.5) & (u <= W - 0.5) & (v >= -0.5) & (v <= H - 0.5)
+            n, vi = valid.T.nonzero(as_tuple=True)  # sorted by (n, v)
+            xf = ((u[vi, n] + 0.5) * (w / W) - 0.5).float()  # feature-pixel coordinates
+            yf = ((v[vi, n] + 0.5) * (h / H) - 0.5).float()
+            parts.append((n.add_(bi * N + start), vi.add_(bi * V), xf, yf))
+    return tuple(torch.cat(p) for p in zip(*parts))
 
 
 class FeaturePullingLifter(nn.Module):
