@@ -1,4 +1,4 @@
-"""Shared test helpers: hand-made cameras, running the CLI."""
+"""Shared test helpers: hand-made cameras, composed configs and tiny modules, running the CLI."""
 
 from __future__ import annotations
 
@@ -7,10 +7,14 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from hydra import compose, initialize_config_dir
+from omegaconf import open_dict
 
-from pvhdet.geometry import Camera
+from pvhdet.geometry import Camera, WorldGrid
 
 REPO = Path(__file__).resolve().parents[1]
+CONF = REPO / "src" / "pvhdet" / "conf"
+TINY_BEV = WorldGrid(origin=(-2.0, -2.0), cell=0.2, nx=20, ny=20)
 
 
 def look_at_camera(name: str, centre, target, f: float, size: tuple[int, int], depth_sign: int = 1) -> Camera:
@@ -37,3 +41,24 @@ def run_cli(args, check: bool = True, timeout: float = 900) -> subprocess.Comple
     if check and proc.returncode != 0:
         raise AssertionError(f"pvhdet {' '.join(map(str, args))} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
     return proc
+
+
+def compose_cfg(overrides: list[str]):
+    """The main config composed with ``overrides`` (as ``pvhdet fit`` would, without running)."""
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("config", overrides=["task_name=test", *overrides], return_hydra_config=True)
+    with open_dict(cfg):
+        cfg.paths.output_dir = "/tmp/unused"
+    return cfg
+
+
+def module_for(overrides: list[str]):
+    """A tiny PVHLitModule (8 channels) on ``TINY_BEV`` built the way ``pvhdet fit`` builds it."""
+    cfg = compose_cfg(["encoder.out_channels=8", "decoder.out_channels=8", "model.bev_channels=8", *overrides])
+    from pvhdet.tasks import build_module
+
+    class FakeGrids:  # the only thing build_module reads from a DataModule
+        bev_grid = TINY_BEV
+        position_grid = WorldGrid(origin=(-2.0, -2.0), cell=0.025, nx=160, ny=160)
+
+    return build_module(cfg, FakeGrids())

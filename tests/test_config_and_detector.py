@@ -2,28 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 import torch
-from hydra import compose, initialize_config_dir
-from omegaconf import open_dict
 
-from helpers import look_at_camera
-from pvhdet.geometry import WorldGrid
-from pvhdet.lit.module import PVHLitModule
+from helpers import CONF, compose_cfg, look_at_camera, module_for
 
-CONF = Path(__file__).resolve().parents[1] / "src" / "pvhdet" / "conf"
 EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
-
-
-def compose_cfg(overrides: list[str]):
-    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose("config", overrides=["task_name=test", *overrides], return_hydra_config=True)
-    with open_dict(cfg):
-        cfg.paths.output_dir = "/tmp/unused"
-    return cfg
 
 
 @pytest.mark.parametrize("experiment", EXPERIMENTS)
@@ -59,20 +44,6 @@ def tiny_batch(V=3, B=1, size=(64, 96), with_sil=True):
     if with_sil:
         batch["silhouettes"] = (torch.rand(B, V, 1, *size) > 0.3).float()
     return batch
-
-
-BEV = WorldGrid(origin=(-2.0, -2.0), cell=0.2, nx=20, ny=20)
-
-
-def module_for(overrides: list[str]) -> PVHLitModule:
-    cfg = compose_cfg(["encoder.out_channels=8", "decoder.out_channels=8", "model.bev_channels=8", *overrides])
-    from pvhdet.tasks import build_module
-
-    class FakeGrids:  # the only thing build_module reads from a DataModule
-        bev_grid = BEV
-        position_grid = WorldGrid(origin=(-2.0, -2.0), cell=0.025, nx=160, ny=160)
-
-    return build_module(cfg, FakeGrids())
 
 
 OPTIONS = (

@@ -15,13 +15,14 @@ dataset.yaml              resolve_layout(root, "generic") -> Layout.from_yaml 40
 image files               check_dataset -> image_size_of, check_image_size    30
 mask files                read_mask                                           30
 reference result files    read_reference                                      40
+checkpoint files          tasks.load_checkpoint (a real Trainer checkpoint)   40
 CLI end to end            pvhdet data-check (4 fixed cases, no hypothesis)    --
 ========================  ==================================================  ============
 
 Rare cases, found by the search once (opencv-matrix headers that crash OpenCV) or by reading the
 code (an rvec that overflows Rodrigues), are pinned as plain tests next to their property. Run with
 ``--hypothesis-show-statistics`` to see how many examples were harmless and how many raised.
-Checkpoint files are covered elsewhere (tests/test_cli.py).
+The CLI's one-line report of a broken checkpoint is tested in tests/test_cli.py.
 """
 
 from __future__ import annotations
@@ -39,11 +40,12 @@ from typing import TypeVar
 import cv2
 import numpy as np
 import pytest
+import torch
 import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from helpers import run_cli
+from helpers import TINY_BEV, module_for, run_cli
 from pvhdet.data.check import check_dataset
 from pvhdet.data.formats import MULTIVIEWX, WILDTRACK, Layout, load_index, resolve_layout
 from pvhdet.errors import DatasetError
@@ -529,7 +531,76 @@ def test_corrupted_reference_file_is_reported_with_its_file(tmp_path, content):
 
 
 # --------------------------------------------------------------------------------------------
-# 6. The CLI: one line on stderr naming the file, exit 2
+# 6. Checkpoint files
+
+
+@pytest.fixture(scope="module")
+def checkpoint_file(tmp_path_factory) -> Path:
+    """A real checkpoint of a tiny PVH model, written by a Lightning Trainer (zip + pickle + tensors)."""
+    import lightning as L
+
+    module = module_for(["occupancy=pvh", "fusion=mult_concat"])
+    trainer = L.Trainer(logger=False, enable_checkpointing=False, enable_progress_bar=False, enable_model_summary=False)
+    trainer.strategy.connect(module)
+    path = tmp_path_factory.mktemp("ckpt") / "tiny.ckpt"
+    trainer.save_checkpoint(path)
+    return path
+
+
+def corrupt_bytes(data: bytes, draw) -> bytes:
+    """One of: truncation, byte flips in the pickle (start) / central directory (end) / anywhere,
+    a zeroed block, inserted junk, random bytes."""
+    kind = draw(st.sampled_from(["truncate", "flip_head", "flip_tail", "flip_any", "zero_block", "insert", "random"]))
+    event(kind)
+    n = len(data)
+    if kind == "truncate":
+        return data[: draw(st.integers(0, n - 1))]
+    if kind == "random":
+        return draw(st.binary(max_size=4096))
+    if kind == "insert":
+        at = draw(st.integers(0, n))
+        return data[:at] + draw(st.binary(min_size=1, max_size=64)) + data[at:]
+    out = bytearray(data)
+    if kind == "zero_block":
+        at, size = draw(st.integers(0, n - 1)), draw(st.integers(1, 4096))
+        out[at : at + size] = bytes(len(out[at : at + size]))
+        return bytes(out)
+    lo, hi = {"flip_head": (0, min(n, 8192)), "flip_tail": (max(0, n - 4096), n), "flip_any": (0, n)}[kind]
+    for at in draw(st.lists(st.integers(lo, hi - 1), min_size=1, max_size=8)):
+        out[at] ^= draw(st.integers(1, 255))
+    return bytes(out)
+
+
+@hostile(40)
+@given(data=st.data())
+def test_corrupted_checkpoint_is_reported_with_its_file(tmp_path, checkpoint_file, data):
+    from pvhdet.errors import CheckpointError
+    from pvhdet.lit.module import PVHLitModule
+    from pvhdet.tasks import load_checkpoint
+
+    target = tmp_path / "model.ckpt"
+    target.write_bytes(corrupt_bytes(checkpoint_file.read_bytes(), data.draw))
+    try:
+        module = load_checkpoint(target)
+    except CheckpointError as exc:
+        assert exc.path.resolve() == target.resolve() and target.name in str(exc)
+        assert "\n" not in str(exc), f"the CLI prints errors as one line: {str(exc)!r}"
+        event("CheckpointError")
+        return
+    event("harmless")  # e.g. a flipped byte inside a weight tensor: loads, with other weights
+    assert isinstance(module, PVHLitModule) and module.bev == TINY_BEV
+
+
+def test_unmodified_checkpoint_loads_with_its_weights(checkpoint_file):
+    from pvhdet.tasks import load_checkpoint
+
+    module = load_checkpoint(checkpoint_file)
+    saved = torch.load(checkpoint_file, map_location="cpu", weights_only=False)["state_dict"]
+    assert all(torch.equal(module.state_dict()[k], v) for k, v in saved.items())
+
+
+# --------------------------------------------------------------------------------------------
+# 7. The CLI: one line on stderr naming the file, exit 2
 
 
 def drop_xml_declaration(path: Path) -> None:  # ElementTree accepts it, OpenCV then tries YAML
@@ -568,3 +639,61 @@ def test_data_check_cli_reports_corrupted_file_in_one_line(tmp_path, wildtrack_r
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert proc.returncode == 2, proc.stderr[-3000:]
     assert len(lines) == 1 and Path(name).name in lines[0] and "Traceback" not in proc.stderr, proc.stderr[-3000:]
+
+
+# --------------------------------------------------------------------------------------------
+# 8. Degenerate predictions and splits: sensible results, and a warning that says so
+
+
+def test_non_finite_heatmap_gives_no_detections_there_and_is_reported(caplog):
+    module = module_for(["occupancy=pvh", "fusion=mult_concat"])
+    center = torch.full((3, 1, 20, 20), -9.0)
+    center[0, 0, 5, 6] = 4.0  # a clean frame with one peak
+    center[1, 0, 2, 2], center[1, 0, 10, 10] = float("nan"), 4.0  # a NaN cell next to a real peak
+    center[2] = float("nan")  # everything NaN (a diverged model)
+    offset = torch.full((3, 2, 20, 20), 0.5)
+    offset[1, :, 10, 10] = float("nan")
+    with caplog.at_level("WARNING", logger="pvhdet.lit.module"):
+        dets = module.detections({"center": center, "offset": offset}, torch.tensor([7, 8, 9]))
+    assert [len(d["xy"]) for d in dets] == [1, 1, 0]
+    assert torch.isfinite(dets[1]["xy"]).all()  # the NaN offset falls back to the cell centre
+    torch.testing.assert_close(dets[1]["xy"], torch.tensor([[-2.0 + 10.5 * 0.2, -2.0 + 10.5 * 0.2]], dtype=torch.float64))
+    assert "frame(s) [8, 9]" in caplog.text and "non-finite" in caplog.text
+
+
+def test_a_split_without_people_is_reported(caplog):
+    from pvhdet.lit.module import warn_if_undefined
+    from pvhdet.metrics import MODA
+
+    metric = MODA()
+    metric.update([torch.tensor([[1.0, 2.0]]), torch.zeros(0, 2)], [torch.zeros(0, 2), torch.zeros(0, 2)], torch.tensor([0, 1]))
+    scores = {k: float(v) for k, v in metric.compute().items()}
+    assert np.isnan(scores["moda"]) and np.isnan(scores["recall"]) and scores["fp"] == 1
+    with caplog.at_level("WARNING", logger="pvhdet.lit.module"):
+        warn_if_undefined(scores, "test")
+    assert "no annotated people" in caplog.text
+
+
+def test_people_outside_the_grid_are_counted_and_reported(tmp_path, caplog):
+    """A BEV cell that does not divide the 12 m ring area leaves a strip of it off the BEV grid."""
+    from pvhdet.data.datamodule import MultiviewDataModule
+
+    def setup(bev_cell: float) -> MultiviewDataModule:
+        dm = MultiviewDataModule(root=str(tmp_path / "ring"), format="generic", num_views=3, input_size=(64, 112), bev_cell=bev_cell,
+                                 synth={"rig": "ring", "frames": 10, "image_scale": 0.1, "ring_cameras": 3, "workers": 1, "progress": False})
+        dm.prepare_data()
+        caplog.clear()
+        with caplog.at_level("WARNING", logger="pvhdet.data.datamodule"):
+            dm.setup("fit")
+        return dm
+
+    dm = setup(0.4)  # 30 cells: the whole area
+    assert "outside the BEV grid" not in caplog.text
+    people = np.concatenate([dm.index.annotation(f).xy for f in dm.index.frames])
+    dm = setup(4.8)  # 12 / 4.8 = 2.5 -> 2 cells: the grid ends at 9.6 m
+    assert dm.bev_grid.extent == (0.0, 9.6, 0.0, 9.6)
+    expected = int(((people[:, 0] >= 9.6) | (people[:, 1] >= 9.6)).sum())
+    assert 0 < expected < len(people)
+    assert f"{expected} of {len(people)} annotated people lie outside the BEV grid" in caplog.text
+    sample = dm.datasets["train"][0]
+    assert dm.bev_grid.contains(sample["world_xy"][sample["world_mask"]].numpy()).all()

@@ -35,7 +35,7 @@ SCALES = {
 class Inputs:
     """A batch on the real Wildtrack rig at one scale."""
 
-    feat: torch.Tensor  # V x C x h x w
+    feat: torch.Tensor  # V x C x h x w, channels-last memory as the encoder returns it
     K: torch.Tensor  # 1 x V x 3 x 3
     cam_T_world: torch.Tensor  # 1 x V x 3 x 4
     pix_T_world: torch.Tensor  # 1 x V x 3 x 4
@@ -56,7 +56,7 @@ def make_inputs(scale: str, nz: int) -> Inputs:
     cams = [read_camera(Path(str(root)), WILDTRACK, v).resized(H, W) for v in range(s["views"])]
     g = torch.Generator().manual_seed(0)
     return Inputs(
-        feat=torch.randn(s["views"], s["channels"], H // 4, W // 4, generator=g),
+        feat=torch.randn(s["views"], s["channels"], H // 4, W // 4, generator=g).contiguous(memory_format=torch.channels_last),
         K=torch.tensor(np.stack([c.K for c in cams]), dtype=torch.float32)[None],
         cam_T_world=torch.tensor(np.stack([c.cam_T_world for c in cams]), dtype=torch.float32)[None],
         pix_T_world=torch.tensor(np.stack([c.pix_T_world for c in cams]), dtype=torch.float32)[None],
@@ -121,7 +121,7 @@ def detector_fn(name: str, x: Inputs, nz: int, V: int) -> Callable[[], object]:
     from pvhdet.models.occupancy import NoOccupancy, ProbabilisticVisualHull
 
     pvh = "_pvh" in name
-    bf16 = name.endswith("_bf16")
+    bf16 = "_bf16" in name
     C = x.feat.shape[1]
     net = MultiviewDetector(
         encoder=ResNetEncoder(18, "none", C),
@@ -140,6 +140,8 @@ def detector_fn(name: str, x: Inputs, nz: int, V: int) -> Callable[[], object]:
         "silhouettes": x.silhouettes,
     }
     ctx = (lambda: torch.autocast("cpu", dtype=torch.bfloat16)) if bf16 else torch.enable_grad
+    if name.endswith("_compiled"):  # model.compile=true; compilation happens in the warm-up call
+        net = torch.compile(net)
     if name.startswith("forward_"):
         net.eval()
 
@@ -175,13 +177,15 @@ def _worker(name: str, scale: str, nz: int, repeats: int, threads: int, queue) -
     torch.set_num_threads(threads)
     fn = case_fn(name, scale, nz)
     base = _peak_rss_mb()
-    fn()  # warm-up (also the plan cache, allocator pools)
+    t = time.perf_counter()
+    fn()  # warm-up (also the plan cache, allocator pools, torch.compile)
+    warmup = time.perf_counter() - t
     times = []
     for _ in range(repeats):
         t = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t)
-    queue.put({"times": times, "peak_extra_mb": _peak_rss_mb() - base})
+    queue.put({"times": times, "peak_extra_mb": _peak_rss_mb() - base, "warmup_s": warmup})
 
 
 def run_case(name: str, scale: str, nz: int, repeats: int, threads: int) -> dict:
@@ -196,7 +200,7 @@ def run_case(name: str, scale: str, nz: int, repeats: int, threads: int) -> dict
         "case": name, "scale": scale, "nz": nz,
         "median_s": statistics.median(t),
         "p10_s": float(np.percentile(t, 10)), "p90_s": float(np.percentile(t, 90)),
-        "peak_extra_mb": result["peak_extra_mb"], "repeats": repeats,
+        "peak_extra_mb": result["peak_extra_mb"], "warmup_s": result["warmup_s"], "repeats": repeats,
     }
 
 
@@ -206,6 +210,7 @@ RATIOS = [  # (case, reference, what the ratio means)
     ("forward_pvh", "forward_baseline", "PVH forward time / baseline forward time"),
     ("forward_pvh_bf16", "forward_pvh", "bf16 / fp32 forward time"),
     ("train_pvh_bf16", "train_pvh", "bf16 / fp32 training step time"),
+    ("forward_pvh_compiled", "forward_pvh", "torch.compile / eager forward time"),
 ]
 
 

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import json
 import logging
-import pickle
-import zipfile
 from dataclasses import asdict
 from pathlib import Path
 
@@ -21,7 +19,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from pvhdet.data.datamodule import MultiviewDataModule
-from pvhdet.errors import CheckpointError, ConfigError
+from pvhdet.errors import CheckpointError, ConfigError, PvhdetError
 from pvhdet.lit.module import PVHLitModule
 
 log = logging.getLogger(__name__)
@@ -107,11 +105,19 @@ def read_metrics(out: Path) -> dict[str, float]:
 
 
 def load_checkpoint(path: str | Path) -> PVHLitModule:
-    """A PVHLitModule from ``path``; CheckpointError (naming the file) when it is corrupt or foreign."""
+    """A PVHLitModule from ``path``; CheckpointError (naming the file) when it is corrupt or foreign.
+
+    Corrupt bytes can make torch's (weights-only) unpickler and zip reader raise nearly anything
+    (UnpicklingError, IndexError, AssertionError, RuntimeError, ...; the hostile-input suite found
+    these), so every exception raised while reading the file is reported as the file's problem,
+    with the original class and message."""
     try:
         return PVHLitModule.load_from_checkpoint(path, map_location="cpu")
-    except (RuntimeError, EOFError, OSError, KeyError, TypeError, ValueError, pickle.UnpicklingError, zipfile.BadZipFile) as exc:
-        raise CheckpointError(path, f"not a readable pvhdet checkpoint ({exc.__class__.__name__}: {str(exc)[:200]})") from None
+    except PvhdetError:
+        raise
+    except Exception as exc:
+        detail = " ".join(str(exc).split())[:300]  # one line: state_dict mismatches span several
+        raise CheckpointError(path, f"not a readable pvhdet checkpoint ({exc.__class__.__name__}: {detail})") from None
 
 
 def load_module(cfg: DictConfig) -> tuple[PVHLitModule, MultiviewDataModule]:

@@ -112,6 +112,7 @@ class MultiviewDataModule(L.LightningDataModule):
         index = self.load()
         frames = index.frames[: self.max_frames] if self.max_frames else index.frames
         train, val, test = split_frames(frames, self.train_fraction, self.val_fraction)
+        self.warn_people_outside(frames)
         spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, 4, self.image_sigma, self.max_objects)
         mask_errors = self.mask_error_model()
 
@@ -128,6 +129,17 @@ class MultiviewDataModule(L.LightningDataModule):
             )
 
         self.datasets = {"train": make(train, True), "val": make(val or test, False), "test": make(test, False), "predict": make(frames, False)}
+
+    def warn_people_outside(self, frames: list[int]) -> int:
+        """Log how many annotated people lie outside the BEV grid (they are neither training
+        targets nor ground truth); returns that number."""
+        grid = self.bev_grid
+        people = [self.index.annotation(f).xy for f in frames]
+        outside = sum(int((~grid.contains(xy)).sum()) for xy in people)
+        if outside:
+            log.warning("%s: %d of %d annotated people lie outside the BEV grid %s and are ignored (targets and ground truth)",
+                        self.root, outside, sum(len(xy) for xy in people), grid.extent)
+        return outside
 
     def mask_error_model(self):
         """The configured silhouette error model (a preset name or MaskErrorModel fields), or None.

@@ -42,6 +42,12 @@ def build_detector(net: dict, bev: WorldGrid) -> MultiviewDetector:
     )
 
 
+def warn_if_undefined(scores: dict[str, float], split: str) -> None:
+    """Say so when the split has no ground-truth people: MODA, MODP and recall are then NaN."""
+    if scores.get("n_gt", 1) == 0:
+        log.warning("the %s frames have no annotated people inside the BEV grid: MODA, MODP and recall are undefined (NaN)", split)
+
+
 def _plain(cfg: Any) -> Any:
     return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg
 
@@ -81,9 +87,17 @@ class PVHLitModule(L.LightningModule):
     def forward(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         return self._forward(batch)
 
-    def detections(self, outputs: dict[str, torch.Tensor]) -> list[dict[str, torch.Tensor]]:
-        """Per-sample world-metre detections ``{"xy": N x 2, "score": N}`` of a forward's outputs."""
-        return decode_bev(outputs["center"].float(), outputs["offset"].float(), self.bev, **self.decode_cfg)
+    def detections(self, outputs: dict[str, torch.Tensor], frames: torch.Tensor | None = None) -> list[dict[str, torch.Tensor]]:
+        """Per-sample world-metre detections ``{"xy": N x 2, "score": N}`` of a forward's outputs.
+
+        Non-finite heatmap cells never become detections (see ``decode_bev``); the frames that
+        have any are logged as a warning, since they mean a diverged model or broken inputs."""
+        center = outputs["center"].float()
+        broken = ~torch.isfinite(center).flatten(1).all(1)
+        if broken.any():
+            which = frames[broken].tolist() if frames is not None else broken.nonzero()[:, 0].tolist()
+            log.warning("frame(s) %s: the BEV heatmap has non-finite values (diverged model or broken inputs); those cells give no detections", which)
+        return decode_bev(center, outputs["offset"].float(), self.bev, **self.decode_cfg)
 
     @staticmethod
     def ground_truth(batch: dict[str, torch.Tensor]) -> list[torch.Tensor]:
@@ -106,7 +120,7 @@ class PVHLitModule(L.LightningModule):
 
     def validation_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
         outputs, _ = self._step(batch, "val")
-        self.val_moda.update([d["xy"] for d in self.detections(outputs)], self.ground_truth(batch), batch["frame"])
+        self.val_moda.update([d["xy"] for d in self.detections(outputs, batch["frame"])], self.ground_truth(batch), batch["frame"])
 
     def on_validation_epoch_end(self) -> None:
         scores = self.val_moda.compute()
@@ -115,13 +129,14 @@ class PVHLitModule(L.LightningModule):
 
     def test_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
         outputs, _ = self._step(batch, "test")
-        preds = [d["xy"] for d in self.detections(outputs)]
+        preds = [d["xy"] for d in self.detections(outputs, batch["frame"])]
         gts = self.ground_truth(batch)
         self.test_moda.update(preds, gts, batch["frame"])
         self._test_rows += [(int(f), p.detach().cpu(), g.detach().cpu()) for f, p, g in zip(batch["frame"], preds, gts)]
 
     def on_test_epoch_end(self) -> None:
         scores = {k: float(v) for k, v in self.test_moda.compute().items()}
+        warn_if_undefined(scores, "test")
         self.log_dict({f"test/{k}": scores[k] for k in ("moda", "modp", "precision", "recall")})
         self.test_moda.reset()
         rows = self._gather_rows(self._test_rows)
@@ -147,7 +162,7 @@ class PVHLitModule(L.LightningModule):
         log.info("test results written to %s", out)
 
     def predict_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> list[dict]:
-        dets = self.detections(self(batch))
+        dets = self.detections(self(batch), batch["frame"])
         return [{"frame": int(f), "xy": d["xy"].cpu(), "score": d["score"].cpu()} for f, d in zip(batch["frame"], dets)]
 
     # --- optimisation -----------------------------------------------------------------------
