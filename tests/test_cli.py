@@ -55,6 +55,18 @@ def test_data_check_broken_dataset_prints_one_line(tmp_path, wildtrack_root):
     assert len(lines) == 1 and "00000000.json" in lines[0] and "Traceback" not in proc.stderr
 
 
+def test_a_failing_multirun_job_is_reported_and_the_others_run(tmp_path, wildtrack_root):
+    """Job 0 points at a dataset without its camera folders, job 1 at the real one: Hydra runs
+    both, the run exits non-zero, and the failure names the missing folder."""
+    (tmp_path / "empty").mkdir()
+    proc = run(["data-check", "-m", "data=wildtrack", f"data.root={tmp_path / 'empty'},{wildtrack_root}",
+                f"hydra.sweep.dir={tmp_path / 'sweep'}"], check=False)
+    assert proc.returncode != 0
+    assert str(tmp_path / "empty") in proc.stderr
+    rows = [line.split() for line in proc.stdout.splitlines() if line.startswith(("CVLab", "IDIAP"))]
+    assert len(rows) == 7  # the second job ran to the end after the first had failed
+
+
 @pytest.mark.parametrize("content", [b"", b"not a zip at all", b"PK\x03\x04" + bytes(range(256)) * 4])
 def test_corrupt_checkpoint_prints_one_line(tmp_path, content):
     ckpt = tmp_path / "broken.ckpt"

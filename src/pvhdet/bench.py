@@ -111,11 +111,13 @@ def case_fn(name: str, scale: str, nz: int) -> Callable[[], object]:
 
 
 def detector_fn(name: str, x: Inputs, nz: int, V: int) -> Callable[[], object]:
-    """Full detector forward (inference) or training step, baseline or PVH, fp32 or bf16."""
+    """Full detector forward (inference) or training step: baseline, or PVH with mult_concat
+    fusion (``_pvh``) or mult_add (``_pvh_mult_add``: same channels as the baseline); fp32 or
+    ``_bf16``; ``_compiled`` with torch.compile."""
     from pvhdet.models import MultiviewDetector
     from pvhdet.models.decoder import ResNetBEVDecoder
     from pvhdet.models.encoder import ResNetEncoder
-    from pvhdet.models.fusion import MultConcatFusion, NoFusion
+    from pvhdet.models.fusion import MultAddFusion, MultConcatFusion, NoFusion
     from pvhdet.models.lifter import FeaturePullingLifter
     from pvhdet.models.losses import DetectionLoss
     from pvhdet.models.occupancy import NoOccupancy, ProbabilisticVisualHull
@@ -127,7 +129,7 @@ def detector_fn(name: str, x: Inputs, nz: int, V: int) -> Callable[[], object]:
         encoder=ResNetEncoder(18, "none", C),
         lifter=FeaturePullingLifter(x.bev, (0.0, 2.0), nz, cache_plans=name.startswith("forward_")),
         occupancy=ProbabilisticVisualHull() if pvh else NoOccupancy(),
-        fusion=MultConcatFusion() if pvh else NoFusion(),
+        fusion=(MultAddFusion() if "_mult_add" in name else MultConcatFusion()) if pvh else NoFusion(),
         decoder=lambda in_channels: ResNetBEVDecoder(in_channels, C),
         bev_channels=C,
     )
@@ -169,6 +171,26 @@ def detector_fn(name: str, x: Inputs, nz: int, V: int) -> Callable[[], object]:
     return step
 
 
+def lift_agreement(scale: str, nz: int) -> dict:
+    """How far the timed lifts are from the exact one: the naive reference run in float64 (its
+    float32 run places samples with float32 pixel coordinates, ~1e-4 px off at 1280 px, which
+    shows as ~1e-4 differences on random features). Reports the largest |ours (fp32) - exact|,
+    the largest |naive fp32 - exact|, the largest |exact|, and whether ours is
+    allclose(atol=rtol=1e-5) to it (the target)."""
+    from pvhdet.models.lifter import FeaturePullingLifter
+    from pvhdet.models.reference import naive_lift
+
+    x = make_inputs(scale, nz)
+    lifter = FeaturePullingLifter(x.bev, (0.0, 2.0), nz, cache_plans=False)
+    xyz = lifter.voxels.centres()
+    with torch.no_grad():
+        ours = lifter(x.feat, lifter.plan(x.pix_T_world, x.depth_sign, x.image, tuple(x.feat.shape[-2:])))
+        exact = naive_lift(x.feat[None].double(), x.pix_T_world.double(), x.depth_sign.double(), xyz.double(), x.image)
+        naive_error = float((naive_lift(x.feat[None], x.pix_T_world, x.depth_sign, xyz, x.image) - exact).abs().max())
+        return {"max_abs_difference": float((ours.double() - exact).abs().max()), "naive_fp32_max_abs_difference": naive_error,
+                "max_abs_reference": float(exact.abs().max()), "allclose_1e-5": bool(torch.allclose(ours.double(), exact, atol=1e-5, rtol=1e-5))}
+
+
 def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
 
@@ -208,6 +230,7 @@ RATIOS = [  # (case, reference, what the ratio means)
     ("lift_ours", "lift_naive", "lift speed-up over the naive reference"),
     ("lift_ours_cached", "lift_naive", "lift speed-up, cached plan (fixed rig)"),
     ("forward_pvh", "forward_baseline", "PVH forward time / baseline forward time"),
+    ("forward_pvh_mult_add", "forward_baseline", "PVH (mult_add) forward / baseline forward"),
     ("forward_pvh_bf16", "forward_pvh", "bf16 / fp32 forward time"),
     ("train_pvh_bf16", "train_pvh", "bf16 / fp32 training step time"),
     ("forward_pvh_compiled", "forward_pvh", "torch.compile / eager forward time"),
@@ -242,9 +265,15 @@ def main(cfg: DictConfig) -> dict:
                     ratios.append({"scale": scale, "nz": nz, "case": case, "reference": ref, "meaning": meaning,
                                    "time_ratio": b["median_s"] / a["median_s"] if case.startswith("lift") else a["median_s"] / b["median_s"],
                                    "memory_ratio": a["peak_extra_mb"] / max(b["peak_extra_mb"], 1e-9)})
+                    if case == "lift_ours":
+                        ratios[-1].update(lift_agreement(scale, nz))
     print("\nratios (lift: reference time / ours; others: case / reference)")
     for q in ratios:
-        print(f"{q['scale']:>6} Z={q['nz']} {q['meaning']:<45} time {q['time_ratio']:6.2f}   memory {q['memory_ratio']:6.3f}")
+        agree = ""
+        if "max_abs_difference" in q:
+            agree = (f"   vs exact (float64): ours {q['max_abs_difference']:.1e}, naive fp32 {q['naive_fp32_max_abs_difference']:.1e}"
+                     f" (|exact| <= {q['max_abs_reference']:.1f}; ours allclose 1e-5: {q['allclose_1e-5']})")
+        print(f"{q['scale']:>6} Z={q['nz']} {q['meaning']:<45} time {q['time_ratio']:6.2f}   memory {q['memory_ratio']:6.3f}{agree}")
     result = {"machine": machine(), "rows": rows, "ratios": ratios}
     out = Path(cfg.out) if cfg.get("out") else Path("benchmarks/results") / f"{platform.node() or 'host'}.json"
     out.parent.mkdir(parents=True, exist_ok=True)

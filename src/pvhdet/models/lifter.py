@@ -81,7 +81,8 @@ def build_plan(
     with torch.no_grad():
         voxel, view, xf, yf = _valid_projections(voxel_xyz, pix_T_world, depth_sign, image_size, feat_size)
         x0, y0 = xf.floor(), yf.floor()
-        ax, ay = xf - x0, yf - y0
+        ax, ay = (xf - x0).float(), (yf - y0).float()  # fractions taken in float64: exact at 1280 px
+        del xf, yf
         index = torch.int32 if max(B * V * h * w, 4 * len(voxel)) < 2**31 else torch.int64  # int32 halves the plan
         x0, y0 = x0.to(index), y0.to(index)
         xs = torch.stack([x0, x0 + 1, x0, x0 + 1], 1)  # E x 4
@@ -115,7 +116,7 @@ def _valid_projections(
 ) -> tuple[torch.Tensor, ...]:
     """The valid (voxel, view) pairs sorted by flat voxel then view, as flat indices (E each,
     int64: voxel in [0, B * N), view in [0, B * V)), and their feature-pixel coordinates
-    (float32). Projected in float64, one sample and ``chunk`` voxels at a time, so no
+    (float64). Projected in float64, one sample and ``chunk`` voxels at a time, so no
     B x V x N intermediate is ever materialised."""
     H, W = image_size
     h, w = feat_size
@@ -129,8 +130,8 @@ def _valid_projections(
             u, v = uv[..., 0], uv[..., 1]
             valid = (sign[bi] * z > 1e-6) & (u >= -0.5) & (u <= W - 0.5) & (v >= -0.5) & (v <= H - 0.5)
             n, vi = valid.T.nonzero(as_tuple=True)  # sorted by (n, v)
-            xf = ((u[vi, n] + 0.5) * (w / W) - 0.5).float()  # feature-pixel coordinates
-            yf = ((v[vi, n] + 0.5) * (h / H) - 0.5).float()
+            xf = (u[vi, n] + 0.5) * (w / W) - 0.5  # feature-pixel coordinates
+            yf = (v[vi, n] + 0.5) * (h / H) - 0.5
             parts.append((n.add_(bi * N + start), vi.add_(bi * V), xf, yf))
     return tuple(torch.cat(p) for p in zip(*parts))
 
