@@ -6,10 +6,9 @@ Masks are 8-bit single-channel PNGs at the stored image size, one per view and f
 
 :func:`compute_silhouettes` precomputes one source for a whole dataset. It skips masks that
 already exist (a run can be interrupted at any point and restarted), never overwrites a file,
-and writes each mask to a temporary file in the same folder that is then renamed into place, so
-a mask file is either complete or absent. Temporary files are named ``.<frame>.png.<random>.tmp``:
-readers never see them as masks, and the driver deletes leftovers of killed runs when it starts
-(it assumes one writer per source folder at a time).
+and writes each mask through :mod:`pvhdet.atomic` (a temporary file in the same folder renamed
+into place), so a mask file is either complete or absent; the driver deletes temporaries of
+killed runs when it starts (it assumes one writer per source folder at a time).
 
 A source is a generator ``(index, todo, **kwargs) -> iterator of (view, frame, uint8 H x W)``
 that yields every ``(view, frame)`` of ``todo`` once: ``maskrcnn`` (:mod:`.maskrcnn`),
@@ -19,9 +18,7 @@ written by the synthetic generator and can only be checked for, not computed.
 
 from __future__ import annotations
 
-import os
-import tempfile
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import cv2
@@ -29,11 +26,11 @@ import numpy as np
 from PIL import Image
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
+from pvhdet.atomic import remove_temporaries, write_bytes_atomic
 from pvhdet.data.formats import DatasetIndex, Layout
 from pvhdet.errors import DatasetError
 
 SOURCES = ("maskrcnn", "background", "boxes", "rendered")
-TMP_SUFFIX = ".tmp"
 
 MaskSource = Callable[..., Iterator[tuple[int, int, np.ndarray]]]
 
@@ -51,25 +48,15 @@ def mask_size(index: DatasetIndex) -> tuple[int, int]:
     return index.image_size if index.image_size is not None else index.layout.calibration_size
 
 
-def write_mask_atomic(path: Path | str, mask: np.ndarray) -> None:
-    """Write ``mask`` (uint8 H x W) as a PNG at ``path``: temp file in the same folder, then rename."""
+def write_mask_atomic(path: Path | str, mask: np.ndarray, durable: bool = True) -> None:
+    """Write ``mask`` (uint8 H x W) as a PNG at ``path``, atomically; ``durable``: fsync it too."""
     path = Path(path)
     if mask.dtype != np.uint8 or mask.ndim != 2:
         raise ValueError(f"mask for {path} must be a 2-D uint8 array, got {mask.dtype} with shape {mask.shape}")
     ok, png = cv2.imencode(".png", mask)
     if not ok:
         raise RuntimeError(f"OpenCV could not encode the mask for {path} as PNG")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=TMP_SUFFIX)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(png.tobytes())
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_bytes_atomic(path, png.tobytes(), durable)
 
 
 def read_mask(path: Path | str, size: tuple[int, int]) -> np.ndarray:
@@ -109,13 +96,6 @@ def _source(name: str) -> MaskSource:
     return {"maskrcnn": maskrcnn.maskrcnn_masks, "background": background.background_masks, "boxes": boxes.box_masks}[name]
 
 
-def _remove_leftover_tmp(folders: Sequence[Path]) -> None:
-    for folder in folders:
-        if folder.is_dir():
-            for tmp in folder.glob(f".*{TMP_SUFFIX}"):
-                tmp.unlink(missing_ok=True)
-
-
 def compute_silhouettes(
     index: DatasetIndex,
     source: str,
@@ -147,7 +127,8 @@ def compute_silhouettes(
                 "synthetic generator (pvhdet.data.synthetic) and cannot be computed here",
             )
         return 0
-    _remove_leftover_tmp(sorted({p.parent for p in paths.values()}))
+    for folder in sorted({p.parent for p in paths.values()}):
+        remove_temporaries(folder)
     if not todo:
         return 0
     kwargs = dict(source_kwargs, batch_size=batch_size) if source == "maskrcnn" else source_kwargs

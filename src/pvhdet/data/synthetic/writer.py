@@ -28,18 +28,18 @@ from pathlib import Path
 import cv2
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+from pvhdet.atomic import TMP_SUFFIX, atomic_path, remove_temporaries, write_bytes_atomic
 from pvhdet.data.formats import Layout, write_annotation, write_camera
 from pvhdet.data.synthetic.render import FrameRenderer, RenderedFrame
 from pvhdet.data.synthetic.scene import RIGS, Rig, build_scene, load_rig, resource_path
 from pvhdet.errors import DatasetError
-from pvhdet.silhouettes import silhouette_path
+from pvhdet.silhouettes import silhouette_path, write_mask_atomic
 
 GENERATOR = "pvhdet.data.synthetic"
 FORMAT_VERSION = 1
 MARKER = "synth.json"
 SILHOUETTE_SOURCE = "rendered"
 OWNED = ("Image_subsets", "annotations_positions", "calibrations", "silhouettes/rendered", "dataset.yaml", MARKER)
-TMP_SUFFIX = ".tmp"
 
 
 def image_size_for(calibration_size: tuple[int, int], image_scale: float) -> tuple[int, int]:
@@ -89,14 +89,6 @@ def synth_params(rig: Rig, frames: int | None, image_scale: float, seed: int, nu
 # Files
 
 
-def write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file in the same folder and ``os.replace``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}{TMP_SUFFIX}")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
-
-
 def _encode_png(image) -> bytes:
     ok, png = cv2.imencode(".png", image)
     if not ok:
@@ -124,13 +116,9 @@ def _remove_owned(out: Path) -> None:
 
 
 def _remove_stale_temporaries(out: Path) -> None:
-    """Delete temporary files left by a killed run (``.<name>.<pid>.tmp``) in the owned folders."""
+    """Delete temporary files and staging folders left by a killed run in the owned folders."""
     for name in OWNED:
-        folder = out / name
-        if folder.is_dir():
-            for p in folder.rglob(f".*{TMP_SUFFIX}"):
-                if p.is_file():
-                    p.unlink()
+        remove_temporaries(out / name, recursive=True)
     for p in out.glob(f".*{TMP_SUFFIX}"):
         if p.is_dir():
             shutil.rmtree(p)
@@ -164,7 +152,7 @@ def prepare_output(out: Path, params: dict, overwrite: bool) -> None:
             _remove_owned(out)
     out.mkdir(parents=True, exist_ok=True)
     _remove_stale_temporaries(out)
-    write_atomic(marker, (json.dumps(params, indent=1, sort_keys=True) + "\n").encode())
+    write_bytes_atomic(marker, (json.dumps(params, indent=1, sort_keys=True) + "\n").encode())
 
 
 def write_static_files(out: Path, rig: Rig) -> None:
@@ -173,7 +161,7 @@ def write_static_files(out: Path, rig: Rig) -> None:
     if rig.calibration_resource is not None:
         src = resource_path(rig.calibration_resource, "calibrations")
         for f in sorted(src.rglob("*.xml")):
-            write_atomic(calib / f.relative_to(src), f.read_bytes())
+            write_bytes_atomic(calib / f.relative_to(src), f.read_bytes())
     else:
         staging = out / f".calibrations.{os.getpid()}{TMP_SUFFIX}"
         if staging.exists():
@@ -185,9 +173,8 @@ def write_static_files(out: Path, rig: Rig) -> None:
             target.parent.mkdir(parents=True, exist_ok=True)
             os.replace(f, target)
         shutil.rmtree(staging)
-    tmp = out / f".dataset.yaml.{os.getpid()}{TMP_SUFFIX}"
-    rig.layout.to_yaml(tmp)
-    os.replace(tmp, out / "dataset.yaml")
+    with atomic_path(out / "dataset.yaml") as tmp:
+        rig.layout.to_yaml(tmp)
 
 
 def annotation_path(out: Path, layout: Layout, frame: int) -> Path:
@@ -198,13 +185,10 @@ def write_frame(out: Path, layout: Layout, rendered: RenderedFrame) -> None:
     """Images and masks of every view, then (last) the annotation that marks the frame complete."""
     frame = rendered.annotation.frame
     for v, (image, mask) in enumerate(zip(rendered.images, rendered.masks)):
-        write_atomic(out / "Image_subsets" / layout.image_dirs[v] / layout.image_name(frame), _encode_png(image))
-        write_atomic(silhouette_path(out, layout, SILHOUETTE_SOURCE, v, frame), _encode_png(mask))
-    path = annotation_path(out, layout, frame)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}{TMP_SUFFIX}")
-    write_annotation(tmp, rendered.annotation)
-    os.replace(tmp, path)
+        write_bytes_atomic(out / "Image_subsets" / layout.image_dirs[v] / layout.image_name(frame), _encode_png(image))
+        write_mask_atomic(silhouette_path(out, layout, SILHOUETTE_SOURCE, v, frame), mask, durable=False)  # a rerun redraws it
+    with atomic_path(annotation_path(out, layout, frame)) as tmp:
+        write_annotation(tmp, rendered.annotation)
 
 
 # --------------------------------------------------------------------------------------------
