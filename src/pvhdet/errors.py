@@ -9,13 +9,18 @@ class PvhdetError(Exception):
     """Base class of pvhdet's own errors; the CLI prints these as one line and exits non-zero."""
 
 
+def one_line(text: str) -> str:
+    """``text`` with every run of whitespace (newlines from YAML, OpenCV, torch...) as one space."""
+    return " ".join(text.split())
+
+
 class DatasetError(PvhdetError, ValueError):
     """A dataset on disk is malformed: missing folders or files, bad calibration, bad annotation."""
 
     def __init__(self, path: Path | str, problem: str) -> None:
         self.path = Path(path)
-        self.problem = problem
-        super().__init__(f"{self.path}: {problem}")
+        self.problem = one_line(problem)
+        super().__init__(f"{self.path}: {self.problem}")
 
 
 class ConfigError(PvhdetError, ValueError):
@@ -27,4 +32,4 @@ class CheckpointError(PvhdetError):
 
     def __init__(self, path: Path | str, problem: str) -> None:
         self.path = Path(path)
-        super().__init__(f"{self.path}: {problem}")
+        super().__init__(f"{self.path}: {one_line(problem)}")

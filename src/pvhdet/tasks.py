@@ -19,7 +19,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from pvhdet.data.datamodule import MultiviewDataModule
-from pvhdet.errors import CheckpointError, ConfigError, PvhdetError
+from pvhdet.errors import CheckpointError, ConfigError, PvhdetError, one_line
 from pvhdet.lit.module import PVHLitModule
 
 log = logging.getLogger(__name__)
@@ -116,8 +116,7 @@ def load_checkpoint(path: str | Path) -> PVHLitModule:
     except PvhdetError:
         raise
     except Exception as exc:
-        detail = " ".join(str(exc).split())[:300]  # one line: state_dict mismatches span several
-        raise CheckpointError(path, f"not a readable pvhdet checkpoint ({exc.__class__.__name__}: {detail})") from None
+        raise CheckpointError(path, f"not a readable pvhdet checkpoint ({exc.__class__.__name__}: {one_line(str(exc))[:300]})") from None
 
 
 def load_module(cfg: DictConfig) -> tuple[PVHLitModule, MultiviewDataModule]:

@@ -71,8 +71,7 @@ class Layout:
         try:
             spec = yaml.safe_load(path.read_text())
         except (OSError, ValueError, KeyError, IndexError, AttributeError, RecursionError, yaml.YAMLError) as exc:
-            problem = " ".join(f"{exc.__class__.__name__}: {exc}".split())  # one line
-            raise DatasetError(path, f"cannot read YAML ({problem})") from None
+            raise DatasetError(path, f"cannot read YAML ({exc.__class__.__name__}: {exc})") from None
         if not isinstance(spec, dict):
             raise DatasetError(path, "expected a mapping at top level")
         try:
@@ -238,7 +237,7 @@ def read_xml_array(path: Path, key: str, size: int) -> np.ndarray:
             storage.open(str(path), cv2.FILE_STORAGE_READ)
             mat = storage.getNode(key).mat()
         except cv2.error as exc:
-            raise DatasetError(path, f"<{key}> is not a readable opencv-matrix ({' '.join(str(exc).split())})") from None
+            raise DatasetError(path, f"<{key}> is not a readable opencv-matrix ({exc})") from None
         finally:
             storage.release()
         if mat is None:
