@@ -1,8 +1,9 @@
 """What each Lightning-style subcommand does with its composed config (fit, validate, test, predict).
 
-``build(cfg)`` makes the DataModule (rendering synthetic data first when configured), the
-LightningModule and the Trainer; the verbs below run them. Checkpoint paths: ``ckpt_path=last``
-resumes the run folder's ``checkpoints/last.ckpt`` (give ``hydra.run.dir`` of the interrupted
+``build_datamodule``, ``build_module`` and ``build_trainer`` make the DataModule (rendering
+synthetic data first when configured), the LightningModule and the Trainer; the verbs below run
+them. Checkpoint paths: ``ckpt_path=last`` resumes the newest of the run folder's
+``checkpoints/last.ckpt`` and ``last-step.ckpt`` (give ``hydra.run.dir`` of the interrupted
 run), any other value is a file.
 """
 
@@ -125,8 +126,8 @@ def load_module(cfg: DictConfig) -> tuple[PVHLitModule, MultiviewDataModule]:
     module = load_checkpoint(ckpt)
     uses_sil = module.net.needs_silhouettes
     dm = build_datamodule(cfg, uses_sil)
-    if asdict(dm.bev_grid) != {**module.hparams.bev, "origin": tuple(module.hparams.bev["origin"])}:
-        raise ConfigError(f"the data's BEV grid {dm.bev_grid} differs from the checkpoint's {module.hparams.bev}")
+    if dm.bev_grid != module.bev:
+        raise ConfigError(f"the data's BEV grid {dm.bev_grid} differs from the checkpoint's {module.bev}")
     module.output_dir = output_dir(cfg)
     return module, dm
 

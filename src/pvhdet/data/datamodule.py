@@ -85,11 +85,13 @@ class MultiviewDataModule(L.LightningDataModule):
 
     # --- geometry the model needs before it is built -------------------------------------------
     def load(self) -> DatasetIndex:
-        """Index the dataset (cheap, idempotent); raises DatasetError on structural problems."""
+        """Index the dataset (once; idempotent); raises DatasetError on structural problems and
+        logs the others (unpaired frames, people off the BEV grid)."""
         if self.index is None:
             self.index = load_index(self.root, resolve_layout(self.root, self.format), num_views=self.num_views)
             for problem in self.index.problems:
                 log.warning("%s: %s", self.root, problem)
+            self.warn_people_outside(self.index.frames)
         return self.index
 
     @property
@@ -112,7 +114,6 @@ class MultiviewDataModule(L.LightningDataModule):
         index = self.load()
         frames = index.frames[: self.max_frames] if self.max_frames else index.frames
         train, val, test = split_frames(frames, self.train_fraction, self.val_fraction)
-        self.warn_people_outside(frames)
         spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, 4, self.image_sigma, self.max_objects)
         mask_errors = self.mask_error_model()
 
@@ -131,8 +132,8 @@ class MultiviewDataModule(L.LightningDataModule):
         self.datasets = {"train": make(train, True), "val": make(val or test, False), "test": make(test, False), "predict": make(frames, False)}
 
     def warn_people_outside(self, frames: list[int]) -> int:
-        """Log how many annotated people lie outside the BEV grid (they are neither training
-        targets nor ground truth); returns that number."""
+        """Log how many annotated people of ``frames`` lie outside the BEV grid (they are neither
+        training targets nor ground truth); returns that number."""
         grid = self.bev_grid
         people = [self.index.annotation(f).xy for f in frames]
         outside = sum(int((~grid.contains(xy)).sum()) for xy in people)

@@ -6,8 +6,8 @@ alone, so a resumed run sees exactly the order an uninterrupted run sees. Each i
 RNG, whose state a checkpoint does not hold), so the samples are identical too.
 
 Resuming: Lightning restores its loop counters (epoch, batches trained) before it asks the
-DataModule for the training loader; :func:`resume_position` turns them into where the sampler
-starts, and the sampler skips those frames of that epoch only. The sampler is a
+DataModule for the training loader; the DataModule passes them to the sampler as ``resume``,
+and the sampler skips those frames of that epoch only. The sampler is a
 ``DistributedSampler`` (one disjoint share per process, padded by repeats like Lightning's own),
 so Lightning leaves it alone under DDP. :class:`ResumableLoader` saves the sampling contract in
 each checkpoint and refuses a resume that would draw a different order.

@@ -48,6 +48,11 @@ def warn_if_undefined(scores: dict[str, float], split: str) -> None:
         log.warning("the %s frames have no annotated people inside the BEV grid: MODA, MODP and recall are undefined (NaN)", split)
 
 
+def _grid(fields: dict) -> WorldGrid:
+    """A WorldGrid from its stored fields (a checkpoint keeps ``origin`` as a list)."""
+    return WorldGrid(**{**fields, "origin": tuple(fields["origin"])})
+
+
 def _plain(cfg: Any) -> Any:
     return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg
 
@@ -72,8 +77,7 @@ class PVHLitModule(L.LightningModule):
     ) -> None:
         super().__init__()
         self.save_hyperparameters({k: _plain(v) for k, v in locals().items() if k not in ("self", "__class__")})
-        self.bev = WorldGrid(**{**self.hparams.bev, "origin": tuple(self.hparams.bev["origin"])})
-        self.position_grid = WorldGrid(**{**self.hparams.position_grid, "origin": tuple(self.hparams.position_grid["origin"])})
+        self.bev, self.position_grid = (_grid(self.hparams[k]) for k in ("bev", "position_grid"))
         self.net = build_detector(self.hparams.net, self.bev)
         self.criterion = DetectionLoss(**(self.hparams.loss or {}))
         self.decode_cfg = dict(self.hparams.decode or {})

@@ -93,14 +93,7 @@ def ring_rig(num_cameras: int) -> Rig:
         camera_names=names,
         image_dirs=tuple(f"C{i + 1}" for i in range(num_cameras)),
         grid=grid,
-        calibration_size=RING_CALIBRATION_SIZE,
-        unit="m",
-        intrinsic_dir="intrinsic",
-        extrinsic_format="opencv",
-        depth_sign=1,
-        annotation_digits=8,
-        image_digits=8,
-        image_ext=".png",
+        calibration_size=RING_CALIBRATION_SIZE,  # the other fields: Layout's defaults (m, OpenCV XML, PNG)
     )
     c = RING_SIZE / 2
     cameras = []
