@@ -172,23 +172,21 @@ def detector_fn(name: str, x: Inputs, nz: int, V: int) -> Callable[[], object]:
 
 
 def lift_agreement(scale: str, nz: int) -> dict:
-    """How far the timed lifts are from the exact one: the naive reference run in float64 (its
-    float32 run places samples with float32 pixel coordinates, ~1e-4 px off at 1280 px, which
-    shows as ~1e-4 differences on random features). Reports the largest |ours (fp32) - exact|,
-    the largest |naive fp32 - exact|, the largest |exact|, and whether ours is
-    allclose(atol=rtol=1e-5) to it (the target)."""
-    from pvhdet.models.lifter import FeaturePullingLifter
+    """How far the timed lifts (the ``lift_ours`` and ``lift_naive`` callables themselves) are
+    from the exact one: the naive reference run in float64 (its float32 run places samples with
+    float32 pixel coordinates, ~1e-4 px off at 1280 px, which shows as ~1e-4 differences on
+    random features). Reports the largest |ours (fp32) - exact|, the largest |naive fp32 -
+    exact|, the largest |exact|, and whether ours is allclose(atol=rtol=1e-5) to it (the target)."""
+    from pvhdet.geometry import VoxelGrid
     from pvhdet.models.reference import naive_lift
 
     x = make_inputs(scale, nz)
-    lifter = FeaturePullingLifter(x.bev, (0.0, 2.0), nz, cache_plans=False)
-    xyz = lifter.voxels.centres()
+    xyz = VoxelGrid(x.bev, (0.0, 2.0), nz).centres().double()
     with torch.no_grad():
-        ours = lifter(x.feat, lifter.plan(x.pix_T_world, x.depth_sign, x.image, tuple(x.feat.shape[-2:])))
-        exact = naive_lift(x.feat[None].double(), x.pix_T_world.double(), x.depth_sign.double(), xyz.double(), x.image)
-        naive_error = float((naive_lift(x.feat[None], x.pix_T_world, x.depth_sign, xyz, x.image) - exact).abs().max())
-        return {"max_abs_difference": float((ours.double() - exact).abs().max()), "naive_fp32_max_abs_difference": naive_error,
-                "max_abs_reference": float(exact.abs().max()), "allclose_1e-5": bool(torch.allclose(ours.double(), exact, atol=1e-5, rtol=1e-5))}
+        ours, naive = case_fn("lift_ours", scale, nz)().double(), case_fn("lift_naive", scale, nz)().double()
+        exact = naive_lift(x.feat[None].double(), x.pix_T_world.double(), x.depth_sign.double(), xyz, x.image)
+    return {"max_abs_difference": float((ours - exact).abs().max()), "naive_fp32_max_abs_difference": float((naive - exact).abs().max()),
+            "max_abs_reference": float(exact.abs().max()), "allclose_1e-5": bool(torch.allclose(ours, exact, atol=1e-5, rtol=1e-5))}
 
 
 def _peak_rss_mb() -> float:

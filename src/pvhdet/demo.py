@@ -38,11 +38,14 @@ def run_config(cfg: DictConfig, name: str, overrides: list[str], out: Path) -> D
     )
 
 
-def markdown_table(results: dict[str, dict], labels: dict[str, str]) -> str:
+def table_rows(results: dict[str, dict], labels: dict[str, str]) -> list[list[str]]:
+    """One row of cells per model: label, the four metrics, train time."""
+    return [[labels[name], *(f"{r[c]:.1f}" for c in COLUMNS), f"{r['train_s'] / 60:.1f} min"] for name, r in results.items()]
+
+
+def markdown_table(rows: list[list[str]]) -> str:
     lines = ["| Method | MODA | MODP | Precision | Recall | train time |", "|---|---|---|---|---|---|"]
-    for name, r in results.items():
-        lines.append(f"| {labels[name]} | " + " | ".join(f"{r[c]:.1f}" for c in COLUMNS) + f" | {r['train_s'] / 60:.1f} min |")
-    return "\n".join(lines)
+    return "\n".join(lines + ["| " + " | ".join(row) + " |" for row in rows])
 
 
 def main(cfg: DictConfig) -> dict:
@@ -53,14 +56,14 @@ def main(cfg: DictConfig) -> dict:
         start = time.perf_counter()
         metrics = fit(run_cfgs[name])
         results[name] = {**{c: float(metrics[c]) for c in COLUMNS}, "train_s": time.perf_counter() - start}
-    labels = {name: spec.label for name, spec in cfg.models.items()}
+    rows = table_rows(results, {name: spec.label for name, spec in cfg.models.items()})
     table = Table(title=f"pvhdet demo ({cfg.profile.name} profile): synthetic Wildtrack rig, test split")
     for col in ("Method", "MODA", "MODP", "Precision", "Recall", "time"):
         table.add_column(col, justify="left" if col == "Method" else "right")
-    for name, r in results.items():
-        table.add_row(labels[name], *(f"{r[c]:.1f}" for c in COLUMNS), f"{r['train_s'] / 60:.1f} min")
+    for row in rows:
+        table.add_row(*row)
     Console().print(table)
-    (out / "results.md").write_text(markdown_table(results, labels) + "\n")
+    (out / "results.md").write_text(markdown_table(rows) + "\n")
     (out / "results.json").write_text(json.dumps({"profile": cfg.profile.name, "results": results}, indent=2))
     figures = draw_figures(cfg, run_cfgs, out)
     Console().print(f"results and {len(figures)} figures in {out}")
