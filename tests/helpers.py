@@ -1,4 +1,4 @@
-"""Shared test helpers: hand-made cameras, composed configs and tiny modules, running the CLI."""
+"""Shared test helpers: composed configs and tiny modules, running the CLI."""
 
 from __future__ import annotations
 
@@ -6,33 +6,14 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 from hydra import compose, initialize_config_dir
 from omegaconf import open_dict
 
-from pvhdet.geometry import Camera, WorldGrid
+from pvhdet.geometry import WorldGrid
 
 REPO = Path(__file__).resolve().parents[1]
 CONF = REPO / "src" / "pvhdet" / "conf"
 TINY_BEV = WorldGrid(origin=(-2.0, -2.0), cell=0.2, nx=20, ny=20)
-
-
-def look_at_camera(name: str, centre, target, f: float, size: tuple[int, int], depth_sign: int = 1) -> Camera:
-    """A pinhole camera at ``centre`` looking at ``target`` (world z up), principal point at the image centre."""
-    centre, target = np.asarray(centre, float), np.asarray(target, float)
-    fwd = target - centre
-    fwd /= np.linalg.norm(fwd)
-    right = np.cross(fwd, [0.0, 0.0, 1.0])
-    right /= np.linalg.norm(right)
-    down = np.cross(fwd, right)
-    R = np.stack([right, down, fwd])  # rows: camera x, y, z axes in world
-    H, W = size
-    K = np.array([[f, 0, (W - 1) / 2], [0, f, (H - 1) / 2], [0, 0, 1.0]])
-    t = -R @ centre
-    if depth_sign < 0:  # the same pixels with visible points at negative camera z (MultiviewX-like)
-        R, t = -R, -t
-    return Camera(name=name, K=K, R=R, t=t, image_size=size, depth_sign=depth_sign)
-
 
 
 def run_cli(args, check: bool = True, timeout: float = 900) -> subprocess.CompletedProcess:

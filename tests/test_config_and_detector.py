@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import torch
 
-from helpers import CONF, compose_cfg, look_at_camera, module_for
+from helpers import CONF, compose_cfg, module_for
+from pvhdet.geometry import Camera
 
 EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
 
@@ -27,7 +28,7 @@ def test_every_group_option_composes(group):
 
 
 def tiny_batch(V=3, B=1, size=(64, 96), with_sil=True):
-    cams = [look_at_camera(f"c{i}", (5 * np.cos(a), 5 * np.sin(a), 3.0), (0, 0, 0.5), 70.0, size) for i, a in enumerate(np.linspace(0, 2 * np.pi, V, endpoint=False))]
+    cams = [Camera.look_at(f"c{i}", (5 * np.cos(a), 5 * np.sin(a), 3.0), (0, 0, 0.5), 70.0, size) for i, a in enumerate(np.linspace(0, 2 * np.pi, V, endpoint=False))]
     batch = {
         "images": torch.rand(B, V, 3, *size),
         "K": torch.tensor(np.stack([c.K for c in cams]), dtype=torch.float32)[None].repeat(B, 1, 1, 1),

@@ -37,6 +37,21 @@ def random_camera(rng, size=(108, 192)) -> Camera:
     return Camera("c", np.array([[150.0, 0, 95.2], [0, 151, 54.3], [0, 0, 1]]), R, rng.normal(size=3) + [0, 1, 6], size)
 
 
+@pytest.mark.parametrize("sign", [1, -1])
+def test_look_at_camera_sees_its_target_upright(sign):
+    centre, target, size = np.array([4.0, -3.0, 2.5]), np.array([0.5, 1.0, 0.8]), (90, 160)
+    cam = Camera.look_at("c", centre, target, 120.0, size, depth_sign=sign)
+    np.testing.assert_allclose(cam.centre, centre, atol=1e-12)
+    np.testing.assert_allclose(cam.R @ cam.R.T, np.eye(3), atol=1e-12)
+    uv, depth = cam.project(np.stack([target, target + [0.0, 0.0, 1.0]]))
+    np.testing.assert_allclose(uv[0], [(160 - 1) / 2, (90 - 1) / 2], atol=1e-9)  # the target at the principal point
+    assert abs(uv[1, 0] - uv[0, 0]) < 1e-9 and uv[1, 1] < uv[0, 1]  # world up is image up, no roll
+    assert (depth > 0).all() and sign * (cam.R @ target + cam.t)[2] > 0  # in front, in the sign's convention
+    if sign > 0:  # (the -1 camera's R = -R0 is a reflection, which Rodrigues cannot express)
+        cv_uv, _ = cv2.projectPoints(target[None], cv2.Rodrigues(cam.R)[0], cam.t, cam.K, None)
+        np.testing.assert_allclose(cv_uv.reshape(2), uv[0], atol=1e-6)
+
+
 def test_resize_and_crop_follow_the_image():
     """A dot drawn at a world point's projection lands where the adjusted camera projects it."""
     rng = np.random.default_rng(1)

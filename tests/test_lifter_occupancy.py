@@ -6,11 +6,10 @@ import numpy as np
 import pytest
 import torch
 
-from helpers import look_at_camera
-from pvhdet.models.reference import naive_lift
-from pvhdet.geometry import WorldGrid
+from pvhdet.geometry import Camera, WorldGrid
 from pvhdet.models.lifter import FeaturePullingLifter, GroundHomographyLifter, build_plan
 from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull, per_view_samples
+from pvhdet.models.reference import naive_lift
 
 SIZE = (64, 96)  # network input H x W
 BEV = WorldGrid(origin=(-2.0, -2.0), cell=0.2, nx=20, ny=20)  # all inside the cameras' ring
@@ -19,7 +18,7 @@ WIDE = WorldGrid(origin=(-6.0, -6.0), cell=0.6, nx=20, ny=20)  # reaches behind 
 
 def rig(depth_signs=(1, 1, 1)):
     cams = [
-        look_at_camera(f"c{i}", (4 * np.cos(a), 4 * np.sin(a), 2.5), (0, 0, 0.8), 60.0, SIZE, s)
+        Camera.look_at(f"c{i}", (4 * np.cos(a), 4 * np.sin(a), 2.5), (0, 0, 0.8), 60.0, SIZE, s)
         for i, (a, s) in enumerate(zip(np.deg2rad([0, 120, 240]), depth_signs))
     ]
     P = torch.tensor(np.stack([c.pix_T_world for c in cams]), dtype=torch.float32)[None]  # 1 x V x 3 x 4
@@ -126,7 +125,7 @@ def test_pvh_is_product_of_per_view_samples_and_unseen_is_zero():
 def test_voxel_behind_the_camera_is_invalid_even_if_it_projects_inside(sign):
     """A point straight behind a camera projects onto the principal point; only the depth-sign
     test can reject it, for either calibration convention."""
-    cam = look_at_camera("c", (0.0, 0.0, 1.5), (10.0, 0.0, 0.0), 60.0, SIZE, sign)
+    cam = Camera.look_at("c", (0.0, 0.0, 1.5), (10.0, 0.0, 0.0), 60.0, SIZE, sign)
     fwd = np.array([10.0, 0.0, -1.5]) / np.linalg.norm([10.0, 0.0, -1.5])
     behind, ahead = np.array([0.0, 0.0, 1.5]) - 5 * fwd, np.array([0.0, 0.0, 1.5]) + 5 * fwd
     uv, _ = cam.project(np.stack([behind, ahead]))
@@ -139,7 +138,7 @@ def test_voxel_behind_the_camera_is_invalid_even_if_it_projects_inside(sign):
 
 def test_a_camera_that_sees_nothing_is_reported_and_the_others_still_lift():
     cams, P, sign = rig()
-    away = look_at_camera("away", (10.0, 0.0, 2.5), (20.0, 0.0, 0.8), 60.0, SIZE)  # the grid is behind it
+    away = Camera.look_at("away", (10.0, 0.0, 2.5), (20.0, 0.0, 0.8), 60.0, SIZE)  # the grid is behind it
     P4 = torch.cat([P, torch.tensor(away.pix_T_world, dtype=torch.float32)[None, None]], 1)
     sign4 = torch.cat([sign, torch.ones(1, 1)], 1)
     lifter = FeaturePullingLifter(BEV, nz=2, cache_plans=False)

@@ -21,10 +21,9 @@ import numpy as np
 import pytest
 import torch
 
-from helpers import look_at_camera
 from pvhdet.data.formats import FrameAnnotation, Layout, load_index, write_annotation, write_camera
 from pvhdet.errors import DatasetError
-from pvhdet.geometry import WorldGrid
+from pvhdet.geometry import Camera, WorldGrid
 from pvhdet.silhouettes import (
     MaskErrorModel,
     compute_silhouettes,
@@ -58,8 +57,8 @@ SMALL_MASKRCNN = dict(min_size=96, max_size=128, rpn_post_nms_top_n_test=20, box
 
 def toy_cameras():
     return [
-        look_at_camera("CamA", (5.0, -4.0, 5.0), (5.0, 5.0, 0.0), f=260.0, size=CAL_SIZE),
-        look_at_camera("CamB", (-4.0, 5.0, 5.0), (5.0, 5.0, 0.0), f=260.0, size=CAL_SIZE),
+        Camera.look_at("CamA", (5.0, -4.0, 5.0), (5.0, 5.0, 0.0), focal=260.0, size=CAL_SIZE),
+        Camera.look_at("CamB", (-4.0, 5.0, 5.0), (5.0, 5.0, 0.0), focal=260.0, size=CAL_SIZE),
     ]
 
 

@@ -96,6 +96,20 @@ class Camera:
         """3 x 4 projection matrix K [R | t]."""
         return self.K @ self.cam_T_world
 
+    @classmethod
+    def look_at(cls, name: str, centre, target, focal: float, size: tuple[int, int], depth_sign: int = 1) -> "Camera":
+        """A pinhole camera at ``centre`` looking at ``target`` (world z up, no roll), square
+        pixels of ``focal``, principal point at the centre of the H x W ``size`` image.
+        ``depth_sign=-1`` gives the same pixels with visible points at negative camera z."""
+        centre, target = np.asarray(centre, float), np.asarray(target, float)
+        fwd = (target - centre) / np.linalg.norm(target - centre)
+        right = np.cross(fwd, [0.0, 0.0, 1.0])
+        right /= np.linalg.norm(right)
+        cam_R_world = depth_sign * np.stack([right, np.cross(fwd, right), fwd])  # rows: camera x (right), y (down), z (forward)
+        H, W = size
+        K = np.array([[focal, 0.0, (W - 1) / 2], [0.0, focal, (H - 1) / 2], [0.0, 0.0, 1.0]])
+        return cls(name=name, K=K, R=cam_R_world, t=-cam_R_world @ centre, image_size=size, depth_sign=depth_sign)
+
     @property
     def centre(self) -> np.ndarray:
         """Camera centre in world metres, ``-R^T t``."""

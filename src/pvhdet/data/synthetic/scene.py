@@ -69,19 +69,6 @@ def _grid_area(grid: WorldGrid) -> tuple[float, float, float, float]:
     return (x0, x1 - grid.cell, y0, y1 - grid.cell)
 
 
-def look_at(name: str, centre: np.ndarray, target: np.ndarray, focal: float, size: tuple[int, int]) -> Camera:
-    """A pinhole camera at ``centre`` looking at ``target`` (world z up), principal point at the image centre."""
-    fwd = np.asarray(target, float) - np.asarray(centre, float)
-    fwd /= np.linalg.norm(fwd)
-    right = np.cross(fwd, [0.0, 0.0, 1.0])
-    right /= np.linalg.norm(right)
-    down = np.cross(fwd, right)
-    cam_R_world = np.stack([right, down, fwd])  # rows: camera x (right), y (down), z (forward)
-    H, W = size
-    K = np.array([[focal, 0.0, (W - 1) / 2], [0.0, focal, (H - 1) / 2], [0.0, 0.0, 1.0]])
-    return Camera(name=name, K=K, R=cam_R_world, t=-cam_R_world @ np.asarray(centre, float), image_size=size, depth_sign=1)
-
-
 def ring_rig(num_cameras: int) -> Rig:
     """``num_cameras`` cameras at 3 m height on a circle around the 12 x 12 m square [0, 12]^2."""
     if num_cameras < 1:
@@ -100,7 +87,7 @@ def ring_rig(num_cameras: int) -> Rig:
     for i, name in enumerate(names):
         az = math.pi / 4 + 2 * math.pi * i / num_cameras
         centre = np.array([c + RING_RADIUS * math.cos(az), c + RING_RADIUS * math.sin(az), RING_HEIGHT])
-        cameras.append(look_at(name, centre, np.array([c, c, 0.0]), focal=700.0, size=RING_CALIBRATION_SIZE))
+        cameras.append(Camera.look_at(name, centre, np.array([c, c, 0.0]), focal=700.0, size=RING_CALIBRATION_SIZE))
     return Rig("ring", layout, tuple(cameras), _grid_area(grid), None, default_frames=60, default_people=10)
 
 
