@@ -60,7 +60,7 @@ def bench_synthesize(frames: int, image_scale: float, workers: int) -> dict:
         steady = (stamps[-1] - stamps[0]) if len(stamps) > 1 else float("nan")
         size = sum(p.stat().st_size for p in (out / "Image_subsets").rglob("*.png"))
     V = rig.layout.num_views
-    steady_fps = (len(stamps) - 1) / steady if steady and steady == steady and steady > 0 else float("nan")
+    steady_fps = (len(stamps) - 1) / steady if steady > 0 else float("nan")  # NaN > 0 is False
     return {"frames": frames, "views": V, "workers": workers, "seconds": dt, "frames_per_s": frames / dt,
             "images_per_s": frames * V / dt, "steady_frames_per_s": steady_fps, "steady_images_per_s": steady_fps * V,
             "image_bytes_per_frame": size / frames}

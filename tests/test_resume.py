@@ -95,25 +95,28 @@ def test_two_runs_with_one_seed_are_identical(whole_run, data_dir, tmp_path):
 
 
 def kill_mid_second_epoch(args: list[str], run_dir: Path, timeout: float = 300) -> None:
-    """Start ``pvhdet fit`` and SIGKILL it once a step checkpoint of the second epoch is on disk."""
-    proc = subprocess.Popen([sys.executable, "-m", "pvhdet.cli", *args], cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    """Start ``pvhdet fit`` and SIGKILL it once a step checkpoint of the second epoch is on disk.
+    Its output goes to a file beside the run (a pipe nobody reads could fill and stall it)."""
+    log = run_dir.parent / f"{run_dir.name}.log"
     ckpts = run_dir / "checkpoints"
     deadline = time.monotonic() + timeout
-    try:
-        while time.monotonic() < deadline:
-            epoch_end, step = ckpts / "last.ckpt", ckpts / "last-step.ckpt"
-            if epoch_end.is_file() and step.is_file() and step.stat().st_mtime > epoch_end.stat().st_mtime:
-                os.kill(proc.pid, signal.SIGKILL)
+    with open(log, "wb") as out:
+        proc = subprocess.Popen([sys.executable, "-m", "pvhdet.cli", *args], cwd=REPO, stdout=out, stderr=subprocess.STDOUT)
+        try:
+            while time.monotonic() < deadline:
+                epoch_end, step = ckpts / "last.ckpt", ckpts / "last-step.ckpt"
+                if epoch_end.is_file() and step.is_file() and step.stat().st_mtime > epoch_end.stat().st_mtime:
+                    os.kill(proc.pid, signal.SIGKILL)
+                    proc.wait()
+                    return
+                if proc.poll() is not None:
+                    pytest.fail(f"the run ended (rc {proc.returncode}) before it could be killed:\n{log.read_text()[-3000:]}")
+                time.sleep(0.02)
+            pytest.fail("no step checkpoint in the second epoch before the timeout")
+        finally:
+            if proc.poll() is None:
+                proc.kill()
                 proc.wait()
-                return
-            if proc.poll() is not None:
-                pytest.fail(f"the run ended (rc {proc.returncode}) before it could be killed:\n{proc.stderr.read().decode()[-3000:]}")
-            time.sleep(0.02)
-        pytest.fail("no step checkpoint in the second epoch before the timeout")
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        proc.stderr.close()
 
 
 def test_sigkill_mid_epoch_then_resume_equals_an_uninterrupted_run(whole_run, data_dir, tmp_path):
