@@ -3,10 +3,10 @@
 For each ``name=checkpoint`` given, runs ``pvhdet test experiment=<experiment> <model overrides>
 ckpt_path=<checkpoint> trainer.precision=<p>`` for p in 32-true and bf16-mixed, and reports
 MODA, MODP, precision, recall and the wall time of each, and the MODA difference (target:
-within 0.5 points). The default checkpoints are the two models of ``pvhdet demo`` (run it
-first). Prints a table and writes ``benchmarks/results/bf16_accuracy.json``.
+within 0.5 points). The default checkpoints are the two models of the newest ``pvhdet demo``
+run under ``outputs/demo/`` (run it first). Prints a table and writes ``benchmarks/results/bf16_accuracy.json``.
 
-Run: ``python benchmarks/bf16_accuracy.py [--demo outputs/demo_default]``.
+Run: ``python benchmarks/bf16_accuracy.py [--demo outputs/demo/<date_time>]``.
 """
 
 from __future__ import annotations
@@ -36,7 +36,8 @@ def test_once(ckpt: Path, overrides: list[str], precision: str, experiment: str,
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--demo", type=Path, default=Path("outputs/demo_default"), help="a `pvhdet demo` run folder")
+    runs = sorted(Path("outputs/demo").glob("*/results.json"))
+    parser.add_argument("--demo", type=Path, default=runs[-1].parent if runs else Path("outputs/demo"), help="a `pvhdet demo` run folder")
     parser.add_argument("--experiment", default="cpu_synthetic")
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results/bf16_accuracy.json"))
     args = parser.parse_args()
