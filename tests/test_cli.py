@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
+import subprocess
+import sys
 
 import pytest
 
+from helpers import REPO
 from helpers import run_cli as run
 
 
@@ -75,3 +79,45 @@ def test_corrupt_checkpoint_prints_one_line(tmp_path, content):
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert proc.returncode == 2, proc.stderr[-2000:]
     assert len(lines) == 1 and "broken.ckpt" in lines[0] and "Traceback" not in proc.stderr
+
+
+def test_hydra_flags_work_in_any_position():
+    """`--cfg job` and `--help` after overrides, and overrides on both sides of a flag."""
+    for args in (["experiment=smoke", "--cfg", "job", "trainer.max_epochs=7"], ["--cfg", "job", "experiment=smoke", "trainer.max_epochs=7"]):
+        out = run(["fit", *args]).stdout
+        assert "max_epochs: 7" in out and "task_name: fit" in out and "num_views: 3" in out
+    assert "== Configuration groups ==" in run(["fit", "experiment=smoke", "--help"]).stdout
+    assert "task_name: test" in run(["test", "experiment=smoke", "--cfg", "job"]).stdout
+
+
+def test_hydra_argv_puts_flags_before_overrides():
+    from pvhdet.cli import hydra_argv
+
+    assert hydra_argv(["a=1", "--cfg", "job", "b=2"], None) == ["--cfg", "job", "a=1", "b=2"]
+    assert hydra_argv(["-m", "a=1,2", "~b"], None) == ["-m", "a=1,2", "~b"]
+    assert hydra_argv(["a=1"], REPO) == ["--config-dir", str(REPO), "a=1"]
+
+
+def test_python_dash_m_runs_the_cli():
+    proc = subprocess.run([sys.executable, "-m", "pvhdet", "--help"], capture_output=True, text=True, cwd=REPO)
+    assert proc.returncode == 0 and "  fit " in proc.stdout
+
+
+def test_a_project_conf_adds_experiments(tmp_path):
+    """A researcher's ./conf/experiment/my_run.yaml is an option of `experiment`; a project file
+    named like a packaged one would be ignored by Hydra, so it is reported."""
+    (tmp_path / "conf" / "experiment").mkdir(parents=True)
+    (tmp_path / "conf" / "experiment" / "my_run.yaml").write_text(
+        "# @package _global_\ndefaults:\n  - smoke\ntrainer:\n  max_epochs: 7\n")
+    cmd = [sys.executable, "-m", "pvhdet", "fit", "experiment=my_run", "--cfg", "job"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "max_epochs: 7" in proc.stdout and "num_views: 3" in proc.stdout
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=elsewhere, env={**os.environ, "PVHDET_CONF": str(tmp_path / "conf")})
+    assert proc.returncode == 0 and "max_epochs: 7" in proc.stdout
+    (tmp_path / "conf" / "experiment" / "smoke.yaml").write_text("# @package _global_\n")
+    proc = subprocess.run([sys.executable, "-m", "pvhdet", "fit", "experiment=my_run", "trainer.max_epochs=0", f"paths.data_dir={tmp_path}/data",
+                           f"hydra.run.dir={tmp_path}/run"], capture_output=True, text=True, cwd=tmp_path)
+    assert "experiment/smoke.yaml have the names of packaged configs" in proc.stdout + proc.stderr

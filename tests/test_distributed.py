@@ -1,22 +1,59 @@
-"""Lightning DDP on 2 CPU processes (gloo): the test metric equals the single-process one, even
-when the test split's size does not divide the world size (the sampler pads with repeats)."""
+"""Distributed training on 2 CPU processes (gloo) through every launch path a user takes:
+Lightning's own subprocess launcher (`trainer.strategy=ddp`, what `trainer=ddp` does on GPUs),
+torchrun (`torchrun -m pvhdet ...`) and SLURM (`srun pvhdet ...`, its environment given to two
+processes the way srun starts them). The test metric of the trained checkpoint equals a
+single-process test of it, even though the 3 test frames do not divide over 2 processes (the
+sampler pads with repeats), and with torchrun and SLURM the second process waits for the first
+to render the synthetic data instead of writing it too."""
 
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 
+import pytest
+
+from helpers import REPO
 from helpers import run_cli as run
 
 
-def test_ddp_test_metric_equals_single_process(data_dir, tmp_path):
-    common = ["experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/ddp_ring", "data.synth.frames=30",
-              "data.train_fraction=0.9", "callbacks.figures=null", "trainer.max_epochs=2", "data.val_fraction=0.1"]
+def common(data_dir, name: str) -> list[str]:
     # 30 frames -> 27 train+val, 3 test frames: not divisible by 2 processes
-    run(["fit", *common, "trainer=ddp_cpu", f"hydra.run.dir={tmp_path / 'ddp'}"])
+    return ["experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/{name}", "data.synth.frames=30",
+            "callbacks.figures=null", "trainer.max_epochs=2", "trainer.strategy=ddp", "trainer.accelerator=cpu", "trainer.devices=2"]
+
+
+def launch(launcher: str, args: list[str], port: int) -> None:
+    """Run ``pvhdet <args>`` on 2 processes the way ``launcher`` starts them."""
+    env = {**os.environ, "MASTER_ADDR": "127.0.0.1", "MASTER_PORT": str(port)}
+    if launcher == "lightning":
+        run(args)
+        return
+    if launcher == "torchrun":
+        cmds = [[sys.executable, "-m", "torch.distributed.run", "--nproc_per_node=2", f"--master_port={port}", "-m", "pvhdet", *args]]
+        envs = [env]
+    else:  # srun: every task is started by SLURM with its rank in the environment
+        cmds = [[sys.executable, "-m", "pvhdet", *args]] * 2
+        slurm = dict(SLURM_NTASKS="2", SLURM_NTASKS_PER_NODE="2", SLURM_NODEID="0", SLURM_JOB_NAME="pvhdet-test",
+                     SLURM_JOB_ID=str(port), SLURM_NODELIST="127.0.0.1")
+        envs = [{**env, **slurm, "SLURM_PROCID": str(r), "SLURM_LOCALID": str(r)} for r in range(2)]
+    procs = [subprocess.Popen(c, cwd=REPO, env=e, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) for c, e in zip(cmds, envs)]
+    outputs = [p.communicate(timeout=900)[0] for p in procs]
+    for p, out in zip(procs, outputs):
+        assert p.returncode == 0, f"{launcher}: exit {p.returncode}\n{out[-4000:]}"
+
+
+@pytest.mark.parametrize("launcher,port", [("lightning", 29611), ("torchrun", 29612), ("srun", 29613)])
+def test_ddp_test_metric_equals_single_process(launcher, port, data_dir, tmp_path):
+    args = common(data_dir, f"ddp_{launcher}")
+    launch(launcher, ["fit", *args, f"hydra.run.dir={tmp_path / 'ddp'}"], port)
     ddp = json.loads((tmp_path / "ddp" / "metrics.json").read_text())
     assert ddp["frames"] == 3
+    assert (data_dir / f"ddp_{launcher}" / "synth.done").is_file()
     ckpt = next((tmp_path / "ddp" / "checkpoints").glob("epoch*.ckpt"))
-    run(["test", *common, f"ckpt_path={ckpt}", f"hydra.run.dir={tmp_path / 'single'}"])
-    single = json.loads((tmp_path / "single" / "metrics.json").read_text())
-    assert single == ddp
+    single = [a for a in args if not a.startswith(("trainer.strategy", "trainer.devices"))]
+    run(["test", *single, f"ckpt_path={ckpt}", f"hydra.run.dir={tmp_path / 'single'}"])
+    assert json.loads((tmp_path / "single" / "metrics.json").read_text()) == ddp
     assert (tmp_path / "single" / "gt.txt").read_text() == (tmp_path / "ddp" / "gt.txt").read_text()

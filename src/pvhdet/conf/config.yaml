@@ -1,4 +1,5 @@
-# Main config of `pvhdet fit|validate|test|predict`. Choose parts with group overrides,
+# The experiment config shared by `pvhdet fit|validate|test|predict` (each has its own primary,
+# fit.yaml ..., that sets task_name). Choose parts with group overrides,
 # e.g. `pvhdet fit occupancy=none fusion=none` or `pvhdet fit experiment=cpu_synthetic`.
 defaults:
   - _self_
@@ -17,7 +18,7 @@ defaults:
   - experiment: null
   - debug: null
 
-task_name: fit        # set by the CLI from the subcommand
+task_name: ???        # set by the subcommand's primary config (fit.yaml, test.yaml, ...)
 seed: 0               # seeds Python, NumPy, torch and the data loaders
 ckpt_path: null       # fit: checkpoint to resume ("last" = this run's last.ckpt); test/validate/predict: weights
 test_after_fit: true  # fit ends with `test` on the best checkpoint, writing metrics.json

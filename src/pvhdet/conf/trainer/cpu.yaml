@@ -1,10 +1,15 @@
+# One process on the CPU. Every key the Trainer's launch is steered by is here, so it can be
+# overridden without `+`: `trainer.strategy=ddp trainer.devices=2` (Lightning's subprocess launcher).
 _target_: lightning.pytorch.Trainer
 accelerator: cpu
+strategy: auto
 devices: 1
+num_nodes: 1
 max_epochs: 10
 precision: 32-true       # bf16-mixed is about 2x faster on CPUs with AMX
-log_every_n_steps: 10
+accumulate_grad_batches: 1
 gradient_clip_val: 10.0
+log_every_n_steps: 10
 deterministic: false
 num_sanity_val_steps: 0
 default_root_dir: ${paths.output_dir}

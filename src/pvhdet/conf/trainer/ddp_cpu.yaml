@@ -1,6 +1,7 @@
-# Two CPU processes with gloo: checks distributed training/evaluation on a laptop.
+# Two CPU processes (gloo) through Lightning's subprocess launcher, the path `trainer=ddp` takes on
+# GPUs: checks distributed training and evaluation on a laptop.
 defaults:
   - cpu
   - _self_
-strategy: ddp_spawn
+strategy: ddp
 devices: 2

@@ -11,6 +11,6 @@ dataset loaders (``pvhdet.data.formats.load_index``) read like the real data.
 """
 
 from pvhdet.data.synthetic.scene import RIGS, Scene, build_scene, load_rig
-from pvhdet.data.synthetic.writer import synthesize
+from pvhdet.data.synthetic.writer import synthesize, wait_for_synthesis
 
-__all__ = ["RIGS", "Scene", "build_scene", "load_rig", "synthesize"]
+__all__ = ["RIGS", "Scene", "build_scene", "load_rig", "synthesize", "wait_for_synthesis"]

@@ -8,11 +8,15 @@
     <out>/Image_subsets/C<v>/<frame>.png              images at image_scale of the calibration size
     <out>/silhouettes/rendered/C<v>/<frame>.png       255 where a person is visible
     <out>/annotations_positions/<frame>.json          boxes in calibration pixels (written last)
+    <out>/synth.done                                  the parameters again, once every frame is written
 
 Every file is written to a temporary name in its folder and renamed into place, so it is either
 complete or absent. A frame is complete once its annotation file exists: a rerun with the same
 parameters skips complete frames (resume after a kill) and redraws the others with identical
-bytes (every frame is a pure function of the parameters and its frame number).
+bytes (every frame is a pure function of the parameters and its frame number). One process
+writes a dataset folder at a time (an exclusive lock on ``.<out name>.lock`` beside it; others
+wait for it); readers that must not write (the other ranks of a distributed run) wait for
+``synth.done`` with :func:`wait_until_complete`.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import math
 import multiprocessing
 import os
 import shutil
+import time
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -33,13 +38,14 @@ from pvhdet.data.formats import Layout, write_annotation, write_camera
 from pvhdet.data.synthetic.render import FrameRenderer, RenderedFrame
 from pvhdet.data.synthetic.scene import RIGS, Rig, build_scene, load_rig, resource_path
 from pvhdet.errors import DatasetError
-from pvhdet.silhouettes import silhouette_path, write_mask_atomic
+from pvhdet.silhouettes import silhouette_path, write_manifest, write_mask_atomic
 
 GENERATOR = "pvhdet.data.synthetic"
 FORMAT_VERSION = 1
 MARKER = "synth.json"
+DONE = "synth.done"
 SILHOUETTE_SOURCE = "rendered"
-OWNED = ("Image_subsets", "annotations_positions", "calibrations", "silhouettes/rendered", "dataset.yaml", MARKER)
+OWNED = ("Image_subsets", "annotations_positions", "calibrations", "silhouettes/rendered", "dataset.yaml", MARKER, DONE)
 
 
 def image_size_for(calibration_size: tuple[int, int], image_scale: float) -> tuple[int, int]:
@@ -105,6 +111,35 @@ def _read_marker(path: Path) -> dict | None:
     return spec if isinstance(spec, dict) and spec.get("generator") == GENERATOR else None
 
 
+def _params_bytes(params: dict) -> bytes:
+    return (json.dumps(params, indent=1, sort_keys=True) + "\n").encode()
+
+
+def is_complete(out: Path, params: dict) -> bool:
+    """Whether ``out`` holds every frame of a dataset written with ``params``."""
+    done = out / DONE
+    return done.is_file() and done.read_bytes() == _params_bytes(params)
+
+
+@contextmanager
+def _exclusive(out: Path):
+    """One writer per dataset folder: an exclusive ``flock`` on ``.<name>.lock`` beside ``out``
+    (POSIX; elsewhere no lock). A second writer waits here, then finds the frames complete."""
+    try:
+        import fcntl
+    except ImportError:  # Windows: one writer is assumed
+        yield
+        return
+    lock = out.parent / f".{out.name}.lock"
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
 def _remove_owned(out: Path) -> None:
     """Delete the files and folders this generator writes (and nothing else) under ``out``."""
     for name in OWNED:
@@ -152,7 +187,7 @@ def prepare_output(out: Path, params: dict, overwrite: bool) -> None:
             _remove_owned(out)
     out.mkdir(parents=True, exist_ok=True)
     _remove_stale_temporaries(out)
-    write_bytes_atomic(marker, (json.dumps(params, indent=1, sort_keys=True) + "\n").encode())
+    write_bytes_atomic(marker, _params_bytes(params))
 
 
 def write_static_files(out: Path, rig: Rig) -> None:
@@ -227,6 +262,17 @@ def _render_and_write(k: int) -> int:
     return k
 
 
+PARAMETERS = ("rig", "frames", "image_scale", "seed", "num_people", "ring_cameras")  # what fixes the bytes
+
+
+def _rig_and_params(rig: str, frames: int | None = None, image_scale: float = 0.25, seed: int = 0,
+                    num_people: int | None = None, ring_cameras: int = 4) -> tuple[Rig, dict]:
+    if rig not in RIGS:
+        raise ValueError(f"unknown rig {rig!r}; expected one of {', '.join(RIGS)}")
+    the_rig = load_rig(rig, ring_cameras)
+    return the_rig, synth_params(the_rig, frames, image_scale, seed, num_people, ring_cameras)
+
+
 def synthesize(
     rig: str,
     out: Path,
@@ -247,35 +293,55 @@ def synthesize(
     frames in parallel (1: in this process). Resumes a partial dataset made with the same
     parameters; raises DatasetError if ``out`` holds anything else, unless ``overwrite`` (which
     then deletes the generator's folders there first; with the same parameters it resumes).
-    Returns ``out``.
+    A second process writing the same folder waits for the first (module docstring). Returns ``out``.
     """
-    if rig not in RIGS:
-        raise ValueError(f"unknown rig {rig!r}; expected one of {', '.join(RIGS)}")
     if int(workers) != workers or workers < 1:
         raise ValueError(f"workers must be a positive integer, got {workers!r}")
-    the_rig = load_rig(rig, ring_cameras)
-    params = synth_params(the_rig, frames, image_scale, seed, num_people, ring_cameras)
+    the_rig, params = _rig_and_params(rig, frames, image_scale, seed, num_people, ring_cameras)
     out = Path(out)
+    with _exclusive(out):
+        _write_dataset(the_rig, out, params, overwrite, workers, progress)
+    return out
+
+
+def _write_dataset(rig: Rig, out: Path, params: dict, overwrite: bool, workers: int, progress: bool) -> None:
+    """Write the frames of ``params`` that are not on disk yet, then ``synth.done``."""
     prepare_output(out, params, overwrite)
-    write_static_files(out, the_rig)
-    scene = build_scene(the_rig, params["frames"], params["seed"], params["num_people"], ground_texel(params["image_scale"]))
-    layout = the_rig.layout
+    write_static_files(out, rig)
+    scene = build_scene(rig, params["frames"], params["seed"], params["num_people"], ground_texel(params["image_scale"]))
+    layout = rig.layout
     todo = [k for k, p in enumerate(scene.people) if not annotation_path(out, layout, p.frame).is_file()]
-    if not todo:
-        return out
-    renderer = FrameRenderer(scene, tuple(params["image_size"]))
-    columns = (TextColumn(f"synthetic {rig}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn())
-    with Progress(*columns, disable=not progress) as bar:
-        task = bar.add_task("frames", total=len(scene.people), completed=len(scene.people) - len(todo))
-        if workers == 1:
-            for k in todo:
-                write_frame(out, layout, renderer.render(k))
-                bar.advance(task)
-        else:
-            with _single_threaded_children():
-                ctx = multiprocessing.get_context("spawn")
-                pool = ctx.Pool(min(workers, len(todo)), initializer=_init_worker, initargs=(renderer, out, layout))
-            with pool:
-                for _ in pool.imap_unordered(_render_and_write, todo, chunksize=max(1, min(4, math.ceil(len(todo) / (8 * workers))))):
+    if todo:
+        renderer = FrameRenderer(scene, tuple(params["image_size"]))
+        columns = (TextColumn(f"synthetic {rig.name}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn())
+        with Progress(*columns, disable=not progress) as bar:
+            task = bar.add_task("frames", total=len(scene.people), completed=len(scene.people) - len(todo))
+            if workers == 1:
+                for k in todo:
+                    write_frame(out, layout, renderer.render(k))
                     bar.advance(task)
+            else:
+                with _single_threaded_children():
+                    ctx = multiprocessing.get_context("spawn")
+                    pool = ctx.Pool(min(workers, len(todo)), initializer=_init_worker, initargs=(renderer, out, layout))
+                with pool:
+                    chunk = max(1, min(4, math.ceil(len(todo) / (8 * workers))))
+                    for _ in pool.imap_unordered(_render_and_write, todo, chunksize=chunk):
+                        bar.advance(task)
+    write_manifest(out, SILHOUETTE_SOURCE)
+    write_bytes_atomic(out / DONE, _params_bytes(params))
+
+
+def wait_for_synthesis(out: Path, timeout_s: float = 6 * 3600.0, poll_s: float = 1.0, **options) -> Path:
+    """Wait, without writing anything, until another process has completed the dataset that
+    ``synthesize(out=out, **options)`` writes (options other than :data:`PARAMETERS` are ignored).
+    Raises DatasetError naming ``out`` after ``timeout_s`` seconds."""
+    _, params = _rig_and_params(**{k: v for k, v in options.items() if k in PARAMETERS})
+    out = Path(out)
+    deadline = time.monotonic() + timeout_s
+    while not is_complete(out, params):
+        if time.monotonic() > deadline:
+            raise DatasetError(out, f"the synthetic dataset was not completed by the writing process within {timeout_s:.0f} s "
+                                    "(is the data folder shared by every process? render it first with `pvhdet synth`)")
+        time.sleep(poll_s)
     return out

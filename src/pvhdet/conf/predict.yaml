@@ -1,0 +1,6 @@
+# `pvhdet predict`: detections of a checkpoint on every frame of data.root: ckpt_path=<file.ckpt>. The model, data and trainer groups are those of config.yaml.
+defaults:
+  - config
+  - _self_
+
+task_name: predict
