@@ -69,6 +69,35 @@ def test_augmented_views_stay_consistent_with_their_cameras(wild_synth):
     assert np.median(peak_err) < 0.2  # a foot target peak (1.0) sits within a feature pixel or two
 
 
+def test_world_shift_moves_targets_and_cameras_together(wild_synth):
+    """One shift per sample: every person moves by the same -c (|c| within the range), and the
+    shifted cameras still see each shifted foot on its silhouette; an evaluation sample is unshifted."""
+    index = load_index(wild_synth, WILDTRACK)
+    spec = TargetSpec(WILDTRACK.grid.with_cell(0.2), image_stride=4)
+    aug = Augmentation((1.0, 1.0), world_shift_m=0.5)
+    shifted = MultiviewFrames(index, index.frames, (144, 256), spec, aug, silhouette_source="rendered")
+    offsets = []
+    for i in range(len(shifted)):
+        a = shifted[(i, 0)]
+        xy = index.annotation(index.frames[i]).xy  # N x 2, unshifted
+        moved = a["world_xy"][a["world_mask"]].double().numpy()  # M x 2 (people shifted off the grid are gone)
+        d = xy[:, None] - moved[None]  # N x M x 2 candidate shifts
+        # the shift c is the one displacement every shifted person shares with some annotated one
+        c = next(c for c in d[:, 0] if all((np.abs(d[:, j] - c).max(1) < 1e-5).any() for j in range(len(moved))))
+        assert len(moved) > 10 and np.abs(c).max() <= 0.5
+        offsets.append(torch.from_numpy(c))
+        hits = total = 0
+        for v in range(index.num_views):
+            uv, inside = feet_in_view(a, v)
+            for (u, y), ok in zip(uv.numpy(), inside.numpy()):
+                if ok:
+                    patch = a["silhouettes"][v, 0, max(int(round(y)) - 3, 0) : int(round(y)) + 2, max(int(round(u)) - 2, 0) : int(round(u)) + 3]
+                    total, hits = total + 1, hits + bool(patch.max() > 0.5)
+        assert total > 20 and hits / total > 0.8, (hits, total)
+    assert torch.stack(offsets).abs().max() > 0.05  # the samples really were shifted, differently
+    assert not torch.allclose(offsets[0], offsets[1])
+
+
 def test_bev_targets_match_positions(wild_synth):
     index = load_index(wild_synth, WILDTRACK)
     bev = WILDTRACK.grid.with_cell(0.2)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch
 
+from pvhdet.data.augment import ViewTransform
 from pvhdet.geometry import Camera, WorldGrid
 from pvhdet.models.lifter import FeaturePullingLifter, GroundHomographyLifter, build_plan
 from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull, per_view_samples
@@ -147,3 +148,58 @@ def test_a_camera_that_sees_nothing_is_reported_and_the_others_still_lift():
         four = lifter(feat, lifter.plan(P4, sign4, SIZE, (16, 24)))
     three = lifter(feat[:3], lifter.plan(P, sign, SIZE, (16, 24)))
     torch.testing.assert_close(four, three)
+
+
+def test_zero_padding_is_not_a_valid_view():
+    """View 0 is resized to 0.75 and centred in zero padding (augmentation with scale < 1). A voxel
+    that projects into that padding is not seen by view 0: its valid-view count drops by one and
+    its hull and features are those of the other views alone, as if view 0 were absent."""
+    cams, _, _ = rig()
+    tf = ViewTransform(resized=(48, 72), x0=-12, y0=-8, out=SIZE)
+    canvas = tf.apply_image(np.ones((*SIZE, 1), np.float32))  # 1 on content, 0 on padding
+    u0, v0, u1, v1 = tf.content_box()
+    rows, cols = np.nonzero(canvas[..., 0] if canvas.ndim == 3 else canvas)
+    assert (cols.min() - 0.5, rows.min() - 0.5, cols.max() + 0.5, rows.max() + 0.5) == (u0, v0, u1, v1)
+    cams = [tf.apply_camera(cams[0]), *cams[1:]]
+    P = torch.tensor(np.stack([c.pix_T_world for c in cams]), dtype=torch.float32)[None]
+    sign = torch.ones(1, 3)
+    content = torch.tensor([[tf.content_box(), *[(-0.5, -0.5, SIZE[1] - 0.5, SIZE[0] - 0.5)] * 2]])
+    lifter = FeaturePullingLifter(WIDE, nz=3, cache_plans=False)
+    padded = lifter.plan(P, sign, SIZE, (16, 24), content)
+    whole = lifter.plan(P, sign, SIZE, (16, 24))  # the old rule: the whole 64 x 96 canvas
+    others = lifter.plan(P[:, 1:], sign[:, 1:], SIZE, (16, 24))  # view 0 left out
+    # voxels whose view-0 projection lands in the padding: seen by view 0 before, not now
+    in_padding = whole.count - padded.count
+    assert set(in_padding.unique().tolist()) == {0, 1} and int(in_padding.sum()) > 20
+    moved = in_padding == 1
+    assert torch.equal(padded.count[moved], others.count[moved])
+    sil = torch.ones(1, 3, 1, *SIZE)
+    sil[0, 0, 0] = torch.from_numpy(canvas.reshape(SIZE))  # person everywhere, padding is 0
+    hull = VisualHull(blur_sigma=0.0)
+    vh_padded = hull(sil, padded).reshape(-1)
+    assert torch.equal(vh_padded[moved], hull(sil[:, 1:], others).reshape(-1)[moved])
+    assert vh_padded[moved & (others.count > 0)].min() == 1
+    assert hull(sil, whole).reshape(-1)[moved].mean() < 0.5  # the old rule carved most of them out of the hull
+    feat = torch.randn(3, 4, 16, 24)
+    f_padded = lifter(feat, padded).reshape(4, -1)
+    torch.testing.assert_close(f_padded[:, moved], lifter(feat[1:], others).reshape(4, -1)[:, moved])
+    ref = naive_lift(feat[None], P, sign, lifter.voxels.centres(), SIZE, content)  # the oracle agrees
+    torch.testing.assert_close(lifter(feat, padded), ref, atol=1e-5, rtol=1e-5)
+
+
+def test_faint_soft_halo_does_not_widen_the_hull():
+    """Soft masks (Mask R-CNN probabilities) are binarised before the blur: a box-shaped 0.1 halo
+    around the person leaves the visual hull as it is; counting every non-zero pixel would not."""
+    cams, P, sign = rig()
+    lifter = FeaturePullingLifter(BEV, z_range=(0.0, 2.0), nz=4)
+    plan = lifter.plan(P, sign, SIZE, (16, 24))
+    clean = cylinder_silhouettes(cams, (0.3, -0.1), 0.35, 1.8)
+    halo = clean.clone()
+    for v in range(3):
+        rows, cols = torch.nonzero(clean[0, v, 0], as_tuple=True)
+        box = halo[0, v, 0, max(int(rows.min()) - 12, 0) : int(rows.max()) + 13, max(int(cols.min()) - 12, 0) : int(cols.max()) + 13]
+        box.clamp_(min=0.1)
+    vh_clean = VisualHull()(clean, plan)
+    assert torch.equal(VisualHull()(halo, plan), vh_clean)
+    torch.testing.assert_close(ProbabilisticVisualHull()(halo, plan), ProbabilisticVisualHull()(clean, plan))
+    assert VisualHull(mask_threshold=0.0)(halo, plan).sum() > 1.5 * vh_clean.sum()  # "> 0" keeps the halo

@@ -9,6 +9,7 @@ import pytest
 import torch
 import torch.nn.functional as F
 import torchvision
+from torchvision.ops.misc import FrozenBatchNorm2d
 
 from pvhdet.models.bev import ZCompressor
 from pvhdet.models.decoder import DeformFusion, ResNetBEVDecoder
@@ -383,6 +384,44 @@ def test_detection_loss_weights_terms_and_flattens_views():
     assert terms["offset"].item() == pytest.approx(expected.item())
     weighted = 2.0 * terms["center"] + 0.5 * terms["offset"] + 3.0 * terms["img_center"]
     assert terms["loss"].item() == pytest.approx(weighted.item(), rel=1e-6)
+
+
+def test_detection_loss_with_learned_uncertainty_and_per_view_image_terms():
+    """TrackTacular's form: 10 e^-s L + s for centre and offset (s learned, from 0), image terms / V."""
+    b, v, y, x, h, w = 1, 4, 5, 5, 4, 4
+    heatmap = torch.zeros(b, 1, y, x)
+    heatmap[0, 0, 2, 2] = 1.0
+    img = torch.zeros(b, v, 1, h, w)
+    img[0, 1, 0, 1, 1] = 1.0
+    outputs = {"center": torch.randn(b, 1, y, x), "offset": torch.randn(b, 2, y, x), "img_center": torch.randn(b * v, 1, h, w)}
+    batch = {"images": torch.zeros(b, v, 3, 16, 16), "heatmap": heatmap, "offset": torch.rand(b, 2, 2),
+             "offset_index": torch.tensor([[12, 3]]), "offset_mask": torch.tensor([[True, True]]), "img_center_heatmap": img}
+    loss = DetectionLoss(w_center=10.0, w_offset=10.0, learned_uncertainty=True, image_per_view=True)
+    assert sorted(n for n, _ in loss.named_parameters()) == ["log_variance.center", "log_variance.offset"]
+    plain = DetectionLoss()(outputs, batch)
+    terms = loss(outputs, batch)
+    assert terms["img_center"].item() == pytest.approx(plain["img_center"].item() / v, rel=1e-6)
+    at_zero = 10 * plain["center"] + 10 * plain["offset"] + plain["img_center"] / v  # e^0 = 1, s = 0
+    assert terms["loss"].item() == pytest.approx(at_zero.item(), rel=1e-6)
+    with torch.no_grad():
+        loss.log_variance["center"].fill_(math.log(2.0))
+    moved = 5 * plain["center"] + math.log(2.0) + 10 * plain["offset"] + plain["img_center"] / v
+    terms = loss(outputs, batch)
+    assert terms["loss"].item() == pytest.approx(moved.item(), rel=1e-6)
+    terms["loss"].backward()
+    assert loss.log_variance["center"].grad is not None  # the weights are learned
+
+
+def test_frozen_batchnorm_encoder_trunk_is_fixed():
+    enc = ResNetEncoder(18, "none", 16, frozen_bn=True)
+    frozen = [m for m in enc.modules() if isinstance(m, FrozenBatchNorm2d)]
+    assert len(frozen) == 1 + 2 * 2 * 3 + 2  # stem + two BNs per block, 2 blocks x 3 layers + 2 downsample BNs
+    assert not any(isinstance(m, torch.nn.BatchNorm2d) for m in (enc.stem, enc.layer1, enc.layer2, enc.layer3) for m in m.modules())
+    x = torch.rand(2, 3, 64, 64)
+    enc.train()
+    a = enc.layer1(enc.stem(x))
+    enc.eval()
+    torch.testing.assert_close(a, enc.layer1(enc.stem(x)))  # no batch statistics in the trunk
 
 
 def test_detection_loss_without_image_outputs_has_bev_terms_only():

@@ -1,4 +1,5 @@
-"""View-consistent augmentation: resize then crop each view, with the camera adjusted to match.
+"""View-consistent augmentation: resize then crop each view, with the camera adjusted to match,
+and one rigid world shift per sample.
 
 For one view the transform maps stored-image pixels to network-input pixels by
 ``u' = (u + 0.5) * s - 0.5 - x0`` (and likewise for v), i.e. an OpenCV resize to
@@ -9,7 +10,7 @@ world point projects onto the transformed image where the transformed image show
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -40,6 +41,17 @@ class ViewTransform:
             canvas[dy : dy + h, dx : dx + w] = big[sy : sy + h, sx : sx + w]
         return canvas
 
+    def content_box(self) -> tuple[float, float, float, float]:
+        """The part of the output that shows the image, not zero padding, as pixel-edge coordinates
+        ``(u0, v0, u1, v1)``: output pixels ``u0 + 0.5 .. u1 - 0.5`` are image content (the
+        whole output ``(-0.5, -0.5, W - 0.5, H - 0.5)`` unless the resize was smaller than it)."""
+        rh, rw = self.resized
+        oh, ow = self.out
+        dx, dy = max(-self.x0, 0), max(-self.y0, 0)  # where the image starts in the output
+        w = min(rw - max(self.x0, 0), ow - dx)
+        h = min(rh - max(self.y0, 0), oh - dy)
+        return (dx - 0.5, dy - 0.5, dx + max(w, 0) - 0.5, dy + max(h, 0) - 0.5)
+
     def apply_camera(self, camera: Camera) -> Camera:
         """The camera of the transformed view (camera at any image size)."""
         return camera.resized(*self.resized).cropped(self.x0, self.y0, *self.out)
@@ -59,15 +71,35 @@ class ViewTransform:
 
 
 @dataclass(frozen=True)
-class Augmentation:
-    """Random per-view resize by U(scale_range) and random crop back to the network size.
+class WorldShift:
+    """One rigid shift of the world frame for a whole sample: world points move by ``-c`` and
+    every camera with them (``t' = t + R c``), so images, cameras and targets stay consistent
+    while the scene slides under the fixed BEV grid. This is the paper's "noise on the extrinsic
+    translation" as its reference code does it (TrackTacular ``pedestrian_dataset.py``: one
+    offset per sample, not independent noise per camera). ``c`` is 3 metres, z = 0."""
 
-    ``translation_noise_m`` is the std of Gaussian noise added to each camera's translation
-    (the paper's extrinsic noise); it perturbs the cameras the model lifts with, not the targets.
-    """
+    c: np.ndarray
+
+    def apply_points(self, xy: np.ndarray) -> np.ndarray:
+        """Ground positions N x 2 metres in the shifted frame."""
+        return np.asarray(xy, dtype=np.float64) - self.c[:2]
+
+    def apply_camera(self, camera: Camera) -> Camera:
+        """The camera in the shifted frame (same pixels for the same physical points)."""
+        return replace(camera, t=camera.t + camera.R @ self.c)
+
+
+@dataclass(frozen=True)
+class Augmentation:
+    """Random per-view resize by U(scale_range) and random crop back to the network size, and one
+    world shift per sample, uniform in +-``world_shift_m`` along x and y (0 = none)."""
 
     scale_range: tuple[float, float] = (0.8, 1.2)
-    translation_noise_m: float = 0.0
+    world_shift_m: float = 0.0
+
+    def sample_shift(self, rng: np.random.Generator) -> WorldShift:
+        xy = rng.uniform(-self.world_shift_m, self.world_shift_m, size=2) if self.world_shift_m > 0 else np.zeros(2)
+        return WorldShift(np.array([xy[0], xy[1], 0.0]))
 
     def sample(self, out: tuple[int, int], rng: np.random.Generator) -> ViewTransform:
         s = rng.uniform(*self.scale_range)
@@ -75,6 +107,9 @@ class Augmentation:
         x0 = int(rng.integers(min(0, rw - out[1]), max(0, rw - out[1]) + 1))
         y0 = int(rng.integers(min(0, rh - out[0]), max(0, rh - out[0]) + 1))
         return ViewTransform(resized=(rh, rw), x0=x0, y0=y0, out=out)
+
+
+NO_SHIFT = WorldShift(np.zeros(3))
 
 
 def identity_transform(out: tuple[int, int]) -> ViewTransform:

@@ -4,8 +4,10 @@ Shapes for V views and network input H x W (``M = max_objects``, BEV grid Y x X,
 
     images              V x 3 x H x W   float32 in [0, 1]
     K                   V x 3 x 3       intrinsics of the network input (after augmentation)
-    cam_T_world         V x 3 x 4       extrinsics, metres (translation noise when augmenting)
+    cam_T_world         V x 3 x 4       extrinsics, metres (of the shifted world when augmenting)
     depth_sign          V               +1 / -1 (see geometry.camera)
+    content             V x 4           (u0, v0, u1, v1) pixel edges of the real image content in
+                                        each view (zero padding of a smaller resize excluded)
     silhouettes         V x 1 x H x W   in [0, 1], only when a silhouette source is configured
     heatmap             1 x Y x X       BEV centre heatmap (Gaussians)
     offset, offset_index, offset_mask   M x 2, M, M   sub-cell offsets of the BEV centres
@@ -25,7 +27,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
-from pvhdet.data.augment import Augmentation, ViewTransform, identity_transform
+from pvhdet.data.augment import NO_SHIFT, Augmentation, ViewTransform, identity_transform
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.data.targets import encode_bev_targets, encode_image_targets
 from pvhdet.errors import DatasetError
@@ -96,7 +98,8 @@ class MultiviewFrames(Dataset):
         index, spec = self.index, self.targets
         ann = index.annotation(frame)
         calib_size = index.layout.calibration_size
-        images, Ks, exts, signs, sils, centers, feet = [], [], [], [], [], [], []
+        shift = self.augmentation.sample_shift(rng) if self.augmentation else NO_SHIFT
+        images, Ks, exts, signs, contents, sils, centers, feet = [], [], [], [], [], [], [], []
         for v, path in enumerate(index.image_paths[frame]):
             image = cv2.imread(str(path), cv2.IMREAD_COLOR)
             if image is None:
@@ -105,12 +108,10 @@ class MultiviewFrames(Dataset):
                 raise DatasetError(path, f"image size {image.shape[1]}x{image.shape[0]} differs from the dataset's {index.image_size[1]}x{index.image_size[0]}")
             tf = self.augmentation.sample(self.input_size, rng) if self.augmentation else identity_transform(self.input_size)
             images.append(tf.apply_image(cv2.cvtColor(image, cv2.COLOR_BGR2RGB)))
-            cam = tf.apply_camera(index.cameras[v])
-            t = cam.t
-            if self.augmentation and self.augmentation.translation_noise_m > 0:
-                t = t + rng.normal(0.0, self.augmentation.translation_noise_m, size=3)
+            cam = tf.apply_camera(shift.apply_camera(index.cameras[v]))
             Ks.append(cam.K)
-            exts.append(np.concatenate([cam.R, t[:, None]], axis=1))
+            contents.append(tf.content_box())
+            exts.append(cam.cam_T_world)
             signs.append(cam.depth_sign)
             boxes = tf.apply_boxes(ann.boxes[:, v], calib_size)  # N x 4 network pixels, NaN = not visible
             img_t = encode_image_targets(boxes, self.input_size, spec.image_stride, spec.image_sigma)
@@ -123,17 +124,19 @@ class MultiviewFrames(Dataset):
             "K": torch.tensor(np.stack(Ks), dtype=torch.float32),
             "cam_T_world": torch.tensor(np.stack(exts), dtype=torch.float32),
             "depth_sign": torch.tensor(signs, dtype=torch.float32),
+            "content": torch.tensor(contents, dtype=torch.float32),
             "img_center_heatmap": torch.stack(centers),
             "img_foot_heatmap": torch.stack(feet),
             "frame": torch.tensor(frame, dtype=torch.int64),
         }
         if sils:
             sample["silhouettes"] = torch.from_numpy(np.stack(sils))[:, None].float()
-        inside = spec.bev.contains(ann.xy)
-        sample.update(encode_bev_targets(ann.xy[inside], spec.bev, spec.bev_sigma_cells, spec.max_objects))
+        xy = shift.apply_points(ann.xy)  # N x 2 metres in the (shifted) frame of the cameras
+        inside = spec.bev.contains(xy)
+        sample.update(encode_bev_targets(xy[inside], spec.bev, spec.bev_sigma_cells, spec.max_objects))
         world = np.zeros((spec.max_objects, 2), dtype=np.float32)
         mask = np.zeros(spec.max_objects, dtype=bool)
-        world[: int(inside.sum())] = ann.xy[inside]
+        world[: int(inside.sum())] = xy[inside]
         mask[: int(inside.sum())] = True
         sample["world_xy"] = torch.from_numpy(world)
         sample["world_mask"] = torch.from_numpy(mask)

@@ -58,7 +58,7 @@ class MultiviewDetector(nn.Module):
             raise ValueError("occupancy needs silhouettes but the batch has none; set data.silhouettes=<source>")
         feat = self.encoder(images.flatten(0, 1))  # B*V x C x h x w
         pix_T_world = stack_projections(batch["K"], batch["cam_T_world"])  # B x V x 3 x 4
-        plan = self.lifter.plan(pix_T_world, batch["depth_sign"], (H, W), tuple(feat.shape[-2:]))
+        plan = self.lifter.plan(pix_T_world, batch["depth_sign"], (H, W), tuple(feat.shape[-2:]), batch.get("content"))
         volume = self.lifter(feat, plan)  # B x C x Z x Y x X
         occupancy = self.occupancy(batch.get("silhouettes"), plan)  # B x 1 x Z x Y x X | None
         bev = self.bev(self.fusion(volume, occupancy))  # B x Cb x Y x X

@@ -21,6 +21,7 @@ import torch
 import torch.nn.functional as F
 import torchvision
 from torch import Tensor, nn
+from torchvision.ops.misc import FrozenBatchNorm2d
 
 RESNET_DEPTHS = (18, 34, 50)
 ENCODER_PREFIXES = ("conv1.", "bn1.", "layer1.", "layer2.", "layer3.")
@@ -62,8 +63,10 @@ def _local_state_dict(path: str) -> dict[str, Tensor]:
     return state
 
 
-def torchvision_resnet(depth: int, pretrained: str, used_prefixes: Sequence[str]) -> torchvision.models.ResNet:
+def torchvision_resnet(depth: int, pretrained: str, used_prefixes: Sequence[str], frozen_bn: bool = False) -> torchvision.models.ResNet:
     """A torchvision ResNet-``depth`` initialised per ``pretrained`` (see the module docstring).
+    ``frozen_bn``: its BatchNorms are ``FrozenBatchNorm2d`` (statistics and affine fixed at the
+    loaded values), as detection backbones trained with small batches use.
 
     Loading is non-strict, but at least one key starting with one of ``used_prefixes`` (the parts
     the caller keeps) must be matched, otherwise the weights are rejected. Shape mismatches
@@ -71,7 +74,8 @@ def torchvision_resnet(depth: int, pretrained: str, used_prefixes: Sequence[str]
     """
     if depth not in RESNET_DEPTHS:
         raise ValueError(f"ResNet depth must be one of {RESNET_DEPTHS}, got {depth}")
-    model = torchvision.models.get_model(f"resnet{depth}", weights=None)
+    norm = {"norm_layer": FrozenBatchNorm2d} if frozen_bn else {}
+    model = torchvision.models.get_model(f"resnet{depth}", weights=None, **norm)
     if pretrained == "none":
         return model
     source = "ImageNet weights" if pretrained == "imagenet" else pretrained
@@ -111,13 +115,15 @@ class ResNetEncoder(nn.Module):
     size, concatenated, conv3x3+BN+ReLU; that is upsampled to layer1's size, concatenated,
     conv3x3+BN+ReLU to ``out_channels``, then a linear 1x1 conv (features may be signed).
     ImageNet normalisation happens inside ``forward``. H and W must be multiples of 16.
+    ``frozen_bn``: the ResNet trunk's BatchNorms are frozen at their (ImageNet) values, as in
+    TrackTacular's encoder; the fusion convs' BatchNorms still train.
     """
 
     stride: int = 4
 
-    def __init__(self, depth: int = 18, pretrained: str = "none", out_channels: int = 128) -> None:
+    def __init__(self, depth: int = 18, pretrained: str = "none", out_channels: int = 128, frozen_bn: bool = False) -> None:
         super().__init__()
-        resnet = torchvision_resnet(depth, pretrained, ENCODER_PREFIXES)
+        resnet = torchvision_resnet(depth, pretrained, ENCODER_PREFIXES, frozen_bn)
         self.out_channels = out_channels
         self.stem = nn.Sequential(resnet.conv1, resnet.bn1, resnet.relu, resnet.maxpool)
         self.layer1, self.layer2, self.layer3 = resnet.layer1, resnet.layer2, resnet.layer3
@@ -132,7 +138,7 @@ class ResNetEncoder(nn.Module):
     def _width(layer: nn.Sequential) -> int:
         """Output channels of a torchvision ResNet layer (BasicBlock or Bottleneck)."""
         last = layer[-1]
-        return (last.bn3 if hasattr(last, "bn3") else last.bn2).num_features
+        return (last.conv3 if hasattr(last, "conv3") else last.conv2).out_channels
 
     def forward(self, images: Tensor) -> Tensor:
         if images.ndim != 4 or images.shape[1] != 3:

@@ -1,7 +1,10 @@
 """Lifters: pull per-view image features into a voxel volume (3D feature pulling, the paper's §3.2).
 
 Each voxel centre is projected into every view; a view is *valid* for a voxel when the
-projection lies inside the image and ``depth_sign * z_cam > 0``. Features are bilinearly
+projection lies inside the view's real image content and ``depth_sign * z_cam > 0``. The content
+is the whole image unless augmentation resized the view below the network size and padded it
+with zeros: a voxel seen only in the padding is not seen by that view (for the feature mean and
+for the visual hull alike). Features are bilinearly
 sampled (zero outside the feature map, exactly as ``grid_sample(align_corners=False,
 padding_mode="zeros")``) and averaged over the valid views; voxels no view sees are zero.
 
@@ -60,6 +63,12 @@ class SamplingPlan:
         return F.embedding_bag(self.corner.reshape(-1), table, self.bag_offset, mode="sum", per_sample_weights=weights)
 
 
+def full_content(batch: int, views: int, image_size: tuple[int, int]) -> torch.Tensor:
+    """B x V x 4 content boxes ``(u0, v0, u1, v1)`` covering whole H x W images (pixel edges)."""
+    H, W = image_size
+    return torch.tensor([-0.5, -0.5, W - 0.5, H - 0.5], dtype=torch.float64).expand(batch, views, 4)
+
+
 def build_plan(
     voxel_xyz: torch.Tensor,
     pix_T_world: torch.Tensor,
@@ -67,19 +76,22 @@ def build_plan(
     image_size: tuple[int, int],
     feat_size: tuple[int, int],
     volume: tuple[int, int, int],
+    content: torch.Tensor | None = None,
 ) -> SamplingPlan:
     """The sampling plan of ``voxel_xyz`` (N x 3 world metres) in B x V cameras.
 
     pix_T_world: B x V x 3 x 4 projections of the network-input images (H x W = image_size);
-    depth_sign: B x V; features are h x w = feat_size, aligned with the image as a stride-s
-    map (feature pixel j covers image pixels [s*j, s*j + s)).
+    depth_sign: B x V; content: B x V x 4 pixel-edge boxes ``(u0, v0, u1, v1)`` of each view's
+    real image content (None: the whole image); features are h x w = feat_size, aligned with
+    the image as a stride-s map (feature pixel j covers image pixels [s*j, s*j + s)).
     """
     B, V = pix_T_world.shape[:2]
     H, W = image_size
     h, w = feat_size
     N = voxel_xyz.shape[0]
+    content = full_content(B, V, image_size) if content is None else content
     with torch.no_grad():
-        voxel, view, xf, yf = _valid_projections(voxel_xyz, pix_T_world, depth_sign, image_size, feat_size)
+        voxel, view, xf, yf = _valid_projections(voxel_xyz, pix_T_world, depth_sign, content, image_size, feat_size)
         x0, y0 = xf.floor(), yf.floor()
         ax, ay = (xf - x0).float(), (yf - y0).float()  # fractions taken in float64: exact at 1280 px
         del xf, yf
@@ -111,8 +123,8 @@ def warn_blind_views(pairs_per_view: torch.Tensor, voxels: int) -> None:
 
 
 def _valid_projections(
-    voxel_xyz: torch.Tensor, pix_T_world: torch.Tensor, depth_sign: torch.Tensor, image_size: tuple[int, int], feat_size: tuple[int, int],
-    chunk: int = 1 << 16,
+    voxel_xyz: torch.Tensor, pix_T_world: torch.Tensor, depth_sign: torch.Tensor, content: torch.Tensor,
+    image_size: tuple[int, int], feat_size: tuple[int, int], chunk: int = 1 << 16,
 ) -> tuple[torch.Tensor, ...]:
     """The valid (voxel, view) pairs sorted by flat voxel then view, as flat indices (E each,
     int64: voxel in [0, B * N), view in [0, B * V)), and their feature-pixel coordinates
@@ -123,12 +135,14 @@ def _valid_projections(
     B, V = pix_T_world.shape[:2]
     N = voxel_xyz.shape[0]
     P, sign = pix_T_world.double(), depth_sign.double()[..., None]  # B x V x 3 x 4, B x V x 1
+    box = content.double().to(P.device)[..., None]  # B x V x 4 x 1
     parts = []
     for bi in range(B):
+        u0, v0, u1, v1 = box[bi].unbind(1)  # V x 1 each
         for start in range(0, N, chunk):
             uv, z = project_points(P[bi], voxel_xyz[start : start + chunk].double()[None])  # V x n x 2, V x n
             u, v = uv[..., 0], uv[..., 1]
-            valid = (sign[bi] * z > 1e-6) & (u >= -0.5) & (u <= W - 0.5) & (v >= -0.5) & (v <= H - 0.5)
+            valid = (sign[bi] * z > 1e-6) & (u >= u0) & (u <= u1) & (v >= v0) & (v <= v1)
             n, vi = valid.T.nonzero(as_tuple=True)  # sorted by (n, v)
             xf = (u[vi, n] + 0.5) * (w / W) - 0.5  # feature-pixel coordinates
             yf = (v[vi, n] + 0.5) * (h / H) - 0.5
@@ -155,12 +169,18 @@ class FeaturePullingLifter(nn.Module):
     def nz(self) -> int:
         return self.voxels.nz
 
-    def plan(self, pix_T_world: torch.Tensor, depth_sign: torch.Tensor, image_size: tuple[int, int], feat_size: tuple[int, int]) -> SamplingPlan:
-        """The (possibly cached) plan for B x V x 3 x 4 cameras; the cache key is the camera values."""
-        key = (pix_T_world.shape, tuple(pix_T_world.reshape(-1).tolist()), tuple(depth_sign.reshape(-1).tolist()), image_size, feat_size)
+    def plan(
+        self, pix_T_world: torch.Tensor, depth_sign: torch.Tensor, image_size: tuple[int, int], feat_size: tuple[int, int],
+        content: torch.Tensor | None = None,
+    ) -> SamplingPlan:
+        """The (possibly cached) plan for B x V x 3 x 4 cameras with B x V x 4 content boxes
+        (None: whole images); the cache key is the camera and content values."""
+        content = full_content(*pix_T_world.shape[:2], image_size) if content is None else content
+        values = (pix_T_world, depth_sign, content)
+        key = (pix_T_world.shape, *(tuple(t.reshape(-1).tolist()) for t in values), image_size, feat_size)
         if self.cache_plans and self._cache is not None and self._cache[0] == key:
             return self._cache[1]
-        plan = build_plan(self.voxel_xyz, pix_T_world, depth_sign, image_size, feat_size, self.voxels.shape)
+        plan = build_plan(self.voxel_xyz, pix_T_world, depth_sign, image_size, feat_size, self.voxels.shape, content)
         if self.cache_plans:
             self._cache = (key, plan)
         return plan

@@ -67,23 +67,48 @@ class DetectionLoss(nn.Module):
     ``offset_index`` B x M, ``offset_mask`` B x M, optionally ``img_center_heatmap``,
     ``img_foot_heatmap`` B x V x 1 x h x w. An image term is computed only when both its output
     and its target are present. Returns the terms under their output names plus ``loss``.
+
+    ``learned_uncertainty``: the BEV terms are weighted ``w exp(-s) L + s`` with one learnable
+    ``s`` per term (starting at 0), TrackTacular's form (``world_track.py``: centre and offset x10,
+    ``1 / exp(weight)`` plus the weight), instead of ``w L``. ``image_per_view``: each image term
+    is divided by the number of views V (TrackTacular's ``center_img_loss / S``), so adding
+    cameras does not outweigh the BEV terms.
     """
 
     IMAGE_TERMS = (("img_center", "img_center_heatmap"), ("img_foot", "img_foot_heatmap"))
+    BEV_TERMS = ("center", "offset")
 
     def __init__(
-        self, w_center: float = 1.0, w_offset: float = 1.0, w_img_center: float = 1.0, w_img_foot: float = 1.0
+        self,
+        w_center: float = 1.0,
+        w_offset: float = 1.0,
+        w_img_center: float = 1.0,
+        w_img_foot: float = 1.0,
+        learned_uncertainty: bool = False,
+        image_per_view: bool = False,
     ) -> None:
         super().__init__()
         self.weights = {"center": w_center, "offset": w_offset, "img_center": w_img_center, "img_foot": w_img_foot}
+        self.image_per_view = image_per_view
+        self.log_variance = nn.ParameterDict(
+            {name: nn.Parameter(torch.zeros(())) for name in self.BEV_TERMS} if learned_uncertainty else {}
+        )
 
     def forward(self, outputs: dict[str, Tensor], batch: dict[str, Tensor]) -> dict[str, Tensor]:
         terms = {
             "center": focal_loss(outputs["center"], batch["heatmap"]),
             "offset": offset_l1(outputs["offset"], batch["offset"], batch["offset_index"], batch["offset_mask"]),
         }
+        views = batch["images"].shape[1] if self.image_per_view else 1
         for name, target_key in self.IMAGE_TERMS:
             if name in outputs and target_key in batch:
-                terms[name] = focal_loss(outputs[name], batch[target_key].flatten(0, 1))  # BV x 1 x h x w
-        terms["loss"] = sum(self.weights[name] * value for name, value in terms.items())
+                terms[name] = focal_loss(outputs[name], batch[target_key].flatten(0, 1)) / views  # BV x 1 x h x w
+        total = outputs["center"].new_zeros((), dtype=torch.float32)
+        for name, value in terms.items():
+            if name in self.log_variance:
+                s = self.log_variance[name]
+                total = total + self.weights[name] * torch.exp(-s) * value + s
+            else:
+                total = total + self.weights[name] * value
+        terms["loss"] = total
         return terms

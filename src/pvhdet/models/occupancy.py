@@ -1,12 +1,18 @@
 """Occupancy volumes from silhouettes (the paper's §3.3): none, visual hull (VH), probabilistic VH.
 
-Silhouettes B x V x 1 x H x W in [0, 1] are blurred (Gaussian, kornia) and downsampled to the
-feature size, then sampled with the lifter's :class:`~pvhdet.models.lifter.SamplingPlan`, so a
-voxel's per-view silhouette value ``F_i^o`` comes from exactly the pixel its features come from.
-With ``N_v`` the number of valid views of a voxel:
+Silhouettes B x V x 1 x H x W in [0, 1] (a soft source such as Mask R-CNN stores probabilities)
+are first binarised, ``> mask_threshold`` (0.5, Mask R-CNN's standard rule), then blurred
+(Gaussian, kornia) against aliasing and area-downsampled to the feature size, then sampled with the
+lifter's :class:`~pvhdet.models.lifter.SamplingPlan`, so a voxel's per-view silhouette value
+``F_i^o`` comes from exactly the pixel its features come from. With ``N_v`` the number of valid
+views of a voxel:
 
     VH  = 1 if #{i valid : F_i^o > 0} == N_v and N_v > 0, else 0
     PVH = prod_{i valid} F_i^o  where VH == 1, else 0
+
+Binarising first is what makes VH the intersection of the silhouette cones (up to the
+anti-aliasing blur): without it, any faint probability (a 0.01 halo around a person) would count
+as "inside" and the hull would approach the box frustum.
 
 Both are B x 1 x Z x Y x X and carry no gradient (no learnable parameters).
 """
@@ -21,10 +27,11 @@ from torch import nn
 from pvhdet.models.lifter import SamplingPlan
 
 
-def prepare_silhouettes(silhouettes: torch.Tensor, feat_size: tuple[int, int], blur_sigma: float) -> torch.Tensor:
-    """B x V x 1 x H x W -> (B*V*h*w) x 1 lookup table: blurred, area-downsampled to feat_size."""
+def prepare_silhouettes(silhouettes: torch.Tensor, feat_size: tuple[int, int], blur_sigma: float, mask_threshold: float) -> torch.Tensor:
+    """B x V x 1 x H x W -> (B*V*h*w) x 1 lookup table: binarised (> mask_threshold), blurred,
+    area-downsampled to feat_size."""
     B, V, _, H, W = silhouettes.shape
-    x = silhouettes.reshape(B * V, 1, H, W).float()
+    x = (silhouettes.reshape(B * V, 1, H, W) > mask_threshold).float()
     if blur_sigma > 0:
         k = 2 * int(round(3 * blur_sigma)) + 1
         x = gaussian_blur2d(x, (k, k), (blur_sigma, blur_sigma), border_type="replicate")
@@ -32,9 +39,9 @@ def prepare_silhouettes(silhouettes: torch.Tensor, feat_size: tuple[int, int], b
     return x.reshape(-1, 1)
 
 
-def per_view_samples(silhouettes: torch.Tensor, plan: SamplingPlan, blur_sigma: float) -> torch.Tensor:
+def per_view_samples(silhouettes: torch.Tensor, plan: SamplingPlan, blur_sigma: float, mask_threshold: float = 0.5) -> torch.Tensor:
     """Silhouette value of every valid (voxel, view) pair of the plan: E."""
-    table = prepare_silhouettes(silhouettes, plan.feat_size, blur_sigma)
+    table = prepare_silhouettes(silhouettes, plan.feat_size, blur_sigma, mask_threshold)
     return plan.sample(table, mean=False)[:, 0]
 
 
@@ -55,9 +62,16 @@ class Occupancy(nn.Module):
     #: whether batches must carry silhouettes
     needs_silhouettes: bool = True
 
-    def __init__(self, blur_sigma: float = 1.0) -> None:
+    def __init__(self, blur_sigma: float = 1.0, mask_threshold: float = 0.5) -> None:
         super().__init__()
+        if not 0.0 <= mask_threshold < 1.0:
+            raise ValueError(f"mask_threshold must be in [0, 1), got {mask_threshold}")
         self.blur_sigma = blur_sigma
+        self.mask_threshold = mask_threshold
+
+    def samples(self, silhouettes: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
+        """The binarised, blurred silhouette value of every valid (voxel, view) pair: E."""
+        return per_view_samples(silhouettes, plan, self.blur_sigma, self.mask_threshold)
 
     def _volume(self, flat: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
         Z, Y, X = plan.volume
@@ -79,7 +93,7 @@ class VisualHull(Occupancy):
 
     @torch.no_grad()
     def forward(self, silhouettes: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
-        hull, _ = hull_and_product(per_view_samples(silhouettes, plan, self.blur_sigma), plan)
+        hull, _ = hull_and_product(self.samples(silhouettes, plan), plan)
         return self._volume(hull.float(), plan)
 
 
@@ -88,5 +102,5 @@ class ProbabilisticVisualHull(Occupancy):
 
     @torch.no_grad()
     def forward(self, silhouettes: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
-        hull, product = hull_and_product(per_view_samples(silhouettes, plan, self.blur_sigma), plan)
+        hull, product = hull_and_product(self.samples(silhouettes, plan), plan)
         return self._volume(torch.where(hull, product, torch.zeros_like(product)), plan)

@@ -15,6 +15,7 @@ from pvhdet.silhouettes.store import (
     mask_size,
     read_mask,
     silhouette_path,
+    write_manifest,
     write_mask_atomic,
 )
 
@@ -27,5 +28,6 @@ __all__ = [
     "read_mask",
     "scale_boxes",
     "silhouette_path",
+    "write_manifest",
     "write_mask_atomic",
 ]

@@ -3,6 +3,12 @@
 Masks are 8-bit single-channel PNGs at the stored image size, one per view and frame::
 
     <root>/silhouettes/<source>/<image_dir>/<frame>.png      0 = background, 255 = person
+    <root>/silhouettes/<source>/source.json                  what the masks are (see below)
+
+A source stores what it produces: ``maskrcnn`` soft person probabilities (``round(255 p)``), the
+others binary 0 / 255 masks. ``source.json`` records which (``"values": "soft" | "binary"``), the
+threshold that turns them into silhouettes (``"threshold": 0.5``; the occupancy volume binarises
+with its ``mask_threshold``, 0.5 by default) and the source's options.
 
 :func:`compute_silhouettes` precomputes one source for a whole dataset. It skips masks that
 already exist (a run can be interrupted at any point and restarted), never overwrites a file,
@@ -21,6 +27,8 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import json
+
 import cv2
 import numpy as np
 from PIL import Image
@@ -31,6 +39,8 @@ from pvhdet.data.formats import DatasetIndex, Layout
 from pvhdet.errors import DatasetError
 
 SOURCES = ("maskrcnn", "background", "boxes", "rendered")
+SOFT_SOURCES = ("maskrcnn",)  # store probabilities; the rest store binary masks
+MANIFEST = "source.json"
 
 MaskSource = Callable[..., Iterator[tuple[int, int, np.ndarray]]]
 
@@ -46,6 +56,15 @@ def silhouette_path(root: Path | str, layout: Layout, source: str, view: int, fr
 def mask_size(index: DatasetIndex) -> tuple[int, int]:
     """(H, W) of the masks of ``index``: the stored image size, or the calibration's without images."""
     return index.image_size if index.image_size is not None else index.layout.calibration_size
+
+
+def write_manifest(root: Path | str, source: str, options: dict | None = None, threshold: float = 0.5) -> Path:
+    """Record in ``silhouettes/<source>/source.json`` what the masks of ``source`` hold."""
+    values = "soft" if source in SOFT_SOURCES else "binary"
+    spec = {"source": source, "values": values, "threshold": threshold, "options": options or {}}
+    path = Path(root) / "silhouettes" / source / MANIFEST
+    write_bytes_atomic(path, (json.dumps(spec, indent=1, sort_keys=True, default=str) + "\n").encode())
+    return path
 
 
 def write_mask_atomic(path: Path | str, mask: np.ndarray, durable: bool = True) -> None:
@@ -129,6 +148,7 @@ def compute_silhouettes(
         return 0
     for folder in sorted({p.parent for p in paths.values()}):
         remove_temporaries(folder)
+    write_manifest(index.root, source, source_kwargs)
     if not todo:
         return 0
     kwargs = dict(source_kwargs, batch_size=batch_size) if source == "maskrcnn" else source_kwargs
