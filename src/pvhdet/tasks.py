@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 from dataclasses import asdict
 from pathlib import Path
 
@@ -22,6 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from pvhdet.data.datamodule import MultiviewDataModule
 from pvhdet.errors import CheckpointError, ConfigError, PvhdetError, one_line
 from pvhdet.lit.module import PVHLitModule
+from pvhdet.metrics import write_frames, write_reference
 
 log = logging.getLogger(__name__)
 
@@ -30,14 +32,29 @@ def output_dir(cfg: DictConfig) -> Path:
     return Path(cfg.paths.output_dir)
 
 
+def local_rank() -> int:
+    """This process's rank on its node, known before any process group exists: ``LOCAL_RANK``
+    (Lightning's launcher, torchrun) or ``SLURM_LOCALID`` (srun); 0 for a single process."""
+    for key in ("LOCAL_RANK", "SLURM_LOCALID"):
+        if key in os.environ:
+            return int(os.environ[key])
+    return 0
+
+
 def build_datamodule(cfg: DictConfig, needs_silhouettes: bool) -> MultiviewDataModule:
-    """The DataModule of ``cfg.data``, its data rendered/indexed (errors raised before training)."""
+    """The DataModule of ``cfg.data``, its data rendered/indexed (errors raised before training).
+
+    Data is prepared with Lightning's ``prepare_data`` semantics: the first process of each node
+    renders synthetic data, the others wait for it and only read."""
     data_cfg = OmegaConf.to_container(cfg.data, resolve=True)
     if not needs_silhouettes and data_cfg.get("silhouettes"):
         log.info("occupancy=%s needs no silhouettes: not loading '%s'", cfg.occupancy._target_.rsplit(".", 1)[-1], data_cfg["silhouettes"])
         data_cfg["silhouettes"] = None
     dm: MultiviewDataModule = hydra.utils.instantiate(data_cfg, _convert_="all")
-    dm.prepare_data()
+    if local_rank() == 0:
+        dm.prepare_data()
+    else:
+        dm.wait_for_data()
     dm.load()
     return dm
 
@@ -56,11 +73,24 @@ def needs_silhouettes(cfg: DictConfig) -> bool:
     return not cfg.occupancy._target_.endswith("NoOccupancy") and not cfg.fusion._target_.endswith("NoFusion")
 
 
-def build_trainer(cfg: DictConfig) -> L.Trainer:
-    """The Trainer of ``cfg.trainer`` with the configured callbacks and loggers."""
+def monitors_validation(callback: DictConfig) -> bool:
+    """Whether a callback config watches a validation metric (``monitor: val/...``)."""
+    return str(callback.get("monitor") or "").startswith("val/")
+
+
+def build_trainer(cfg: DictConfig, validation: bool = True) -> L.Trainer:
+    """The Trainer of ``cfg.trainer`` with the configured callbacks and loggers. Without a
+    validation split (``validation=False``) the callbacks that monitor a validation metric (the
+    best-``val/moda`` checkpoint) are left out: ``last.ckpt`` is then the run's result."""
     if cfg.trainer.get("accelerator") == "gpu" and not torch.cuda.is_available():
         raise ConfigError("trainer=gpu but no CUDA device is available; use trainer=cpu")
-    callbacks = [hydra.utils.instantiate(c) for c in (cfg.get("callbacks") or {}).values() if c is not None]
+    configs = {name: c for name, c in (cfg.get("callbacks") or {}).items() if c is not None}
+    if not validation:
+        dropped = [name for name, c in configs.items() if monitors_validation(c)]
+        if dropped:
+            log.info("no validation split (data.val_fraction=0): callbacks %s are not used; the last checkpoint is tested", dropped)
+        configs = {name: c for name, c in configs.items() if name not in dropped}
+    callbacks = [hydra.utils.instantiate(c) for c in configs.values()]
     loggers = [hydra.utils.instantiate(c) for c in (cfg.get("logger") or {}).values() if c is not None]
     return hydra.utils.instantiate(cfg.trainer, callbacks=callbacks, logger=loggers or False)
 
@@ -91,12 +121,18 @@ def fit(cfg: DictConfig) -> dict[str, float]:
     ckpt = resolve_ckpt(cfg, required=False)
     module = build_module(cfg, dm)
     module.output_dir = output_dir(cfg)
-    trainer = build_trainer(cfg)
+    trainer = build_trainer(cfg, validation=dm.has_validation)
     trainer.fit(module, datamodule=dm, ckpt_path=ckpt)
     if not cfg.get("test_after_fit", True) or trainer.fast_dev_run:
         return {}
-    best = trainer.checkpoint_callback.best_model_path if trainer.checkpoint_callback else ""
-    trainer.test(module, datamodule=dm, ckpt_path=best or None)
+    best = trainer.checkpoint_callback.best_model_path if dm.has_validation and trainer.checkpoint_callback else ""
+    last = next((cb.best_model_path for cb in trainer.checkpoint_callbacks if getattr(cb, "filename", None) == "last"), "")
+    if best:
+        log.info("testing the best checkpoint by val/moda: %s", best)
+    else:
+        why = "no validation split" if not dm.has_validation else "no best checkpoint was saved"
+        log.info("testing the last checkpoint (%s): %s", why, last or "the weights in memory")
+    trainer.test(module, datamodule=dm, ckpt_path=best or last or None)
     return read_metrics(output_dir(cfg))
 
 
@@ -150,7 +186,8 @@ def test(cfg: DictConfig) -> dict[str, float]:
 
 
 def predict(cfg: DictConfig) -> dict[str, float]:
-    """Detections for every frame of ``data.root`` -> detections.json and detections.csv."""
+    """Detections for every frame of ``data.root`` (no split) -> detections.json, detections.csv,
+    and the reference-format test.txt, gt.txt and frames.txt, so ``pvhdet evaluate`` scores them."""
     module, dm = load_module(cfg)
     trainer = build_trainer(cfg)
     batches = trainer.predict(module, datamodule=dm)
@@ -170,6 +207,10 @@ def predict(cfg: DictConfig) -> dict[str, float]:
         lines += [f"{r['frame']},{d['x_m']:.4f},{d['y_m']:.4f},{d['grid_x']:.2f},{d['grid_y']:.2f},{d['score']:.4f}" for d in dets]
     (out / "detections.json").write_text(json.dumps(records, indent=1))
     (out / "detections.csv").write_text("\n".join(lines) + "\n")
+    frames = [r["frame"] for r in rows]
+    write_reference(out / "test.txt", frames, [r["xy"].double().numpy() for r in rows], grid)
+    write_reference(out / "gt.txt", frames, [r["gt"].double().numpy() for r in rows], grid)
+    write_frames(out / "frames.txt", frames)
     log.info("detections for %d frames written to %s", len(rows), out)
     return {"frames": float(len(rows)), "detections": float(len(lines) - 1)}
 

@@ -1,9 +1,15 @@
 """LightningDataModule over one dataset on disk: index, splits, loaders.
 
-Split (the community's protocol): the first ``train_fraction`` of the annotated frames (in frame
-order) are for training, the rest for testing. ``val_fraction`` of the training part (its last
-frames) is held out for validation and checkpoint selection; ``val_fraction=0`` validates on the
-test frames, as MVDet does, which selects checkpoints on the test set (say so when reporting).
+Splits (``split``):
+
+- ``holdout`` (the community's protocol): the first ``train_fraction`` of the annotated frames (in
+  frame order) are for training, the rest for testing. ``val_fraction`` of the training part (its
+  last frames) is held out for validation and checkpoint selection; with ``val_fraction=0`` (the
+  paper's recipe: all 360 training frames are trained on) there is no validation at all, and the
+  last checkpoint is the one tested. Nothing is ever selected on the test frames.
+- ``all``: every frame is the test split (score a model on a whole other dataset); not for fit.
+
+``predict`` always runs on every frame, whatever the split.
 """
 
 from __future__ import annotations
@@ -22,6 +28,9 @@ from pvhdet.errors import ConfigError
 from pvhdet.geometry import WorldGrid
 
 log = logging.getLogger(__name__)
+
+
+SPLITS = ("holdout", "all")
 
 
 def split_frames(frames: list[int], train_fraction: float, val_fraction: float) -> tuple[list[int], list[int], list[int]]:
@@ -51,11 +60,12 @@ class MultiviewDataModule(L.LightningDataModule):
         bev_cell: float = 0.1,
         train_fraction: float = 0.9,
         val_fraction: float = 0.1,
+        split: str = "holdout",
         max_frames: int | None = None,
         batch_size: int = 1,
         num_workers: int = 0,
         scale_range: tuple[float, float] = (0.8, 1.2),
-        translation_noise_m: float = 0.0,
+        world_shift_cells: float = 0.0,
         augment: bool = True,
         silhouettes: str | None = None,
         mask_errors: str | dict | None = None,
@@ -71,10 +81,13 @@ class MultiviewDataModule(L.LightningDataModule):
         self.num_views = num_views
         self.input_size = (int(input_size[0]), int(input_size[1]))
         self.bev_cell = bev_cell
+        if split not in SPLITS:
+            raise ConfigError(f"data.split must be one of {', '.join(SPLITS)}, got {split!r}")
+        self.split = split
         self.train_fraction, self.val_fraction = train_fraction, val_fraction
         self.max_frames = max_frames
         self.batch_size, self.num_workers = batch_size, num_workers
-        self.augmentation = Augmentation(tuple(scale_range), translation_noise_m) if augment else None
+        self.scale_range, self.world_shift_cells, self.augment = tuple(scale_range), world_shift_cells, augment
         self.silhouettes = silhouettes
         self.mask_errors = mask_errors
         self.bev_sigma_cells, self.image_sigma, self.max_objects = bev_sigma_cells, image_sigma, max_objects
@@ -104,32 +117,67 @@ class MultiviewDataModule(L.LightningDataModule):
 
     # --- Lightning hooks ---------------------------------------------------------------------
     def prepare_data(self) -> None:
-        """Render the synthetic dataset at ``root`` when ``synth`` is configured (resumes a partial one)."""
+        """Render the synthetic dataset at ``root`` when ``synth`` is configured (resumes a partial
+        one). Only one process per node does this (see :meth:`wait_for_data`)."""
         if self.synth is not None:
             from pvhdet.data.synthetic import synthesize
 
             synthesize(out=self.root, **self.synth)
 
+    def wait_for_data(self) -> None:
+        """What the other processes do instead of :meth:`prepare_data`: wait, writing nothing,
+        until the writing process has completed the synthetic dataset."""
+        if self.synth is not None:
+            from pvhdet.data.synthetic import wait_for_synthesis
+
+            wait_for_synthesis(out=self.root, **self.synth)
+
+    @property
+    def has_validation(self) -> bool:
+        """Whether fit validates (and selects checkpoints) on a held-out part of the training frames."""
+        return self.split == "holdout" and self.val_fraction > 0
+
+    def augmentation(self) -> Augmentation | None:
+        """The training augmentation; the world shift is stated in cells of the positionID grid."""
+        if not self.augment:
+            return None
+        return Augmentation(self.scale_range, world_shift_m=self.world_shift_cells * self.position_grid.cell)
+
+    def frames(self) -> list[int]:
+        """Every usable frame (the first ``max_frames`` when set)."""
+        index = self.load()
+        return index.frames[: self.max_frames] if self.max_frames else index.frames
+
+    def splits(self) -> dict[str, list[int]]:
+        """Frames of each split this DataModule serves (``predict``: every frame)."""
+        frames = self.frames()
+        if self.split == "all":
+            return {"test": frames, "predict": frames}
+        train, val, test = split_frames(frames, self.train_fraction, self.val_fraction)
+        return {"train": train, "val": val, "test": test, "predict": frames}
+
     def setup(self, stage: str | None = None) -> None:
         index = self.load()
-        frames = index.frames[: self.max_frames] if self.max_frames else index.frames
-        train, val, test = split_frames(frames, self.train_fraction, self.val_fraction)
+        if stage == "fit" and self.split == "all":
+            raise ConfigError("data.split=all makes every frame a test frame; fit needs data.split=holdout")
         spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, 4, self.image_sigma, self.max_objects)
         mask_errors = self.mask_error_model()
-
-        def make(split: list[int], augment: bool) -> MultiviewFrames:
-            return MultiviewFrames(
+        augmentation = self.augmentation()
+        splits = {"predict": self.frames()} if stage == "predict" else self.splits()
+        self.datasets = {
+            name: MultiviewFrames(
                 index,
-                split,
+                frames,
                 self.input_size,
                 spec,
-                augmentation=self.augmentation if augment else None,
+                augmentation=augmentation if name == "train" else None,
                 silhouette_source=self.silhouettes,
                 mask_errors=mask_errors,
                 seed=self.seed,
             )
-
-        self.datasets = {"train": make(train, True), "val": make(val or test, False), "test": make(test, False), "predict": make(frames, False)}
+            for name, frames in splits.items()
+            if frames
+        }
 
     def warn_people_outside(self, frames: list[int]) -> int:
         """Log how many annotated people of ``frames`` lie outside the BEV grid (they are neither
@@ -176,8 +224,8 @@ class MultiviewDataModule(L.LightningDataModule):
         sampler = EpochSampler(len(self.datasets["train"]), self.batch_size, self.seed, num_replicas=world, rank=rank, resume=resume)
         return self._loader("train", sampler)
 
-    def val_dataloader(self) -> DataLoader:
-        return self._loader("val")
+    def val_dataloader(self) -> DataLoader | list:
+        return self._loader("val") if "val" in self.datasets else []  # []: Lightning skips validation
 
     def test_dataloader(self) -> DataLoader:
         return self._loader("test")

@@ -1,12 +1,18 @@
-model_checkpoint:
+model_checkpoint:  # the best epoch by validation MODA (left out when there is no validation split)
   _target_: lightning.pytorch.callbacks.ModelCheckpoint
   dirpath: ${paths.output_dir}/checkpoints
   monitor: val/moda
   mode: max
-  save_last: true
   save_top_k: 1
   filename: "epoch{epoch:03d}-moda{val/moda:.1f}"
   auto_insert_metric_name: false
+last_checkpoint:   # last.ckpt at the end of every epoch (the newest checkpoint, overwritten)
+  _target_: lightning.pytorch.callbacks.ModelCheckpoint
+  dirpath: ${paths.output_dir}/checkpoints
+  filename: last
+  monitor: null
+  save_top_k: 1
+  enable_version_counter: false
 step_checkpoint:   # a long epoch killed mid-way loses at most this many steps (resume: ckpt_path=last)
   _target_: lightning.pytorch.callbacks.ModelCheckpoint
   dirpath: ${paths.output_dir}/checkpoints

@@ -3,4 +3,4 @@ defaults:
   - wildtrack
   - _self_
 format: generic
-num_views: null
+num_views: null            # whatever dataset.yaml lists
