@@ -62,10 +62,11 @@ def test_one_false_negative():
 
 
 def test_exactly_at_threshold_matches_except_in_mvdet_compat():
-    # d = 0.5 exactly. Default (d <= t, MATLAB devkit): TP 1 -> MODA 100, MODP 1 - 0.5/0.5 = 0.
-    # mvdet_compat (d < t, MVDet pyeval): TP 0, FP 1, FN 1 -> MODA 1 - 2/1 = -100, clipped to 0.
+    # d = 0.5 exactly. Default and mvdetr (d <= t, like the MATLAB devkit): TP 1 -> MODA 100, MODP 0.
+    # compat mvdet (d < t, MVDet pyeval): TP 0, FP 1, FN 1 -> MODA 1 - 2/1 = -100, clipped to 0.
     check(scores([pts((0.5, 0))], [pts((0, 0))]), tp=1, fp=0, fn=0, moda=100, modp=0, precision=100)
-    check(scores([pts((0.5, 0))], [pts((0, 0))], mvdet_compat=True), tp=0, fp=1, fn=1, moda=0, modp=0)
+    check(scores([pts((0.5, 0))], [pts((0, 0))], compat="mvdetr"), tp=1, fp=0, fn=0, moda=100, modp=0, precision=100)
+    check(scores([pts((0.5, 0))], [pts((0, 0))], compat="mvdet"), tp=0, fp=1, fn=1, moda=0, modp=0)
 
 
 def test_just_beyond_threshold_is_no_match():
@@ -82,19 +83,20 @@ def test_empty_frames_change_nothing():
 
 def test_no_predictions_at_all():
     # 3 gt over 2 frames, no predictions: TP 0, FN 3 -> MODA 0, MODP 0 (no TP), precision 0, recall 0.
-    # mvdet_compat evaluates no frame at all (none has a prediction): all zero, like pyeval's early return.
+    # compat evaluates no frame at all (none has a prediction): all zero, like pyeval's early return.
     gts = [pts((0, 0), (1, 1)), pts((2, 2))]
     check(scores([NONE, NONE], gts), tp=0, fp=0, fn=3, n_gt=3, moda=0, modp=0, precision=0, recall=0)
-    check(scores([NONE, NONE], gts, mvdet_compat=True), n_gt=0, moda=0, modp=0, precision=0, recall=0)
+    check(scores([NONE, NONE], gts, compat="mvdetr"), n_gt=0, moda=0, modp=0, precision=0, recall=0)
 
 
 def test_frame_with_predictions_but_no_gt():
     # frame 0: 1 pred, no gt -> FP 1; frame 1: perfect. TP 1, FP 1, FN 0, N_gt 1 -> MODA 0, precision 50.
     r = scores([pts((1, 1)), pts((3, 3))], [NONE, pts((3, 3))], frame_ids=[0, 1])
     check(r, tp=1, fp=1, fn=0, n_gt=1, moda=0, modp=100, precision=50, recall=100)
-    # only that frame: N_gt 0 -> MODA and recall undefined (NaN) by default, 0 in mvdet_compat
+    # only that frame: N_gt 0 -> MODA and recall undefined (NaN) by default; compat drops a
+    # prediction frame after the last frame with ground truth (here: there is none): all zero
     check(scores([pts((1, 1))], [NONE]), fp=1, n_gt=0, moda=math.nan, recall=math.nan, precision=0)
-    check(scores([pts((1, 1))], [NONE], mvdet_compat=True), fp=1, moda=0, recall=0)
+    check(scores([pts((1, 1))], [NONE], compat="mvdetr"), fp=0, moda=0, recall=0)
 
 
 def test_hungarian_beats_greedy():
@@ -111,14 +113,14 @@ def test_mvdet_compat_drops_frames_without_predictions():
     # default: TP 2, FN 2, N_gt 4 -> MODA 50, recall 50. compat: frame 1 dropped -> MODA 100, N_gt 2.
     preds, gts = [pts((0, 0), (2, 0)), NONE], [pts((0, 0), (2, 0)), pts((5, 5), (6, 6))]
     check(scores(preds, gts, [0, 1]), tp=2, fn=2, n_gt=4, moda=50, recall=50)
-    check(scores(preds, gts, [0, 1], mvdet_compat=True), tp=2, fn=0, n_gt=2, moda=100, recall=100)
+    check(scores(preds, gts, [0, 1], compat="mvdetr"), tp=2, fn=0, n_gt=2, moda=100, recall=100)
 
 
 def test_mvdet_compat_clips_moda_at_zero():
     # 1 gt matched, 3 far false positives: MODA 1 - 3/1 = -200 by default, 0 in compat.
     preds, gts = [pts((0, 0), (9, 9), (8, 8), (7, 7))], [pts((0, 0))]
     check(scores(preds, gts), tp=1, fp=3, moda=-200, precision=25)
-    check(scores(preds, gts, mvdet_compat=True), tp=1, fp=3, moda=0, precision=25)
+    check(scores(preds, gts, compat="mvdetr"), tp=1, fp=3, moda=0, precision=25)
 
 
 def test_duplicate_frame_ids_count_once():
@@ -225,13 +227,14 @@ WILDTRACK = WorldGrid(origin=(-3.0, -9.0), cell=0.025, nx=480, ny=1440)
 
 def test_write_read_round_trip(tmp_path):
     path = tmp_path / "test.txt"
-    # node (100, 200) is at (-0.5, -4.0) m; (-0.49, -3.99) m is 0.4 and 0.4 nodes further: rounds back
+    # node (100, 200) is at (-0.5, -4.0) m and is written as integers; (-0.49, -3.99) m is 0.4
+    # nodes further on both axes and keeps that fraction
     xys = [np.array([[-0.5, -4.0], [-0.49, -3.99]]), np.zeros((0, 2)), np.array([[0.0, 0.0]])]
     write_reference(path, [1800, 1805, 1810], xys, WILDTRACK)
-    assert path.read_text() == "1800 100 200\n1800 100 200\n1810 120 360\n"
+    assert path.read_text() == "1800 100 200\n1800 100.400 200.400\n1810 120 360\n"
     got = read_reference(path)
     assert sorted(got) == [1800, 1810]
-    np.testing.assert_array_equal(got[1800], [[100, 200], [100, 200]])
+    np.testing.assert_allclose(got[1800], [[100, 200], [100.4, 200.4]])
     np.testing.assert_array_equal(got[1810], [[120, 360]])
 
 
@@ -244,18 +247,51 @@ def test_evaluate_files_by_hand(tmp_path):
     # default: TP 2, FN 1, N_gt 3 -> MODA 66.67, MODP (0.5 + 0) / 2 = 25, precision 100, recall 66.67
     r = evaluate_files(pred, gt)
     check(r, tp=2, fp=0, fn=1, n_gt=3, moda=200 / 3, modp=25, precision=100, recall=200 / 3)
-    # compat: only frame 1800 (N_gt 2) and the 0.5 m pair is no match: TP 1, FP 1, FN 1
+    # compat mvdet: only frame 1800 (N_gt 2) and the 0.5 m pair is no match: TP 1, FP 1, FN 1
     # -> MODA 1 - 2/2 = 0, MODP 0.5 / 1 = 50, precision 50, recall 50
-    r = evaluate_files(pred, gt, mvdet_compat=True)
+    r = evaluate_files(pred, gt, compat="mvdet")
     check(r, tp=1, fp=1, fn=1, n_gt=2, moda=0, modp=50, precision=50, recall=50)
 
 
-def test_evaluate_files_rejects_frames_missing_from_gt(tmp_path):
-    gt, pred = tmp_path / "gt.txt", tmp_path / "pred.txt"
+EMPTY_FRAMES_GT = "10 100 100\n10 200 200\n25 400 400\n30 300 300\n"
+# frame 10: one of two people found at 5 units (ratio 1 - 5/20 = 0.75); frame 20: a prediction and
+# no ground truth (middle); frame 25: a person and no prediction; frame 30: a pair at exactly
+# 20 units = 0.5 m (ratio 0); frame 40: a prediction after the last ground-truth frame (end).
+EMPTY_FRAMES_PRED = "10 100 105\n20 500 500\n30 300 320\n40 700 700\n"
+
+
+def test_empty_frames_in_the_middle_and_at_the_end(tmp_path):
+    gt, pred, frames = tmp_path / "gt.txt", tmp_path / "test.txt", tmp_path / "frames.txt"
+    gt.write_text(EMPTY_FRAMES_GT)
+    pred.write_text(EMPTY_FRAMES_PRED)
+    frames.write_text("10\n20\n25\n30\n40\n50\n")  # 50 is empty in both files
+    # default, every frame: TP 2 (f10, f30), FP 2 (f20, f40), FN 2 (f10, f25), N_gt 4
+    # -> MODA 1 - 4/4 = 0, MODP (0.75 + 0) / 2 = 37.5, precision 2/4 = 50, recall 2/4 = 50
+    for frame_list in (frames, None):  # the union of the files' frames gives the same frames that count
+        r = evaluate_files(pred, gt, frame_list)
+        check(r, tp=2, fp=2, fn=2, n_gt=4, moda=0, modp=37.5, precision=50, recall=50)
+    assert r["pred_frames_without_gt"] == 2
+    # mvdetr: frames with predictions 10, 20, 30, 40; the loop ends at the last with gt (30), so
+    # f40 is dropped and f25 skipped: TP 2, FP 1 (f20), FN 1 (f10), N_gt 3
+    # -> MODA 1 - 2/3 = 33.33, MODP 37.5, precision 2/3, recall 2/3
+    r = evaluate_files(pred, gt, compat="mvdetr")
+    check(r, tp=2, fp=1, fn=1, n_gt=3, moda=100 / 3, modp=37.5, precision=200 / 3, recall=200 / 3)
+    assert r["frames"] == 3
+    # mvdet: the same frames, but the f30 pair at exactly 20 is no match: TP 1, FP 2, FN 2, N_gt 3
+    # -> MODA 1 - 4/3 = -33.3, clipped to 0; MODP 0.75 / 1 = 75; precision 1/3; recall 1/3
+    r = evaluate_files(pred, gt, compat="mvdet")
+    check(r, tp=1, fp=2, fn=2, n_gt=3, moda=0, modp=75, precision=100 / 3, recall=100 / 3)
+
+
+def test_evaluate_files_rejects_frames_off_the_frame_list(tmp_path):
+    gt, pred, frames = tmp_path / "gt.txt", tmp_path / "pred.txt", tmp_path / "frames.txt"
     gt.write_text("1800 100 200\n")
     pred.write_text("1800 100 200\n40 1 2\n")
-    with pytest.raises(ValueError, match=r"pred\.txt.*\[40\]"):
-        evaluate_files(pred, gt)
+    frames.write_text("1800\n")
+    with pytest.raises(ValueError, match=r"pred\.txt.*\[40\].*frames\.txt"):
+        evaluate_files(pred, gt, frames)
+    with pytest.raises(ValueError, match="compat"):
+        evaluate_files(pred, gt, frames, compat="mvdetr")
 
 
 @pytest.mark.parametrize("line", ["1800 100", "1800 100 200 0.9", "18.5 100 200", "1800 abc 200", "1800 nan 2"])

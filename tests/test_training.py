@@ -105,15 +105,56 @@ def test_notebook_runs_top_to_bottom(smoke_run, data_dir, tmp_path):
     assert {p.name for p in tmp_path.glob("*.png")} >= {"views.png", "occupancy.png", "bev.png"}
 
 
-def test_training_learns(data_dir, tmp_path):
-    """A short real training run on a small synthetic rig beats the untrained model by far."""
-    common = [
-        "experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/learn_ring", "data.synth.frames=40",
-        "occupancy=pvh", "fusion=mult_concat", "callbacks.figures=null",
-    ]
-    run(["fit", *common, "trainer.max_epochs=0", f"hydra.run.dir={tmp_path / 'untrained'}"])
-    run(["fit", *common, "trainer.max_epochs=10", f"hydra.run.dir={tmp_path / 'trained'}"])
-    untrained = json.loads((tmp_path / "untrained" / "metrics.json").read_text())
-    trained = json.loads((tmp_path / "trained" / "metrics.json").read_text())
+LEARN = ["occupancy=pvh", "fusion=mult_concat", "callbacks.figures=null", "data.synth.frames=40"]
+
+
+@pytest.fixture(scope="module")
+def learned(data_dir, tmp_path_factory) -> Path:
+    """A short real training run (10 epochs on a 40-frame ring rig) and its untrained twin."""
+    out = tmp_path_factory.mktemp("learned")
+    common = ["experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/learn_ring", *LEARN]
+    run(["fit", *common, "trainer.max_epochs=0", f"hydra.run.dir={out / 'untrained'}"])
+    run(["fit", *common, "trainer.max_epochs=10", f"hydra.run.dir={out / 'trained'}"])
+    return out
+
+
+def test_training_learns(learned):
+    """The trained model beats the untrained one by far."""
+    untrained = json.loads((learned / "untrained" / "metrics.json").read_text())
+    trained = json.loads((learned / "trained" / "metrics.json").read_text())
     assert trained["moda"] > untrained["moda"] + 30, (untrained, trained)
     assert trained["recall"] > 50
+
+
+SCORES = ("moda", "modp", "precision", "recall", "tp", "fp", "fn", "n_gt")
+
+
+def test_a_whole_other_dataset_is_scored_and_equals_evaluate_on_its_files(learned, data_dir, tmp_path):
+    """`pvhdet test data.split=all` scores every frame of another dataset (the ring rig rendered
+    with another seed), and `pvhdet evaluate` on the files it writes gives the same numbers."""
+    ckpt = next((learned / "trained" / "checkpoints").glob("epoch*.ckpt"))
+    other = ["experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/other_ring", "data.synth.frames=12",
+             "data.synth.seed=1", "data.split=all", *LEARN[:3]]
+    run(["test", *other, f"ckpt_path={ckpt}", f"hydra.run.dir={tmp_path / 'test'}"])
+    tested = json.loads((tmp_path / "test" / "metrics.json").read_text())
+    assert tested["frames"] == 12 and tested["tp"] > 0
+    files = [f"{name}={tmp_path / 'test' / f'{stem}.txt'}" for name, stem in (("pred", "test"), ("gt", "gt"), ("frames", "frames"))]
+    run(["evaluate", *files, f"json={tmp_path / 'evaluated.json'}"])
+    evaluated = json.loads((tmp_path / "evaluated.json").read_text())
+    assert {k: evaluated[k] for k in SCORES} == pytest.approx({k: tested[k] for k in SCORES}, abs=1e-3)
+
+
+def test_predict_needs_no_split_and_writes_reference_files(learned, data_dir, tmp_path):
+    """predict runs on a 2-frame dataset (too small to split) and its reference-format files score
+    like `pvhdet test` on all of those frames."""
+    ckpt = learned / "trained" / "checkpoints" / "last.ckpt"
+    two = ["experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/two_ring", "data.synth.frames=2", *LEARN[:3]]
+    run(["predict", *two, f"ckpt_path={ckpt}", f"hydra.run.dir={tmp_path / 'predict'}"])
+    assert [r["frame"] for r in json.loads((tmp_path / "predict" / "detections.json").read_text())] == [0, 1]
+    run(["test", *two, "data.split=all", f"ckpt_path={ckpt}", f"hydra.run.dir={tmp_path / 'test'}"])
+    assert (tmp_path / "predict" / "test.txt").read_text() == (tmp_path / "test" / "test.txt").read_text()
+    files = [f"{name}={tmp_path / 'predict' / f'{stem}.txt'}" for name, stem in (("pred", "test"), ("gt", "gt"), ("frames", "frames"))]
+    run(["evaluate", *files, f"json={tmp_path / 'evaluated.json'}"])
+    tested = json.loads((tmp_path / "test" / "metrics.json").read_text())
+    evaluated = json.loads((tmp_path / "evaluated.json").read_text())
+    assert {k: evaluated[k] for k in SCORES} == pytest.approx({k: tested[k] for k in SCORES}, abs=1e-3)

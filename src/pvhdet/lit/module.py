@@ -22,7 +22,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from pvhdet.errors import ConfigError
 from pvhdet.geometry import WorldGrid
-from pvhdet.metrics import MODA, decode_bev, write_reference
+from pvhdet.metrics import MODA, decode_bev, write_frames, write_reference
 from pvhdet.models import MultiviewDetector
 from pvhdet.models.losses import DetectionLoss
 
@@ -112,8 +112,9 @@ class PVHLitModule(L.LightningModule):
         losses = self.criterion(outputs, batch)
         bs = batch["images"].shape[0]
         terms = {f"{stage}/{k}": v for k, v in losses.items() if k != "loss"}
-        self.log_dict(terms, on_step=stage == "train", on_epoch=True, batch_size=bs)
-        self.log(f"{stage}/loss", losses["loss"], on_step=stage == "train", on_epoch=True, batch_size=bs, prog_bar=True)
+        # epoch means over every process (one all-reduce per term; a no-op in one process)
+        self.log_dict(terms, on_step=stage == "train", on_epoch=True, batch_size=bs, sync_dist=True)
+        self.log(f"{stage}/loss", losses["loss"], on_step=stage == "train", on_epoch=True, batch_size=bs, prog_bar=True, sync_dist=True)
         return outputs, losses
 
     def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> torch.Tensor:
@@ -128,7 +129,8 @@ class PVHLitModule(L.LightningModule):
 
     def on_validation_epoch_end(self) -> None:
         scores = self.val_moda.compute()
-        self.log_dict({f"val/{k}": scores[k] for k in ("moda", "modp", "precision", "recall")}, prog_bar=True, sync_dist=False)
+        # the metric already gathered every process's frames: syncing averages equal values
+        self.log_dict({f"val/{k}": scores[k] for k in ("moda", "modp", "precision", "recall")}, prog_bar=True, sync_dist=True)
         self.val_moda.reset()
 
     def test_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
@@ -141,7 +143,7 @@ class PVHLitModule(L.LightningModule):
     def on_test_epoch_end(self) -> None:
         scores = {k: float(v) for k, v in self.test_moda.compute().items()}
         warn_if_undefined(scores, "test")
-        self.log_dict({f"test/{k}": scores[k] for k in ("moda", "modp", "precision", "recall")})
+        self.log_dict({f"test/{k}": scores[k] for k in ("moda", "modp", "precision", "recall")}, sync_dist=True)
         self.test_moda.reset()
         rows = self._gather_rows(self._test_rows)
         self._test_rows = []
@@ -157,17 +159,20 @@ class PVHLitModule(L.LightningModule):
         return sorted({r[0]: r for r in rows}.values(), key=lambda r: r[0])
 
     def write_results(self, out: Path, rows: list, scores: dict[str, float]) -> None:
-        """test.txt / gt.txt (reference format) and metrics.json in ``out``."""
+        """test.txt / gt.txt (reference format), frames.txt (the evaluated frames, so that an empty
+        one is scored as empty) and metrics.json in ``out``."""
         out.mkdir(parents=True, exist_ok=True)
         frames = [r[0] for r in rows]
         write_reference(out / "test.txt", frames, [r[1].double().numpy() for r in rows], self.position_grid)
         write_reference(out / "gt.txt", frames, [r[2].double().numpy() for r in rows], self.position_grid)
+        write_frames(out / "frames.txt", frames)
         (out / "metrics.json").write_text(json.dumps({**scores, "frames": len(rows)}, indent=2))
         log.info("test results written to %s", out)
 
     def predict_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> list[dict]:
         dets = self.detections(self(batch), batch["frame"])
-        return [{"frame": int(f), "xy": d["xy"].cpu(), "score": d["score"].cpu()} for f, d in zip(batch["frame"], dets)]
+        gts = self.ground_truth(batch)
+        return [{"frame": int(f), "xy": d["xy"].cpu(), "score": d["score"].cpu(), "gt": g.cpu()} for f, d, g in zip(batch["frame"], dets, gts)]
 
     # --- optimisation -----------------------------------------------------------------------
     def total_steps(self) -> int:

@@ -2,6 +2,6 @@
 
 from pvhdet.metrics.decode import decode_bev
 from pvhdet.metrics.moda import MODA
-from pvhdet.metrics.reference import evaluate_files, read_reference, write_reference
+from pvhdet.metrics.reference import evaluate_files, read_frames, read_reference, write_frames, write_reference
 
-__all__ = ["MODA", "decode_bev", "evaluate_files", "read_reference", "write_reference"]
+__all__ = ["MODA", "decode_bev", "evaluate_files", "read_frames", "read_reference", "write_frames", "write_reference"]

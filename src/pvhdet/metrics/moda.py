@@ -5,19 +5,27 @@ Euclidean ground distance; pairs farther than the threshold cannot match. Over a
 ``MODA = 1 - (FP + FN) / N_gt``, ``MODP = sum(1 - d / threshold) / TP`` over the matches,
 ``precision = TP / (TP + FP)``, ``recall = TP / N_gt``, all reported in percent.
 
-Reference: hou-yz/MVDet, multiview_detector/evaluation/pyeval/CLEAR_MOD_HUN.py and
-evaluateDetection.py (commit 32554fb), the Python port of the MATLAB devkit
-motchallenge-devkit/utils/CLEAR_MOD_HUN.m that the community reports numbers with. What they do:
-  - only frames that have at least one prediction are evaluated (``frames = unique(det[:, 0])``),
-    and the ground truth of the other frames is dropped with them;
+Reference tools: the Python evaluators the community reports numbers with,
+``multiview_detector/evaluation/pyeval/CLEAR_MOD_HUN.py`` + ``evaluateDetection.py`` of
+hou-yz/MVDeTr (commit d2335cd / 8250b45) and of hou-yz/MVDet (32554fb; TrackTacular's
+``evaluation/mod.py`` is MVDet's), ports of the MATLAB devkit's CLEAR_MOD_HUN.m. What they do:
+  - the frames are those with at least one prediction (``frames = unique(det[:, 0])``),
+    renumbered 0..k-1 in frame order; a frame with ground truth but no prediction is skipped, so
+    its people are never counted as missed;
+  - the frame loop runs to ``F = max(renumbered gt frame) + 1``: a prediction frame without ground
+    truth before the last frame that has ground truth counts its predictions as false positives,
+    one after it is dropped;
   - cost ``d``, set to 1e6 where ``d > td`` (td = 20 grid units = 0.5 m), then
-    ``linear_sum_assignment``; the Python port keeps pairs with ``d < td`` (a pair at exactly the
-    threshold is NOT a match), the MATLAB devkit keeps every finite pair (``d <= td``: it IS one);
-  - the Python port returns ``x if x > 0 else 0`` for MODA, MODP, recall and precision, i.e. MODA
-    is clipped at 0 and an undefined (NaN) value becomes 0; no predictions at all gives all zeros.
-    The MATLAB devkit does not clip MODA; it only turns NaN into 0.
-  - quirk NOT reproduced: the Python port sizes its frame loop by the last frame that has ground
-    truth, so prediction-only frames after it lose their false positives.
+    ``linear_sum_assignment``; MVDeTr keeps the assigned pairs with cost ``< 1e6`` (``d <= td``: a
+    pair at exactly the threshold IS a match, as in the MATLAB devkit), MVDet keeps ``d < td``;
+  - they return ``x if x > 0 else 0`` for MODA, MODP, recall and precision: MODA is clipped at 0
+    and an undefined (NaN) value becomes 0; no predictions at all gives all zeros;
+  - NOT reproduced: MVDeTr's ``evaluate.py`` unpacks its evaluator's return value in another order
+    than ``CLEAR_MOD_HUN`` returns it, so the value it prints as "moda" is the precision; pvhdet
+    reports each quantity under its own name.
+``compat="mvdetr"`` / ``"mvdet"`` reproduce those evaluators number for number; the default
+counts every frame (a frame without predictions has misses, predictions in a frame without ground
+truth are false positives) and does not clip.
 """
 
 from __future__ import annotations
@@ -32,6 +40,8 @@ from scipy.optimize import linear_sum_assignment
 from torch import Tensor
 from torchmetrics import Metric
 from torchmetrics.utilities import dim_zero_cat
+
+COMPAT = {"mvdetr": True, "mvdet": False}  # reference evaluator -> is a pair at exactly td a match?
 
 # Columns of one per-frame row in the ``rows`` state.
 FRAME, TP, FP, FN, N_GT, DIST_RATIO, N_PRED = range(7)
@@ -77,17 +87,18 @@ class MODA(Metric):
     Keys: ``moda``, ``modp``, ``precision``, ``recall`` (percent, float32) and ``tp``, ``fp``,
     ``fn``, ``n_gt`` (int64). ``threshold_m`` is the matching radius in the units of the positions
     (metres for pvhdet); a pair at exactly the threshold is a match (``d <= threshold``) except in
-    ``mvdet_compat`` mode.
+    ``compat="mvdet"`` mode.
 
-    Default (``mvdet_compat=False``): every updated frame counts, including frames without
-    predictions (their people are misses). Undefined values: with no ground truth at all, ``moda``
-    and ``recall`` are NaN (MODA = 1 - (FP+FN)/0 has no value; 0 would rank 10 false alarms the
-    same as none); with no true positive ``modp`` is 0; with no prediction ``precision`` is 0.
+    Default (``compat=None``): every updated frame counts, including frames without predictions
+    (their people are misses) and frames without ground truth (their predictions are false
+    positives). Undefined values: with no ground truth at all, ``moda`` and ``recall`` are NaN
+    (MODA = 1 - (FP+FN)/0 has no value; 0 would rank 10 false alarms the same as none); with no
+    true positive ``modp`` is 0; with no prediction ``precision`` is 0.
 
-    ``mvdet_compat=True`` reproduces MVDet's Python evaluation (module docstring): only frames with
-    at least one prediction count (their ground truth too), a pair at exactly the threshold is not
-    a match (``d < threshold``), and each of the four percentages is ``x if x > 0 else 0`` (MODA
-    clipped at 0, NaN -> 0).
+    ``compat="mvdetr"`` or ``"mvdet"`` reproduces that reference evaluator (module docstring):
+    only frames with at least one prediction count, up to the last of them that has ground truth;
+    ``mvdet`` does not match a pair at exactly the threshold; each of the four percentages is
+    ``x if x > 0 else 0`` (MODA clipped at 0, NaN -> 0).
 
     State: one row per frame, (frame_id, tp, fp, fn, n_gt, sum(1 - d/t), n_pred), kept flat in the
     list state ``rows`` with ``dist_reduce_fx="cat"`` (1-D float32 so that DDP's gather, which pads
@@ -103,12 +114,14 @@ class MODA(Metric):
     higher_is_better = True
     full_state_update = False
 
-    def __init__(self, threshold_m: float = 0.5, mvdet_compat: bool = False, **kwargs) -> None:
+    def __init__(self, threshold_m: float = 0.5, compat: str | None = None, **kwargs) -> None:
         super().__init__(**kwargs)
         if not threshold_m > 0:
             raise ValueError(f"threshold_m must be > 0, got {threshold_m}")
+        if compat is not None and compat not in COMPAT:
+            raise ValueError(f"compat must be None or one of {sorted(COMPAT)}, got {compat!r}")
         self.threshold_m = float(threshold_m)
-        self.mvdet_compat = bool(mvdet_compat)
+        self.compat = compat
         self.add_state("rows", default=[], dist_reduce_fx="cat")
 
     def update(
@@ -131,19 +144,23 @@ class MODA(Metric):
         rows = np.zeros((len(preds), ROW_WIDTH))
         for i, (pred, gt) in enumerate(zip(preds, targets)):
             pred, gt = _as_points(pred, f"preds[{i}]"), _as_points(gt, f"targets[{i}]")
-            tp, dist_ratio = match_frame(pred, gt, self.threshold_m, inclusive=not self.mvdet_compat)
+            tp, dist_ratio = match_frame(pred, gt, self.threshold_m, inclusive=COMPAT.get(self.compat, True))
             rows[i] = (ids[i], tp, len(pred) - tp, len(gt) - tp, len(gt), dist_ratio, len(pred))  # FRAME .. N_PRED
         self.rows.append(torch.as_tensor(rows.reshape(-1), dtype=self.dtype, device=self.device))
 
     def frame_rows(self) -> np.ndarray:
-        """The rows that count, F x 7 float64: deduplicated by frame id, filtered in compat mode."""
+        """The rows that count, F x 7 float64: deduplicated by frame id, filtered in compat mode
+        (frames with predictions, in frame order, up to the last of them with ground truth)."""
         state = self.rows
         if isinstance(state, list):
             state = dim_zero_cat(state) if state else torch.zeros(0)
         rows = state.detach().cpu().double().numpy().reshape(-1, ROW_WIDTH)
         rows = _unique_frames(rows)
-        if self.mvdet_compat:
+        if self.compat is not None:
             rows = rows[rows[:, N_PRED] >= 1]
+            rows = rows[np.argsort(rows[:, FRAME], kind="stable")]
+            with_gt = np.nonzero(rows[:, N_GT] >= 1)[0]
+            rows = rows[: with_gt[-1] + 1] if len(with_gt) else rows[:0]
         return rows
 
     def compute(self) -> dict[str, Tensor]:
@@ -157,7 +174,7 @@ class MODA(Metric):
             "precision": 100.0 * tp / (tp + fp) if tp + fp else 0.0,
             "recall": 100.0 * tp / n_gt if n_gt else math.nan,
         }
-        if self.mvdet_compat:
+        if self.compat is not None:
             scores = {name: value if value > 0 else 0.0 for name, value in scores.items()}
         counts = {"tp": tp, "fp": fp, "fn": fn, "n_gt": n_gt}
         out = {name: torch.tensor(value, dtype=torch.float32) for name, value in scores.items()}
