@@ -1,18 +1,33 @@
-"""Background subtraction silhouettes (OpenCV MOG2 / KNN); needs no weights.
+"""Background subtraction silhouettes for static cameras; needs no weights.
 
-Each camera is static, so its frames in frame order are a video. The model is learned in a
-warm-up pass over *all* of the camera's frames, then every requested frame is classified
-against the frozen model (``learningRate = 0``). The first frames therefore get a model as good
-as the last, and a resumed run produces the same masks as an uninterrupted one. By default the
-warm-up uses the rate ``1 / min(n, history)`` for its n-th frame, a plain running average in
-which every frame counts the same; OpenCV's automatic rate, ``1 / min(2 n, history)``, gives the
-first frames far more weight, so the people standing in them become background modes. People
-who stand still for most of the sequence are absorbed into the background: that is the
-method's limit, not a bug.
+Each camera is static, so its frames in frame order are a video. Two methods:
 
-Clean-up of the raw foreground (0 / 127 shadow / 255): shadows are dropped, an optional median
-blur removes speckle, then a morphological opening (removes specks smaller than ``open_px``)
-and closing (fills holes and gaps up to ``close_px``) with elliptical kernels.
+- ``online`` (the default, :class:`OnlineBackgroundSubtractor`): one frame at a time, the state
+  carried over, no look-ahead: a frame's mask depends on that frame and the earlier ones only.
+- ``mog2`` / ``knn`` (:func:`offline_masks`): OpenCV's subtractors learn the model in a warm-up
+  pass over *all* of the camera's frames, then classify every frame against the frozen model.
+
+The online model, per pixel, holds two colour hypotheses, each the running mean of the colours
+it explained and a *support* (how many frames it explained, capped at ``memory``): the
+*background* and a *candidate* (the latest other colour that stayed put). Frames are first
+corrected for exposure (a per-channel gain, the median ratio of frame to background). A pixel
+is foreground when its colour is more than ``threshold`` away from the background and is not a
+shadow of it (same chromaticity, brightness ratio in ``[shadow_min_ratio, 1 / shadow_min_ratio]``;
+above 1: a shadow that was in the model and has gone). The candidate replaces the background
+when it has more support: a person present in the first frame who walks away stops being
+background after as many frames as they stood there.
+
+That counting alone cannot tell a *ghost* (the background holds a person who has left; the
+frame shows the ground) from a person standing where the background was seen before: the pixel
+histories are mirror images. The outline can: a silhouette's outline is an edge in the image
+where a person is, in the background model where a ghost is. So every foreground blob (after a
+closing and hole filling) is scored by the edge strength of the frame over that of the model
+along its outline: a ghost blob (ratio below ``ghost_edge_ratio``) becomes background at once,
+and the pixels near an object blob (ratio above ``object_edge_ratio``) keep their background in
+the next frame however long the person stands. A person present from the first frame who never
+moves is background from the start, for this and for every method without look-ahead.
+
+Pixel sizes are given for 1080-row images and scaled by height / 1080.
 """
 
 from __future__ import annotations
@@ -27,6 +42,226 @@ from pvhdet.errors import DatasetError
 from pvhdet.silhouettes.store import mask_size, read_image
 
 DEFAULT_THRESHOLD = {"mog2": 16.0, "knn": 400.0}  # OpenCV's varThreshold / dist2Threshold defaults
+METHODS = ("online", "mog2", "knn")
+REFERENCE_ROWS = 1080  # pixel parameters are stated for images of this height
+
+
+def _ellipse(px: int) -> np.ndarray:
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (px, px))
+
+
+def scaled_px(px_at_reference: float, rows: int, minimum: int = 1) -> int:
+    """An odd kernel diameter: ``px_at_reference`` (for 1080-row images) scaled to ``rows``."""
+    px = max(minimum, int(round(px_at_reference * rows / REFERENCE_ROWS)))
+    return px if px % 2 else px + 1
+
+
+# --------------------------------------------------------------------------------------------
+# Online
+
+
+def colour_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Largest per-channel absolute difference of two float32 H x W x 3 images, H x W."""
+    d = cv2.absdiff(a, b)
+    return np.maximum(np.maximum(d[..., 0], d[..., 1]), d[..., 2])
+
+
+def shadow_like(colour: np.ndarray, model: np.ndarray, min_ratio: float, chroma: float) -> np.ndarray:
+    """Which N x 3 colours are a shade of the N x 3 ``model`` colours: bool N.
+
+    Shade: the brightness ratio (sum of channels, +1 each) lies in ``[min_ratio, 1 / min_ratio]``
+    and every chromaticity coordinate (channel / sum) differs by less than ``chroma``.
+    """
+    s_colour = colour.sum(1, keepdims=True) + 3.0
+    s_model = model.sum(1, keepdims=True) + 3.0
+    ratio = s_colour[:, 0] / s_model[:, 0]
+    chroma_shift = np.abs(colour / s_colour - model / s_model).max(1)
+    return (ratio >= min_ratio) & (ratio <= 1.0 / min_ratio) & (chroma_shift < chroma)
+
+
+def fill_holes(mask: np.ndarray) -> np.ndarray:
+    """uint8 0 / 255 mask with every background region that does not reach the border set to 255."""
+    h, w = mask.shape
+    outside = np.zeros((h + 2, w + 2), np.uint8)  # a zero frame joins all border regions
+    outside[1:-1, 1:-1] = mask
+    cv2.floodFill(outside, None, (0, 0), 255)  # now 0 only in the holes
+    return mask | ~outside[1:-1, 1:-1]
+
+
+def gradient_magnitude(image: np.ndarray) -> np.ndarray:
+    """Colour edge strength of a float32 H x W x 3 image: the largest channel's |d/dx| + |d/dy| (3 x 3 Sobel)."""
+    per_channel = np.abs(cv2.Sobel(image, cv2.CV_32F, 1, 0, ksize=3)) + np.abs(cv2.Sobel(image, cv2.CV_32F, 0, 1, ksize=3))
+    return np.maximum(np.maximum(per_channel[..., 0], per_channel[..., 1]), per_channel[..., 2])
+
+
+def outline_edge_ratio(
+    mask: np.ndarray, image_edges: np.ndarray, model_edges: np.ndarray, band_px: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per 8-connected blob of ``mask``: summed image over summed model edge strength along its outline.
+
+    The outline is the band ``dilate(mask) - erode(mask)`` of diameter ``band_px``. Returns the
+    blob labels (int32 H x W, 0 = background) and the ratio per label (float N + 1; 1 for 0).
+    """
+    count, labels = cv2.connectedComponents(mask, connectivity=8)
+    kernel = _ellipse(band_px)
+    band = (cv2.dilate(mask, kernel) > 0) & (cv2.erode(mask, kernel) == 0)
+    # A band pixel outside every blob counts for a blob within reach (the largest label there).
+    reach = cv2.dilate(labels.astype(np.float32), kernel).astype(np.int64)
+    band_labels = np.where(labels > 0, labels, reach)[band]
+    image_sum = np.bincount(band_labels, image_edges[band], count)
+    model_sum = np.bincount(band_labels, model_edges[band], count)
+    ratio = (image_sum + 1.0) / (model_sum + 1.0)
+    ratio[0] = 1.0
+    return labels, ratio
+
+
+class OnlineBackgroundSubtractor:
+    """Online background subtraction for one static camera: ``apply(frame) -> mask``, frames in order.
+
+    See the module docstring for the model. ``threshold``: largest per-channel colour difference
+    (8-bit levels, after exposure correction) a hypothesis explains; ``shadow_min_ratio`` and
+    ``shadow_chroma``: the shadow test; ``memory``: the support cap in frames (a candidate that
+    stays for that many frames becomes background however long the old one was there);
+    ``close_px``: closing diameter before hole filling; ``band_px``: width of the outline band of
+    the edge test; ``protect_px``: how far around an object blob the background is kept;
+    ``ghost_edge_ratio`` < 1 < ``object_edge_ratio``: the edge-test decisions. The pixel sizes are
+    for 1080-row images, scaled to the frames' height at the first frame.
+
+    The first frame becomes the background and gets an empty mask. All frames must have the
+    first one's size.
+    """
+
+    def __init__(
+        self,
+        threshold: float = 12.0,
+        shadow_min_ratio: float = 0.35,
+        shadow_chroma: float = 0.02,
+        memory: int = 60,
+        close_px: float = 28.0,
+        band_px: float = 12.0,
+        protect_px: float = 20.0,
+        ghost_edge_ratio: float = 0.67,
+        object_edge_ratio: float = 1.1,
+    ) -> None:
+        if threshold <= 0 or memory < 2:
+            raise ValueError(f"need threshold > 0 and memory >= 2, got {threshold} and {memory}")
+        if not 0.0 < shadow_min_ratio <= 1.0 or shadow_chroma < 0:
+            raise ValueError(f"need 0 < shadow_min_ratio <= 1 and shadow_chroma >= 0, got {shadow_min_ratio} and {shadow_chroma}")
+        if not 0.0 < ghost_edge_ratio <= 1.0 <= object_edge_ratio:
+            raise ValueError(f"need 0 < ghost_edge_ratio <= 1 <= object_edge_ratio, got {ghost_edge_ratio}, {object_edge_ratio}")
+        if min(close_px, band_px, protect_px) < 0:
+            raise ValueError(f"pixel sizes must be >= 0, got {close_px}, {band_px}, {protect_px}")
+        self.threshold = float(threshold)
+        self.shadow_min_ratio = float(shadow_min_ratio)
+        self.shadow_chroma = float(shadow_chroma)
+        self.memory = int(memory)
+        self.sizes_at_reference = (close_px, band_px, protect_px)
+        self.ghost_edge_ratio = float(ghost_edge_ratio)
+        self.object_edge_ratio = float(object_edge_ratio)
+        self.background: np.ndarray | None = None  # float32 H x W x 3, exposure of the first frame
+
+    def _start(self, frame: np.ndarray) -> None:
+        """Scale the pixel sizes to ``frame`` (float32 H x W x 3) and make it the background."""
+        rows = frame.shape[0]
+        close, band, protect = self.sizes_at_reference
+        self.close_kernel = _ellipse(scaled_px(close, rows))
+        self.band_px = scaled_px(band, rows, minimum=3)
+        self.protect_kernel = _ellipse(scaled_px(protect, rows))
+        self.sample_step = max(1, rows // 64)  # exposure from about 64 x 114 pixels at 16:9
+        self.background = frame.copy()
+        self.background_support = np.ones(frame.shape[:2], np.float32)
+        self.candidate = frame.copy()
+        self.candidate_support = np.zeros(frame.shape[:2], np.float32)
+        self.protected = np.zeros(frame.shape[:2], bool)
+
+    def apply(self, image: np.ndarray) -> np.ndarray:
+        """Take the next uint8 H x W x 3 BGR frame; return its uint8 H x W mask (255 = person)."""
+        if image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3:
+            raise ValueError(f"frames must be uint8 H x W x 3 BGR, got {image.dtype} with shape {image.shape}")
+        frame = image.astype(np.float32)
+        if self.background is None:
+            self._start(frame)
+            return np.zeros(image.shape[:2], np.uint8)
+        if frame.shape != self.background.shape:
+            raise ValueError(f"frame is {image.shape[1]}x{image.shape[0]}, the first one was "
+                             f"{self.background.shape[1]}x{self.background.shape[0]} (W x H)")
+        frame = self._correct_exposure(frame)
+        differs = self._learn(frame)
+        mask = self._silhouettes(frame, differs)
+        return self._resolve_ghosts(frame, mask)
+
+    def _correct_exposure(self, frame: np.ndarray) -> np.ndarray:
+        """``frame`` divided by its per-channel gain over the background (median ratio on a grid)."""
+        s = self.sample_step
+        ratio = (frame[::s, ::s] + 1.0) / (self.background[::s, ::s] + 1.0)
+        gain = np.median(ratio.reshape(-1, 3), axis=0).astype(np.float32)
+        return frame / gain
+
+    def _learn(self, frame: np.ndarray) -> np.ndarray:
+        """Update both hypotheses with ``frame``; return where it differs from the background (bool H x W)."""
+        bg, cand = self.background, self.candidate
+        bg_support, cand_support = self.background_support, self.candidate_support
+        on_bg = colour_distance(frame, bg) <= self.threshold
+        on_cand = ~on_bg & (colour_distance(frame, cand) <= self.threshold)
+        elsewhere = ~on_bg & ~on_cand
+        # Running means over the explained frames (rate 1 / support, support capped at memory);
+        # a colour neither explains starts a new candidate (rate 1, support 1).
+        bg_support += on_bg & (bg_support < self.memory)
+        cand_support += on_cand & (cand_support < self.memory)
+        cand_support[elsewhere] = 1.0
+        bg += (frame - bg) * (on_bg / bg_support)[..., None]
+        cand += (frame - cand) * ((on_cand | elsewhere) / np.maximum(cand_support, 1.0))[..., None]
+        # The candidate becomes background with more support than it, or at the cap (``memory``).
+        swap = on_cand & ((cand_support > bg_support) | (cand_support >= self.memory)) & ~self.protected
+        bg[swap], cand[swap] = cand[swap], bg[swap]
+        bg_support[swap], cand_support[swap] = cand_support[swap], bg_support[swap]
+        return ~on_bg & ~swap
+
+    def _silhouettes(self, frame: np.ndarray, differs: np.ndarray) -> np.ndarray:
+        """Foreground (``differs`` less shadows), closed and hole-filled: uint8 0 / 255."""
+        foreground = differs.copy()
+        foreground[differs] = ~shadow_like(frame[differs], self.background[differs], self.shadow_min_ratio, self.shadow_chroma)
+        mask = foreground.astype(np.uint8) * 255
+        mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, self.close_kernel)
+        return fill_holes(mask)
+
+    def _resolve_ghosts(self, frame: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        """Absorb the ghost blobs of ``mask`` into the background, protect the object blobs; the mask without ghosts."""
+        labels, ratio = outline_edge_ratio(mask, gradient_magnitude(frame), gradient_magnitude(self.background), self.band_px)
+        ghost = (ratio < self.ghost_edge_ratio)[labels]
+        self.candidate[ghost] = self.background[ghost]
+        self.candidate_support[ghost] = 1.0
+        self.background[ghost] = frame[ghost]  # keeps its support: the ghost's colour is now the ground's
+        mask[ghost] = 0
+        objects = ((ratio > self.object_edge_ratio)[labels]).astype(np.uint8)
+        self.protected = cv2.dilate(objects, self.protect_kernel) > 0
+        return mask
+
+
+def online_masks(index: DatasetIndex, todo: Sequence[tuple[int, int]], **options) -> Iterator[tuple[int, int, np.ndarray]]:
+    """Masks of ``todo`` from one :class:`OnlineBackgroundSubtractor` (``options``) per camera.
+
+    Each requested camera's frames are fed in frame order from the first one up to its last
+    requested frame (a frame's mask depends on the earlier frames, so a resumed run recomputes
+    them and produces the same masks as an uninterrupted one); the requested ones are yielded.
+    """
+    size = mask_size(index)
+    frames_of_view: dict[int, set[int]] = {}
+    for view, frame in todo:
+        frames_of_view.setdefault(view, set()).add(frame)
+    for view, wanted in sorted(frames_of_view.items()):
+        subtractor = OnlineBackgroundSubtractor(**options)
+        last = max(wanted)
+        for frame in index.frames:
+            if frame > last:
+                break
+            mask = subtractor.apply(read_image(index.image_paths[frame][view], size))
+            if frame in wanted:
+                yield view, frame, mask
+
+
+# --------------------------------------------------------------------------------------------
+# Offline (OpenCV, a warm-up pass over all frames)
 
 
 def make_subtractor(
@@ -46,7 +281,7 @@ def make_subtractor(
     default here tolerates people on a pixel for up to about 40 % of the sequence.
     """
     if method not in DEFAULT_THRESHOLD:
-        raise ValueError(f"background method must be one of {sorted(DEFAULT_THRESHOLD)}, got {method!r}")
+        raise ValueError(f"offline background method must be one of {sorted(DEFAULT_THRESHOLD)}, got {method!r}")
     if history < 1:
         raise ValueError(f"history must be >= 1, got {history}")
     if not 0.0 < background_ratio <= 1.0 or knn_samples < 1:
@@ -61,12 +296,8 @@ def make_subtractor(
     return subtractor
 
 
-def _ellipse(px: int) -> np.ndarray:
-    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (px, px))
-
-
 def clean_foreground(raw: np.ndarray, open_px: int = 3, close_px: int = 7, median_px: int = 0) -> np.ndarray:
-    """Raw subtractor output uint8 H x W (0, 127 = shadow, 255) -> uint8 mask of 0 / 255.
+    """Raw OpenCV subtractor output uint8 H x W (0, 127 = shadow, 255) -> uint8 mask of 0 / 255.
 
     ``median_px`` (odd, 0 = off) median blur, then opening by ``open_px`` and closing by
     ``close_px`` (kernel diameters in pixels, 0 or 1 = off).
@@ -85,7 +316,7 @@ def clean_foreground(raw: np.ndarray, open_px: int = 3, close_px: int = 7, media
     return mask
 
 
-def background_masks(
+def offline_masks(
     index: DatasetIndex,
     todo: Sequence[tuple[int, int]],
     method: str = "mog2",
@@ -99,15 +330,15 @@ def background_masks(
     close_px: int = 7,
     median_px: int = 0,
 ) -> Iterator[tuple[int, int, np.ndarray]]:
-    """Source ``background``: learn each requested camera over all its frames, then classify ``todo``.
+    """Learn each requested camera over all its frames with OpenCV, then classify ``todo``.
 
     ``warmup_passes`` passes over the camera's frames (in frame order) learn the model before
-    the classification pass, at the fixed ``learning_rate`` or, when None, at the running-average
-    rate ``1 / min(n, history)`` of the n-th warm-up frame. The other arguments are those of
-    :func:`make_subtractor` and :func:`clean_foreground`.
+    the classification pass (``learningRate = 0``), at the fixed ``learning_rate`` or, when
+    None, at the running-average rate ``1 / min(n, history)`` of the n-th warm-up frame (every
+    frame counts the same; OpenCV's automatic rate would let the first frames' people become
+    background modes). The other arguments are those of :func:`make_subtractor` and
+    :func:`clean_foreground`; pixel sizes are at the stored image size.
     """
-    if index.image_paths is None:
-        raise DatasetError(index.root / "Image_subsets", "background subtraction needs the camera images")
     if warmup_passes < 1:
         raise ValueError(f"warmup_passes must be >= 1, got {warmup_passes}")
     size = mask_size(index)
@@ -122,3 +353,24 @@ def background_masks(
         for frame in sorted(frames):
             raw = subtractor.apply(read_image(index.image_paths[frame][view], size), learningRate=0.0)
             yield view, frame, clean_foreground(raw, open_px, close_px, median_px)
+
+
+# --------------------------------------------------------------------------------------------
+# The source
+
+
+def background_masks(
+    index: DatasetIndex, todo: Sequence[tuple[int, int]], method: str = "online", **options
+) -> Iterator[tuple[int, int, np.ndarray]]:
+    """Source ``background``: the masks of ``todo`` by ``method``, "online" (default), "mog2" or "knn".
+
+    ``options`` are the keyword arguments of :class:`OnlineBackgroundSubtractor` (online) or of
+    :func:`offline_masks` (mog2, knn).
+    """
+    if index.image_paths is None:
+        raise DatasetError(index.root / "Image_subsets", "background subtraction needs the camera images")
+    if method not in METHODS:
+        raise ValueError(f"background method must be one of {', '.join(METHODS)}, got {method!r}")
+    if method == "online":
+        return online_masks(index, todo, **options)
+    return offline_masks(index, todo, method, **options)

@@ -1,0 +1,150 @@
+"""The online background subtractor against real rendered data and real OpenCV.
+
+The sequences are the synthetic ring rig (4 cameras, 12 frames, walkers with soft cast
+shadows) rendered at image scale 0.25 (320 x 180) and, for the scaling test, 0.5 (640 x 360).
+IoU is pooled per camera (summed intersections over summed unions of its frames), then
+averaged over the cameras.
+"""
+
+from __future__ import annotations
+
+import shutil
+
+import cv2
+import numpy as np
+import pytest
+
+from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
+from pvhdet.data.synthetic import synthesize
+from pvhdet.silhouettes import silhouette_path
+from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks
+
+RING = dict(frames=12, seed=0, workers=1, progress=False)
+
+
+def render(out, image_scale: float) -> DatasetIndex:
+    root = synthesize("ring", out, image_scale=image_scale, **RING)
+    return load_index(root, resolve_layout(root, "generic"))
+
+
+@pytest.fixture(scope="module")
+def ring(tmp_path_factory) -> DatasetIndex:
+    return render(tmp_path_factory.mktemp("ring") / "ds", 0.25)
+
+
+def videos(index: DatasetIndex) -> list[list[np.ndarray]]:
+    """Per camera, its uint8 BGR frames in frame order."""
+    return [[cv2.imread(str(index.image_paths[f][v])) for f in index.frames] for v in range(index.layout.num_views)]
+
+
+def online(index: DatasetIndex, **options) -> dict[tuple[int, int], np.ndarray]:
+    """{(view, frame): mask} from feeding each camera's frames one by one to a fresh subtractor."""
+    masks = {}
+    for view, video in enumerate(videos(index)):
+        subtractor = OnlineBackgroundSubtractor(**options)
+        for frame, image in zip(index.frames, video):
+            masks[(view, frame)] = subtractor.apply(image)
+    return masks
+
+
+def pooled_iou(index: DatasetIndex, masks: dict[tuple[int, int], np.ndarray]) -> float:
+    per_camera = []
+    for view in range(index.layout.num_views):
+        inter = union = 0
+        for frame in index.frames:
+            path = silhouette_path(index.root, index.layout, "rendered", view, frame)
+            truth = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE) > 127
+            pred = masks[(view, frame)] > 127
+            inter, union = inter + (pred & truth).sum(), union + (pred | truth).sum()
+        per_camera.append(inter / union)
+    return float(np.mean(per_camera))
+
+
+def test_online_masks_beat_plain_mog2(ring):
+    ours = pooled_iou(ring, online(ring))
+    plain = {}  # OpenCV's MOG2 with its defaults, online, shadows (127) dropped
+    for view, video in enumerate(videos(ring)):
+        mog2 = cv2.createBackgroundSubtractorMOG2()
+        for frame, image in zip(ring.frames, video):
+            plain[(view, frame)] = np.where(mog2.apply(image) == 255, np.uint8(255), np.uint8(0))
+    baseline = pooled_iou(ring, plain)
+    print(f"\nring rig, 12 frames: pooled IoU online {ours:.3f}, plain MOG2 {baseline:.3f}")
+    assert ours >= 0.45  # measured 0.546
+    assert baseline < 0.35  # measured 0.228: the floor is not reached by subtraction as such
+
+
+def test_source_is_the_subtractor_fed_frame_by_frame_and_resumes(ring):
+    expected = online(ring)
+    todo = list(expected)
+    assert {(v, f): m for v, f, m in background_masks(ring, todo)}.keys() == expected.keys()
+    for view, frame, mask in background_masks(ring, todo):
+        assert mask.dtype == np.uint8 and set(np.unique(mask)) <= {0, 255}
+        assert np.array_equal(mask, expected[(view, frame)])
+    late = [(1, f) for f in ring.frames[6:]]  # a resumed run asks for the missing masks only
+    for view, frame, mask in background_masks(ring, late):
+        assert np.array_equal(mask, expected[(view, frame)])
+
+
+def test_a_frame_mask_does_not_depend_on_later_frames(ring, tmp_path):
+    root = tmp_path / "changed"
+    shutil.copytree(ring.root, root)
+    changed = load_index(root, ring.layout)
+    cut = ring.frames[6]
+    for frame in ring.frames:
+        if frame >= cut:  # later frames: a different sequence (mirrored, darker)
+            for path in changed.image_paths[frame]:
+                cv2.imwrite(str(path), (cv2.imread(str(path))[:, ::-1] * 0.5).astype(np.uint8))
+    todo = [(v, f) for v in range(ring.layout.num_views) for f in ring.frames]
+    original = {(v, f): m for v, f, m in background_masks(ring, todo)}
+    altered = {(v, f): m for v, f, m in background_masks(changed, todo)}
+    same = {key: np.array_equal(original[key], altered[key]) for key in todo}
+    assert all(same[key] for key in todo if key[1] < cut)
+    assert not any(same[key] for key in todo if key[1] >= cut)  # the change does reach the later masks
+
+
+def textured_background(rng: np.random.Generator, size=(180, 320)) -> np.ndarray:
+    """Smooth colour blobs (60..200) plus fine texture, float32 H x W x 3."""
+    coarse = cv2.resize(rng.uniform(60, 200, (6, 10, 3)).astype(np.float32), size[::-1], interpolation=cv2.INTER_CUBIC)
+    return coarse + rng.normal(0, 6, (*size, 3)).astype(np.float32)
+
+
+@pytest.mark.parametrize("shadow_chroma", [0.02, 0.0])  # 0.0: no pixel passes as a shadow
+def test_shadow_is_background_object_is_not(shadow_chroma):
+    rng = np.random.default_rng(0)
+    background = textured_background(rng)
+    subtractor = OnlineBackgroundSubtractor(shadow_chroma=shadow_chroma)
+    for _ in range(5):
+        subtractor.apply(np.clip(background + rng.normal(0, 1.5, background.shape), 0, 255).astype(np.uint8))
+    frame = background.copy()
+    shadow = np.zeros(frame.shape[:2], bool)
+    shadow[100:160, 20:140] = True
+    frame[shadow] *= 0.6  # same chromaticity, 60 % of the light
+    person = np.zeros(frame.shape[:2], np.uint8)
+    cv2.ellipse(person, (240, 90), (18, 55), 0, 0, 360, 1, -1)
+    frame[person > 0] = (40, 40, 220)  # red, unlike the background
+    mask = subtractor.apply(np.clip(frame + rng.normal(0, 1.5, frame.shape), 0, 255).astype(np.uint8)) > 0
+    assert mask[person > 0].mean() > 0.95
+    if shadow_chroma > 0:
+        assert mask[shadow].mean() < 0.02
+        assert mask[~shadow & (person == 0)].mean() < 0.01
+    else:
+        assert mask[shadow].mean() > 0.9  # the test can tell: without the shadow test it is foreground
+
+
+def test_same_scene_at_two_sizes_gives_the_same_masks(ring, tmp_path):
+    large = render(tmp_path / "large", 0.5)
+    assert large.image_size == (2 * ring.image_size[0], 2 * ring.image_size[1])
+
+    def agreement(small_masks, large_masks) -> float:
+        inter = union = 0
+        for key, small in small_masks.items():
+            shrunk = cv2.resize(large_masks[key], small.shape[::-1], interpolation=cv2.INTER_AREA) > 127
+            inter, union = inter + (shrunk & (small > 127)).sum(), union + (shrunk | (small > 127)).sum()
+        return inter / union
+
+    small = online(ring)
+    scaled = agreement(small, online(large))
+    unscaled = agreement(small, online(large, close_px=14, band_px=6, protect_px=10))  # large run, small run's pixel sizes
+    print(f"\nmasks at 320x180 vs 640x360 resized: IoU {scaled:.3f} with scaled pixel sizes, {unscaled:.3f} without")
+    assert scaled > 0.8  # measured 0.832 (the rendered masks themselves agree to 0.951)
+    assert scaled > unscaled + 0.04  # measured 0.750
