@@ -35,10 +35,10 @@ from rich.console import Console
 from rich.table import Table
 
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
-from pvhdet.data.synthetic import synthesize
-from pvhdet.silhouettes import silhouette_path
+from pvhdet.simulator import synthesize
+from pvhdet.data.masks import silhouette_path
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks
-from pvhdet.silhouettes.store import mask_size, read_image
+from pvhdet.data.masks import mask_size, read_image
 
 RESULTS = Path(__file__).parent / "results" / "background.json"
 DATA = Path(tempfile.gettempdir()) / "pvhdet-benchmark-background"  # default: DATA / wildtrack30-seed<seed>

@@ -4,7 +4,7 @@ Two measurements:
 
 - ``render``: one process renders frames in memory (no PNG encoding, no disk) after one
   warm-up frame; the scene and the per-camera static layers are built beforehand.
-- ``synthesize``: ``pvhdet.data.synthetic.synthesize`` end to end into a temporary folder with
+- ``synthesize``: ``pvhdet.simulator.synthesize`` end to end into a temporary folder with
   ``--workers`` processes: scene, static layers, process start, rendering, PNG encoding and
   atomic writes; the ``steady`` rate excludes the time to the first finished frame.
 
@@ -24,9 +24,8 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from pvhdet.data.synthetic.render import FrameRenderer
-from pvhdet.data.synthetic.scene import build_scene, load_rig
-from pvhdet.data.synthetic.writer import annotation_path, ground_texel, image_size_for, synthesize
+from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, image_size_for, load_rig, synthesize
+from pvhdet.simulator.writer import annotation_path
 
 RESULTS = Path(__file__).parent / "results" / "render.json"
 

@@ -36,10 +36,13 @@ def compose_cfg(overrides: list[str]):
 def module_for(overrides: list[str]):
     """A tiny PVHLitModule (8 channels) on ``TINY_BEV`` built the way ``pvhdet fit`` builds it."""
     cfg = compose_cfg(["encoder.out_channels=8", "decoder.out_channels=8", "model.bev_channels=8", *overrides])
-    from pvhdet.tasks import build_module
+    from pvhdet.commands.build import build_module
 
-    class FakeGrids:  # the only thing build_module reads from a DataModule
+    class FakeGrids:  # what build_module reads from and tells a DataModule
         bev_grid = TINY_BEV
         position_grid = WorldGrid(origin=(-2.0, -2.0), cell=0.025, nx=160, ny=160)
+
+        def serve(self, net) -> None:
+            pass
 
     return build_module(cfg, FakeGrids())

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pvhdet.atomic import atomic_path, remove_temporaries, write_bytes_atomic
-from pvhdet.silhouettes.store import write_mask_atomic
+from pvhdet.data.masks import write_mask_atomic
 
 
 def test_written_files_get_the_mode_an_ordinary_file_gets(tmp_path):

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
-from pvhdet.data.synthetic import synthesize
-from pvhdet.silhouettes import silhouette_path
+from pvhdet.simulator import synthesize
+from pvhdet.data.masks import silhouette_path
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks
 
 RING = dict(frames=12, seed=0, workers=1, progress=False)

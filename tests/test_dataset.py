@@ -10,8 +10,8 @@ from pvhdet.data.augment import Augmentation
 from pvhdet.data.datamodule import MultiviewDataModule, split_frames
 from pvhdet.data.dataset import MultiviewFrames, TargetSpec
 from pvhdet.data.formats import WILDTRACK, load_index, resolve_layout
-from pvhdet.data.synthetic import synthesize
 from pvhdet.geometry import project_points
+from pvhdet.simulator import SyntheticDataset, synthesize
 
 
 @pytest.fixture(scope="module")
@@ -123,7 +123,7 @@ def test_split_is_ordered_and_disjoint():
 def test_datamodule_renders_and_loads(tmp_path):
     dm = MultiviewDataModule(
         root=str(tmp_path / "ring"), format="generic", num_views=3, input_size=(64, 112), bev_cell=0.4,
-        silhouettes="rendered", synth={"rig": "ring", "frames": 10, "image_scale": 0.1, "ring_cameras": 3, "workers": 1, "progress": False},
+        silhouettes="rendered", synth=SyntheticDataset("ring", frames=10, image_scale=0.1, ring_cameras=3, workers=1, progress=False),
     )
     dm.prepare_data()
     dm.setup("fit")

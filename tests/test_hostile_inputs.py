@@ -48,9 +48,10 @@ from hypothesis import strategies as st
 from helpers import TINY_BEV, module_for, run_cli
 from pvhdet.data.check import check_dataset
 from pvhdet.data.formats import MULTIVIEWX, WILDTRACK, Layout, load_index, resolve_layout
+from pvhdet.simulator import SyntheticDataset
 from pvhdet.errors import DatasetError
 from pvhdet.metrics.reference import read_reference
-from pvhdet.silhouettes.store import read_mask, write_mask_atomic
+from pvhdet.data.masks import read_mask, write_mask_atomic
 
 T = TypeVar("T")
 
@@ -576,7 +577,7 @@ def corrupt_bytes(data: bytes, draw) -> bytes:
 def test_corrupted_checkpoint_is_reported_with_its_file(tmp_path, checkpoint_file, data):
     from pvhdet.errors import CheckpointError
     from pvhdet.lit.module import PVHLitModule
-    from pvhdet.tasks import load_checkpoint
+    from pvhdet.commands.build import load_checkpoint
 
     target = tmp_path / "model.ckpt"
     target.write_bytes(corrupt_bytes(checkpoint_file.read_bytes(), data.draw))
@@ -592,7 +593,7 @@ def test_corrupted_checkpoint_is_reported_with_its_file(tmp_path, checkpoint_fil
 
 
 def test_unmodified_checkpoint_loads_with_its_weights(checkpoint_file):
-    from pvhdet.tasks import load_checkpoint
+    from pvhdet.commands.build import load_checkpoint
 
     module = load_checkpoint(checkpoint_file)
     saved = torch.load(checkpoint_file, map_location="cpu", weights_only=False)["state_dict"]
@@ -680,7 +681,7 @@ def test_people_outside_the_grid_are_counted_and_reported(tmp_path, caplog):
 
     def setup(bev_cell: float) -> MultiviewDataModule:
         dm = MultiviewDataModule(root=str(tmp_path / "ring"), format="generic", num_views=3, input_size=(64, 112), bev_cell=bev_cell,
-                                 synth={"rig": "ring", "frames": 10, "image_scale": 0.1, "ring_cameras": 3, "workers": 1, "progress": False})
+                                 synth=SyntheticDataset("ring", frames=10, image_scale=0.1, ring_cameras=3, workers=1, progress=False))
         dm.prepare_data()
         caplog.clear()
         with caplog.at_level("WARNING", logger="pvhdet.data.datamodule"):

@@ -24,16 +24,10 @@ import torch
 from pvhdet.data.formats import FrameAnnotation, Layout, load_index, write_annotation, write_camera
 from pvhdet.errors import DatasetError
 from pvhdet.geometry import Camera, WorldGrid
-from pvhdet.silhouettes import (
-    MaskErrorModel,
-    compute_silhouettes,
-    fill_boxes,
-    read_mask,
-    scale_boxes,
-    silhouette_path,
-    write_mask_atomic,
-)
-from pvhdet.silhouettes import maskrcnn
+from pvhdet.data.boxes import fill_boxes, scale_boxes
+from pvhdet.data.mask_errors import MaskErrorModel
+from pvhdet.data.masks import read_mask, silhouette_path, write_mask_atomic
+from pvhdet.silhouettes import compute_silhouettes, maskrcnn
 from pvhdet.silhouettes.background import clean_foreground
 
 CAL_SIZE = (240, 320)  # (H, W) the calibrations describe

@@ -13,9 +13,10 @@ import numpy as np
 import pytest
 
 from pvhdet.data.formats import MULTIVIEWX, WILDTRACK, DatasetIndex, Layout, load_index, resolve_layout
-from pvhdet.data.synthetic import synthesize
-from pvhdet.data.synthetic.scene import Obstacle, resource_path, simulate_walkers
 from pvhdet.errors import DatasetError
+from pvhdet.simulator import synthesize
+from pvhdet.simulator.people import Obstacle, simulate_walkers
+from pvhdet.simulator.rigs import resource_path
 
 SCALE = 0.1
 RING = dict(frames=3, image_scale=SCALE, num_people=6, ring_cameras=3, workers=1, progress=False)

@@ -10,7 +10,7 @@ import torch
 
 from pvhdet.data.targets import draw_gaussian, encode_bev_targets, encode_image_targets
 from pvhdet.geometry import WorldGrid
-from pvhdet.metrics import decode_bev
+from pvhdet.models.decode import decode_bev
 
 # Wildtrack-like BEV: origin (-3, -9) m, 10 cm cells, 60 x 180.
 BEV = WorldGrid(origin=(-3.0, -9.0), cell=0.1, nx=60, ny=180)

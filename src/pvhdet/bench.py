@@ -71,9 +71,7 @@ def render_fn() -> Callable[[], object]:
     """One synthetic frame (7 views of the Wildtrack rig at image_scale 0.25) per call, in memory."""
     from itertools import count
 
-    from pvhdet.data.synthetic.render import FrameRenderer
-    from pvhdet.data.synthetic.scene import build_scene, load_rig
-    from pvhdet.data.synthetic.writer import ground_texel, image_size_for
+    from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, image_size_for, load_rig
 
     rig = load_rig("wildtrack")
     renderer = FrameRenderer(build_scene(rig, 400, 0, texel=ground_texel(0.25)), image_size_for(rig.layout.calibration_size, 0.25))
@@ -85,7 +83,8 @@ def case_fn(name: str, scale: str, nz: int) -> Callable[[], object]:
     """The callable a case times (inputs built here, outside the timing)."""
     if name == "render":
         return render_fn()
-    from pvhdet.models.lifter import FeaturePullingLifter, build_plan
+    from pvhdet.models.lifter import FeaturePullingLifter
+    from pvhdet.models.plan import build_plan
     from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull
     from pvhdet.models.reference import naive_lift
 
@@ -129,7 +128,7 @@ def detector_fn(name: str, x: Inputs, nz: int, V: int) -> Callable[[], object]:
         encoder=ResNetEncoder(18, "none", C),
         lifter=FeaturePullingLifter(x.bev, (0.0, 2.0), nz, cache_plans=name.startswith("forward_")),
         occupancy=ProbabilisticVisualHull() if pvh else NoOccupancy(),
-        fusion=(MultAddFusion() if "_mult_add" in name else MultConcatFusion()) if pvh else NoFusion(),
+        fusion=(MultAddFusion if "_mult_add" in name else MultConcatFusion) if pvh else NoFusion,
         decoder=lambda in_channels: ResNetBEVDecoder(in_channels, C),
         bev_channels=C,
     )

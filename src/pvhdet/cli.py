@@ -46,15 +46,15 @@ class Command:
 
 
 COMMANDS: dict[str, Command] = {
-    "fit": Command("fit", "pvhdet.tasks:fit", "train a model, then test it (best checkpoint, or the last without validation)"),
-    "validate": Command("validate", "pvhdet.tasks:validate", "validate a checkpoint: ckpt_path=<file>"),
-    "test": Command("test", "pvhdet.tasks:test", "test a checkpoint (data.split=all: every frame), writing metrics.json, test.txt, gt.txt"),
-    "predict": Command("predict", "pvhdet.tasks:predict", "detections of a checkpoint on every frame of data.root (JSON/CSV + test.txt)"),
-    "evaluate": Command("evaluate", "pvhdet.evaluate:main", "score reference-format files: pred=<file> gt=<file> [frames=<file>]"),
-    "synth": Command("synth", "pvhdet.data.synthetic.command:main", "render a synthetic dataset: rig=<wildtrack|multiviewx|ring> out=<dir>"),
-    "data-check": Command("data_check", "pvhdet.data.command:main", "validate a dataset: data=<wildtrack|multiviewx|generic> data.root=<dir>"),
-    "silhouettes": Command("silhouettes", "pvhdet.silhouettes.command:main", "precompute masks: source=<maskrcnn|background|boxes>"),
-    "demo": Command("demo", "pvhdet.demo:main", "synthetic data, CPU training of baseline and PVH, table and figures"),
+    "fit": Command("fit", "pvhdet.commands.fit:main", "train a model, then test it (best checkpoint, or the last without validation)"),
+    "validate": Command("validate", "pvhdet.commands.validate:main", "validate a checkpoint: ckpt_path=<file>"),
+    "test": Command("test", "pvhdet.commands.test:main", "test a checkpoint (data.split=all: every frame), writing metrics.json, test.txt, gt.txt"),
+    "predict": Command("predict", "pvhdet.commands.predict:main", "detections of a checkpoint on every frame of data.root (JSON/CSV + test.txt)"),
+    "evaluate": Command("evaluate", "pvhdet.commands.evaluate:main", "score reference-format files: pred=<file> gt=<file> [frames=<file>]"),
+    "synth": Command("synth", "pvhdet.commands.synth:main", "render a synthetic dataset: rig=<wildtrack|multiviewx|ring> out=<dir>"),
+    "data-check": Command("data_check", "pvhdet.commands.data_check:main", "validate a dataset: data=<wildtrack|multiviewx|generic> data.root=<dir>"),
+    "silhouettes": Command("silhouettes", "pvhdet.commands.silhouettes:main", "precompute masks: source=<maskrcnn|background|boxes>"),
+    "demo": Command("demo", "pvhdet.commands.demo:main", "synthetic data, CPU training of baseline and PVH, table and figures"),
     "bench": Command("bench", "pvhdet.bench:main", "speed/memory benchmark: table + JSON"),
 }
 

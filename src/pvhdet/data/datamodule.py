@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
+from typing import Protocol
 
 import lightning as L
 from torch.utils.data import DataLoader
@@ -23,6 +24,7 @@ from torch.utils.data import DataLoader
 from pvhdet.data.augment import Augmentation
 from pvhdet.data.dataset import MultiviewFrames, TargetSpec
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
+from pvhdet.data.mask_errors import MaskErrorModel
 from pvhdet.data.sampling import EpochSampler, ResumableLoader
 from pvhdet.errors import ConfigError
 from pvhdet.geometry import WorldGrid
@@ -46,6 +48,17 @@ def split_frames(frames: list[int], train_fraction: float, val_fraction: float) 
     if val_fraction > 0 and n_val < 1:
         n_val = 1
     return trainval[: len(trainval) - n_val], trainval[len(trainval) - n_val :], test
+
+
+class DataSource(Protocol):
+    """What puts a dataset on disk before it is read (e.g. :class:`pvhdet.simulator.SyntheticDataset`,
+    built from a data config's ``synth`` node)."""
+
+    def write(self, root: Path) -> object:
+        """Write (or complete) the dataset at ``root``."""
+
+    def wait(self, root: Path) -> object:
+        """Wait, writing nothing, until another process has written it."""
 
 
 class MultiviewDataModule(L.LightningDataModule):
@@ -73,7 +86,8 @@ class MultiviewDataModule(L.LightningDataModule):
         image_sigma: float = 1.0,
         max_objects: int = 128,
         seed: int = 0,
-        synth: dict | None = None,
+        synth: DataSource | None = None,
+        image_stride: int = 4,
     ) -> None:
         super().__init__()
         self.root = Path(root)
@@ -92,7 +106,8 @@ class MultiviewDataModule(L.LightningDataModule):
         self.mask_errors = mask_errors
         self.bev_sigma_cells, self.image_sigma, self.max_objects = bev_sigma_cells, image_sigma, max_objects
         self.seed = seed
-        self.synth = dict(synth) if synth else None
+        self.synth = synth
+        self.image_stride = image_stride  # the encoder's: set by serve() once the model is built
         self.index: DatasetIndex | None = None
         self.datasets: dict[str, MultiviewFrames] = {}
 
@@ -117,20 +132,25 @@ class MultiviewDataModule(L.LightningDataModule):
 
     # --- Lightning hooks ---------------------------------------------------------------------
     def prepare_data(self) -> None:
-        """Render the synthetic dataset at ``root`` when ``synth`` is configured (resumes a partial
-        one). Only one process per node does this (see :meth:`wait_for_data`)."""
+        """Have the data source (``synth``) write the dataset at ``root`` (a synthetic one is
+        rendered, or a partial one resumed). Only one process per node does this (see
+        :meth:`wait_for_data`)."""
         if self.synth is not None:
-            from pvhdet.data.synthetic import synthesize
-
-            synthesize(out=self.root, **self.synth)
+            self.synth.write(self.root)
 
     def wait_for_data(self) -> None:
         """What the other processes do instead of :meth:`prepare_data`: wait, writing nothing,
-        until the writing process has completed the synthetic dataset."""
+        until the writing process has completed the dataset."""
         if self.synth is not None:
-            from pvhdet.data.synthetic import wait_for_synthesis
+            self.synth.wait(self.root)
 
-            wait_for_synthesis(out=self.root, **self.synth)
+    def serve(self, net) -> None:
+        """Serve what the built detector ``net`` needs: image targets at its image stride, and
+        silhouettes only when it builds an occupancy volume (a baseline loads none)."""
+        self.image_stride = net.image_stride
+        if self.silhouettes and not net.needs_silhouettes:
+            log.info("the model builds no occupancy volume: not loading silhouettes '%s'", self.silhouettes)
+            self.silhouettes = None
 
     @property
     def has_validation(self) -> bool:
@@ -160,7 +180,7 @@ class MultiviewDataModule(L.LightningDataModule):
         index = self.load()
         if stage == "fit" and self.split == "all":
             raise ConfigError("data.split=all makes every frame a test frame; fit needs data.split=holdout")
-        spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, 4, self.image_sigma, self.max_objects)
+        spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, self.image_stride, self.image_sigma, self.max_objects)
         mask_errors = self.mask_error_model()
         augmentation = self.augmentation()
         splits = {"predict": self.frames()} if stage == "predict" else self.splits()
@@ -196,8 +216,6 @@ class MultiviewDataModule(L.LightningDataModule):
         Preset pixel sizes are stated for 1080-row images and scaled to the stored mask height."""
         if not self.mask_errors or self.silhouettes is None:
             return None
-        from pvhdet.silhouettes.degrade import MaskErrorModel
-
         if isinstance(self.mask_errors, str):
             height = self.index.image_size[0] if self.index.image_size else self.index.layout.calibration_size[0]
             return MaskErrorModel.preset(self.mask_errors, image_height=height, seed=self.seed)

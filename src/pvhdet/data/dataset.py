@@ -28,7 +28,9 @@ import torch
 from torch.utils.data import Dataset
 
 from pvhdet.data.augment import NO_SHIFT, Augmentation, ViewTransform, identity_transform
+from pvhdet.data.boxes import scale_boxes
 from pvhdet.data.formats import DatasetIndex
+from pvhdet.data.masks import read_mask, silhouette_path
 from pvhdet.data.targets import encode_bev_targets, encode_image_targets
 from pvhdet.errors import DatasetError
 from pvhdet.geometry import WorldGrid
@@ -48,7 +50,7 @@ class TargetSpec:
 class MultiviewFrames(Dataset):
     """Frames ``frames`` of ``index`` as network samples (see the module docstring for the dict).
 
-    ``mask_errors`` (e.g. a :class:`~pvhdet.silhouettes.degrade.MaskErrorModel`) degrades each
+    ``mask_errors`` (e.g. a :class:`~pvhdet.data.mask_errors.MaskErrorModel`) degrades each
     stored silhouette given the people's boxes in mask pixels before the view transform.
     """
 
@@ -76,8 +78,6 @@ class MultiviewFrames(Dataset):
         self.mask_errors = mask_errors
         self.seed = seed
         if silhouette_source is not None:
-            from pvhdet.silhouettes.store import silhouette_path
-
             missing = silhouette_path(index.root, index.layout, silhouette_source, 0, self.frames[0])
             if not missing.is_file():
                 raise DatasetError(
@@ -146,12 +146,8 @@ class MultiviewFrames(Dataset):
         self, view: int, frame: int, stored_size: tuple[int, int], tf: ViewTransform, calib_boxes: np.ndarray, rng: np.random.Generator
     ) -> np.ndarray:
         """The view's mask (H x W float in [0, 1]) with the mask-error model applied, then transformed."""
-        from pvhdet.silhouettes.store import read_mask, silhouette_path
-
         index = self.index
         mask = read_mask(silhouette_path(index.root, index.layout, self.silhouette_source, view, frame), stored_size)
         if self.mask_errors is not None:
-            from pvhdet.silhouettes.boxes import scale_boxes
-
             mask = self.mask_errors(mask, scale_boxes(calib_boxes, index.layout.calibration_size, stored_size), rng)
         return tf.apply_image(mask.astype(np.float32), interpolation=cv2.INTER_AREA)

@@ -4,7 +4,7 @@ BEV (CenterNet style, on a :class:`~pvhdet.geometry.WorldGrid` ``bev``): a perso
 has continuous cell coordinate ``c = bev.cell_from_world(xy)`` = (ix, iy); its centre cell is
 ``floor(c)`` and its offset ``c - floor(c)`` in [0, 1), channel order (dx, dy). A Gaussian with peak
 exactly 1.0 is drawn at the centre cell; decoding inverts this with
-``bev.world_from_cell(floor_cell + offset)`` (see :func:`pvhdet.metrics.decode_bev`).
+``bev.world_from_cell(floor_cell + offset)`` (see :func:`pvhdet.models.decode.decode_bev`).
 
 Image view: Gaussians at each box's centre and at its foot, the bottom centre
 ``((xmin + xmax) / 2, ymax)`` (``ymax`` is the foot; EarlyBird's ``ymin`` is the head).

@@ -1,12 +1,44 @@
-"""Lightning callbacks: figures of chosen validation frames written during training."""
+"""Lightning callbacks: the test's result files, and figures of chosen validation frames."""
 
 from __future__ import annotations
 
+import json
+import logging
 from pathlib import Path
 
 import lightning as L
 
+from pvhdet.metrics import write_frames, write_reference
 from pvhdet.viz.inspect import sample_figures
+
+log = logging.getLogger(__name__)
+
+
+class TestResultFiles(L.Callback):
+    """After a test, write into ``dirpath`` (by the first process only):
+
+    - ``test.txt`` / ``gt.txt``: predictions and ground truth in the reference ``frame x y`` format
+      on the positionID grid (:func:`pvhdet.metrics.write_reference`);
+    - ``frames.txt``: the evaluated frames, so that an empty one is scored as empty;
+    - ``metrics.json``: the scores, the number of frames and the checkpoint file that was tested.
+    """
+
+    def __init__(self, dirpath: str | Path) -> None:
+        self.dirpath = Path(dirpath)
+
+    def on_test_end(self, trainer: L.Trainer, pl_module) -> None:
+        results = pl_module.test_results
+        if results is None or not trainer.is_global_zero:
+            return
+        out = self.dirpath
+        out.mkdir(parents=True, exist_ok=True)
+        grid = pl_module.position_grid
+        write_reference(out / "test.txt", results.frames, [p.double().numpy() for p in results.predictions], grid)
+        write_reference(out / "gt.txt", results.frames, [g.double().numpy() for g in results.ground_truth], grid)
+        write_frames(out / "frames.txt", results.frames)
+        checkpoint = Path(trainer.ckpt_path).name if trainer.ckpt_path else None
+        (out / "metrics.json").write_text(json.dumps({**results.scores, "frames": len(results.frames), "checkpoint": checkpoint}, indent=2))
+        log.info("test results written to %s", out)
 
 
 class FigureCallback(L.Callback):

@@ -1,18 +1,20 @@
-"""LightningModule: training, evaluation and result files around :class:`MultiviewDetector`.
+"""LightningModule: the training and evaluation logic around :class:`MultiviewDetector`.
 
-The detector is built from the Hydra configs of its parts (``net``), stored as hyper-parameters
-so ``PVHLitModule.load_from_checkpoint(path)`` needs nothing else. Logs ``train/*`` and
-``val/*`` losses and ``val/moda``, ``val/modp``, ``val/precision``, ``val/recall`` (the MODA
-metric drives checkpointing). At test time it writes ``test.txt`` / ``gt.txt`` in the reference
-``frame x y`` 2.5 cm-grid format and ``metrics.json`` into ``output_dir``.
+The detector is built from the Hydra configs of its parts (``net``), the optimiser and scheduler
+from ``_partial_`` configs; all are stored as hyper-parameters so
+``PVHLitModule.load_from_checkpoint(path)`` needs nothing else. Logs ``train/*`` and ``val/*``
+losses and ``val/moda``, ``val/modp``, ``val/precision``, ``val/recall`` (the MODA metric drives
+checkpointing). A test leaves its per-frame results in :attr:`PVHLitModule.test_results`; the
+result files are written from there by :class:`~pvhdet.lit.callbacks.TestResultFiles`.
 """
 
 from __future__ import annotations
 
-import json
+import inspect
 import logging
 import math
-from pathlib import Path
+from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import hydra
@@ -22,15 +24,17 @@ from omegaconf import DictConfig, OmegaConf
 
 from pvhdet.errors import ConfigError
 from pvhdet.geometry import WorldGrid
-from pvhdet.metrics import MODA, decode_bev, write_frames, write_reference
+from pvhdet.metrics import MODA
 from pvhdet.models import MultiviewDetector
+from pvhdet.models.decode import decode_bev
 from pvhdet.models.losses import DetectionLoss
 
 log = logging.getLogger(__name__)
 
 
-def build_detector(net: dict, bev: WorldGrid) -> MultiviewDetector:
-    """Instantiate the detector from its parts' Hydra configs; the lifter gets the BEV grid."""
+def detector_from_configs(net: dict, bev: WorldGrid) -> MultiviewDetector:
+    """The detector from its parts' Hydra configs (fusion and decoder are ``_partial_``: the
+    detector sizes them); the lifter gets the BEV grid."""
     return MultiviewDetector(
         encoder=hydra.utils.instantiate(net["encoder"]),
         lifter=hydra.utils.instantiate(net["lifter"], _partial_=True)(bev=bev),  # bev stays a WorldGrid
@@ -40,6 +44,17 @@ def build_detector(net: dict, bev: WorldGrid) -> MultiviewDetector:
         bev_channels=net.get("bev_channels", 128),
         image_heads=net.get("image_heads", True),
     )
+
+
+@dataclass(frozen=True)
+class TestResults:
+    """What a test produced: the scores and, per evaluated frame (ascending, each once), the
+    predicted and ground-truth positions (N x 2 and M x 2 world metres)."""
+
+    scores: dict[str, float]
+    frames: list[int]
+    predictions: list[torch.Tensor]
+    ground_truth: list[torch.Tensor]
 
 
 def warn_if_undefined(scores: dict[str, float], split: str) -> None:
@@ -66,10 +81,9 @@ class PVHLitModule(L.LightningModule):
         net: dict,
         bev: dict,
         position_grid: dict,
+        optimizer: dict,
+        scheduler: dict,
         loss: dict | None = None,
-        lr: float = 1e-3,
-        weight_decay: float = 1e-4,
-        pct_start: float = 0.3,
         decode: dict | None = None,
         threshold_m: float = 0.5,
         compile: bool = False,
@@ -78,12 +92,12 @@ class PVHLitModule(L.LightningModule):
         super().__init__()
         self.save_hyperparameters({k: _plain(v) for k, v in locals().items() if k not in ("self", "__class__")})
         self.bev, self.position_grid = (_grid(self.hparams[k]) for k in ("bev", "position_grid"))
-        self.net = build_detector(self.hparams.net, self.bev)
+        self.net = detector_from_configs(self.hparams.net, self.bev)
         self.criterion = DetectionLoss(**(self.hparams.loss or {}))
         self.decode_cfg = dict(self.hparams.decode or {})
         self.val_moda = MODA(threshold_m=threshold_m)
         self.test_moda = MODA(threshold_m=threshold_m)
-        self.output_dir: Path | None = None  # set by the CLI; test result files go here
+        self.test_results: TestResults | None = None  # the last test's, for the result-file callback
         self._test_rows: list[tuple[int, torch.Tensor, torch.Tensor]] = []
         self._forward = torch.compile(self.net) if compile else self.net
 
@@ -147,8 +161,7 @@ class PVHLitModule(L.LightningModule):
         self.test_moda.reset()
         rows = self._gather_rows(self._test_rows)
         self._test_rows = []
-        if self.output_dir is not None and self.trainer.is_global_zero:
-            self.write_results(self.output_dir, rows, scores)
+        self.test_results = TestResults(scores, [r[0] for r in rows], [r[1] for r in rows], [r[2] for r in rows])
 
     def _gather_rows(self, rows: list) -> list:
         """All processes' (frame, pred, gt) rows, each frame once (distributed samplers repeat frames)."""
@@ -157,17 +170,6 @@ class PVHLitModule(L.LightningModule):
             torch.distributed.all_gather_object(gathered, rows)
             rows = [r for part in gathered for r in part]
         return sorted({r[0]: r for r in rows}.values(), key=lambda r: r[0])
-
-    def write_results(self, out: Path, rows: list, scores: dict[str, float]) -> None:
-        """test.txt / gt.txt (reference format), frames.txt (the evaluated frames, so that an empty
-        one is scored as empty) and metrics.json in ``out``."""
-        out.mkdir(parents=True, exist_ok=True)
-        frames = [r[0] for r in rows]
-        write_reference(out / "test.txt", frames, [r[1].double().numpy() for r in rows], self.position_grid)
-        write_reference(out / "gt.txt", frames, [r[2].double().numpy() for r in rows], self.position_grid)
-        write_frames(out / "frames.txt", frames)
-        (out / "metrics.json").write_text(json.dumps({**scores, "frames": len(rows)}, indent=2))
-        log.info("test results written to %s", out)
 
     def predict_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> list[dict]:
         dets = self.detections(self(batch), batch["frame"])
@@ -196,7 +198,11 @@ class PVHLitModule(L.LightningModule):
         return max(1, min(candidates))
 
     def configure_optimizers(self):
-        opt = torch.optim.Adam(self.parameters(), lr=self.hparams.lr, weight_decay=self.hparams.weight_decay)
-        steps = self.total_steps()
-        sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=self.hparams.lr, total_steps=steps, pct_start=self.hparams.pct_start)
-        return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}
+        """The ``optimizer`` config (``_partial_``, e.g. Adam) over every parameter and the
+        ``scheduler`` config (``_partial_``, e.g. OneCycleLR) stepped per optimiser step; a
+        scheduler that takes ``total_steps`` gets the run's length (:meth:`total_steps`)."""
+        opt = hydra.utils.instantiate(self.hparams.optimizer)(params=self.parameters())
+        make_scheduler = hydra.utils.instantiate(self.hparams.scheduler)
+        if "total_steps" in inspect.signature(make_scheduler.func).parameters:
+            make_scheduler = partial(make_scheduler, total_steps=self.total_steps())
+        return {"optimizer": opt, "lr_scheduler": {"scheduler": make_scheduler(optimizer=opt), "interval": "step"}}

@@ -1,5 +1,8 @@
-"""Model parts (encoder, lifter, occupancy, fusion, bev, decoder, heads, losses) and the detector."""
+"""The detector and its parts: encoder, lifter, occupancy, fusion, BEV compression, decoder, heads,
+losses and post-processing (pure ``nn.Module`` s, no Lightning, no Hydra)."""
 
+from pvhdet.models.builder import build_detector
 from pvhdet.models.detector import MultiviewDetector
+from pvhdet.models.parts import Decoder, Encoder, Fusion, Lifter, Occupancy
 
-__all__ = ["MultiviewDetector"]
+__all__ = ["Decoder", "Encoder", "Fusion", "Lifter", "MultiviewDetector", "Occupancy", "build_detector"]

@@ -16,6 +16,7 @@ from torchvision.ops import DeformConv2d
 
 from pvhdet.models.deform import deform_conv3x3
 from pvhdet.models.encoder import torchvision_resnet, upsample_concat
+from pvhdet.models.parts import Decoder
 
 DECODER_PREFIXES = ("layer1.", "layer2.", "layer3.")
 MIN_BEV_SIZE = 8  # the 1/8 level must keep at least one cell
@@ -49,7 +50,7 @@ class DeformFusion(nn.Module):
         return self.relu(self.bn(y))
 
 
-class ResNetBEVDecoder(nn.Module):
+class ResNetBEVDecoder(Decoder):
     """BEV features B x in_channels x Y x X -> B x out_channels x Y x X, for any Y, X >= 8.
 
     ``pretrained`` ("none", "imagenet" or a path, see :func:`torchvision_resnet`) initialises

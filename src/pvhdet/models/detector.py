@@ -1,8 +1,11 @@
 """The multi-view detector: wires encoder -> lifter -> occupancy -> fusion -> BEV -> decoder -> heads.
 
-It only composes submodules; each declares its output channels (``encoder.out_channels``,
-``fusion.out_channels(c)``, ``lifter.nz``, ``decoder.out_channels``) and the next is sized from
-them. Batch keys and shapes are those of :mod:`pvhdet.data.dataset`.
+It only composes parts (their roles and contracts: :mod:`pvhdet.models.parts`) and sizes each
+from what the previous one declares: the fusion from the encoder's and the occupancy's channels,
+the Z compressor from the fusion's channels and the lifter's levels, the decoder from the Z
+compressor, the heads from the decoder and the encoder. A wrong combination (a fusion that needs
+an occupancy volume without one, a part of the wrong role) is refused here with a clear error.
+Batch keys and shapes are those of :mod:`pvhdet.data.dataset`.
 """
 
 from __future__ import annotations
@@ -14,42 +17,60 @@ from torch import nn
 
 from pvhdet.geometry import stack_projections
 from pvhdet.models.bev import ZCompressor
-from pvhdet.models.encoder import ResNetEncoder
-from pvhdet.models.fusion import Fusion
 from pvhdet.models.heads import DetectionHeads
-from pvhdet.models.lifter import FeaturePullingLifter
-from pvhdet.models.occupancy import NoOccupancy, Occupancy
+from pvhdet.models.occupancy import NoOccupancy
+from pvhdet.models.parts import Decoder, Encoder, Fusion, Lifter, Occupancy
+
+
+def _check_role(part: object, role: type, name: str) -> None:
+    if not isinstance(part, role):
+        raise TypeError(f"{name} must be a pvhdet.models.parts.{role.__name__} (see its contract), got {type(part).__name__}")
 
 
 class MultiviewDetector(nn.Module):
     """``forward(batch) -> dict``: ``center`` B x 1 x Y x X logits, ``offset`` B x 2 x Y x X,
     ``img_center``/``img_foot`` B*V x 1 x h x w logits (with image heads) and ``occupancy``
-    B x 1 x Z x Y x X (when an occupancy volume is built)."""
+    B x 1 x Z x Y x X (when an occupancy volume is built).
+
+    ``fusion`` and ``decoder`` are factories: ``fusion(feature_channels=, occupancy_channels=)``
+    and ``decoder(in_channels=)`` (Hydra ``_partial_`` configs, or classes)."""
 
     def __init__(
         self,
-        encoder: ResNetEncoder,
-        lifter: FeaturePullingLifter,
+        encoder: Encoder,
+        lifter: Lifter,
         occupancy: Occupancy,
-        fusion: Fusion,
-        decoder: Callable[[int], nn.Module],
+        fusion: Callable[..., Fusion],
+        decoder: Callable[..., Decoder],
         bev_channels: int = 128,
         image_heads: bool = True,
     ) -> None:
         super().__init__()
+        _check_role(encoder, Encoder, "encoder")
+        _check_role(lifter, Lifter, "lifter")
+        _check_role(occupancy, Occupancy, "occupancy")
+        fusion = fusion(feature_channels=encoder.out_channels, occupancy_channels=max(occupancy.out_channels, 1))
+        _check_role(fusion, Fusion, "fusion")
         if fusion.needs_occupancy and occupancy.out_channels == 0:
             raise ValueError(f"fusion '{type(fusion).__name__}' needs an occupancy volume; choose occupancy=pvh or visual_hull")
         self.encoder = encoder
         self.lifter = lifter
         self.occupancy = occupancy if fusion.needs_occupancy else NoOccupancy()  # fusion=none ignores it
         self.fusion = fusion
-        self.bev = ZCompressor(fusion.out_channels(encoder.out_channels), lifter.nz, bev_channels)
+        self.bev = ZCompressor(fusion.out_channels, lifter.nz, bev_channels)
         self.decoder = decoder(in_channels=self.bev.out_channels)
+        _check_role(self.decoder, Decoder, "decoder")
         self.heads = DetectionHeads(self.decoder.out_channels, encoder.out_channels if image_heads else None)
 
     @property
     def needs_silhouettes(self) -> bool:
+        """Whether batches must carry silhouettes (an occupancy volume is built and used)."""
         return self.occupancy.needs_silhouettes
+
+    @property
+    def image_stride(self) -> int:
+        """Stride of the image heads' maps (the encoder's): their targets are drawn at it."""
+        return self.encoder.stride
 
     def forward(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         images = batch["images"]  # B x V x 3 x H x W

@@ -23,6 +23,8 @@ import torchvision
 from torch import Tensor, nn
 from torchvision.ops.misc import FrozenBatchNorm2d
 
+from pvhdet.models.parts import Encoder
+
 RESNET_DEPTHS = (18, 34, 50)
 ENCODER_PREFIXES = ("conv1.", "bn1.", "layer1.", "layer2.", "layer3.")
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
@@ -108,7 +110,7 @@ def upsample_concat(deep: Tensor, shallow: Tensor) -> Tensor:
     return torch.cat([deep, shallow], dim=1)
 
 
-class ResNetEncoder(nn.Module):
+class ResNetEncoder(Encoder):
     """Images BV x 3 x H x W in [0, 1] -> features BV x out_channels x H/4 x W/4 (channels-last memory).
 
     ResNet stem + layer1 (stride 4), layer2 (8), layer3 (16); layer3 is upsampled to layer2's

@@ -1,32 +1,21 @@
 """Fusion of the feature volume F (B x C x Z x Y x X) with the occupancy volume O (B x 1 x Z x Y x X).
 
 The five rows of the paper's fusion table: ``none`` (F), ``concat`` ([F, O]), ``mult`` (F*O),
-``mult_add`` (F + F*O) and ``mult_concat`` ([F, F*O], the paper's best). Each declares
-``out_channels(c)`` so the Z compressor after it sizes itself.
+``mult_add`` (F + F*O) and ``mult_concat`` ([F, F*O], the paper's best). Each is built with the
+channels of F and O and declares ``out_channels`` (:class:`~pvhdet.models.parts.Fusion`), so the
+Z compressor after it sizes itself.
 """
 
 from __future__ import annotations
 
 import torch
-from torch import nn
 
-
-class Fusion(nn.Module):
-    """``forward(F, O) -> B x out_channels(C) x Z x Y x X``; O may be None only for ``none``."""
-
-    needs_occupancy = True
-
-    def out_channels(self, c: int) -> int:
-        return c
-
-    def _require(self, occupancy: torch.Tensor | None, feat: torch.Tensor) -> torch.Tensor:
-        """The occupancy volume in ``feat``'s dtype; a clear error when there is none."""
-        if occupancy is None:
-            raise ValueError(f"fusion '{type(self).__name__}' needs an occupancy volume; set occupancy=pvh or visual_hull")
-        return occupancy.to(dtype=feat.dtype)
+from pvhdet.models.parts import Fusion
 
 
 class NoFusion(Fusion):
+    """The baseline: F alone (no occupancy volume is built)."""
+
     needs_occupancy = False
 
     def forward(self, feat: torch.Tensor, occupancy: torch.Tensor | None) -> torch.Tensor:
@@ -34,26 +23,45 @@ class NoFusion(Fusion):
 
 
 class ConcatFusion(Fusion):
-    def out_channels(self, c: int) -> int:
-        return c + 1
+    """[F, O]: the occupancy volume as extra channels."""
+
+    @staticmethod
+    def output_channels(feature_channels: int, occupancy_channels: int) -> int:
+        return feature_channels + occupancy_channels
 
     def forward(self, feat: torch.Tensor, occupancy: torch.Tensor | None) -> torch.Tensor:
         return torch.cat([feat, self._require(occupancy, feat)], dim=1)
 
 
-class MultFusion(Fusion):
+class _Weighting(Fusion):
+    """A fusion that weights every feature channel by the (single-channel) occupancy volume."""
+
+    def __init__(self, feature_channels: int, occupancy_channels: int = 1) -> None:
+        if occupancy_channels != 1:
+            raise ValueError(f"fusion '{type(self).__name__}' weights the features by a 1-channel occupancy volume, got {occupancy_channels} channels")
+        super().__init__(feature_channels, occupancy_channels)
+
+
+class MultFusion(_Weighting):
+    """F * O: only the occupied voxels' features remain."""
+
     def forward(self, feat: torch.Tensor, occupancy: torch.Tensor | None) -> torch.Tensor:
         return feat * self._require(occupancy, feat)
 
 
-class MultAddFusion(Fusion):
+class MultAddFusion(_Weighting):
+    """F + F * O: the occupied voxels' features boosted."""
+
     def forward(self, feat: torch.Tensor, occupancy: torch.Tensor | None) -> torch.Tensor:
         return feat + feat * self._require(occupancy, feat)
 
 
-class MultConcatFusion(Fusion):
-    def out_channels(self, c: int) -> int:
-        return 2 * c
+class MultConcatFusion(_Weighting):
+    """[F, F * O], the paper's: the weighted features beside the original ones."""
+
+    @staticmethod
+    def output_channels(feature_channels: int, occupancy_channels: int) -> int:
+        return 2 * feature_channels
 
     def forward(self, feat: torch.Tensor, occupancy: torch.Tensor | None) -> torch.Tensor:
         return torch.cat([feat, feat * self._require(occupancy, feat)], dim=1)

@@ -22,9 +22,9 @@ from __future__ import annotations
 import torch
 import torch.nn.functional as F
 from kornia.filters import gaussian_blur2d
-from torch import nn
 
-from pvhdet.models.lifter import SamplingPlan
+from pvhdet.models.parts import Occupancy
+from pvhdet.models.plan import SamplingPlan
 
 
 def prepare_silhouettes(silhouettes: torch.Tensor, feat_size: tuple[int, int], blur_sigma: float, mask_threshold: float) -> torch.Tensor:
@@ -54,13 +54,18 @@ def hull_and_product(samples: torch.Tensor, plan: SamplingPlan) -> tuple[torch.T
     return hull, product
 
 
-class Occupancy(nn.Module):
-    """Base: ``forward(silhouettes, plan) -> B x 1 x Z x Y x X`` or None (for ``none``)."""
+class NoOccupancy(Occupancy):
+    """No occupancy volume (the baseline); needs no silhouettes."""
 
-    #: channels this occupancy adds to a fusion that concatenates it
-    out_channels: int = 1
-    #: whether batches must carry silhouettes
-    needs_silhouettes: bool = True
+    out_channels = 0
+    needs_silhouettes = False
+
+    def forward(self, silhouettes: torch.Tensor | None, plan: SamplingPlan) -> None:
+        return None
+
+
+class SilhouetteHull(Occupancy):
+    """The hulls' common part: binarised, blurred silhouette samples per valid (voxel, view) pair."""
 
     def __init__(self, blur_sigma: float = 1.0, mask_threshold: float = 0.5) -> None:
         super().__init__()
@@ -78,17 +83,7 @@ class Occupancy(nn.Module):
         return flat.reshape(plan.batch, 1, Z, Y, X)
 
 
-class NoOccupancy(Occupancy):
-    """No occupancy volume (the baseline); needs no silhouettes."""
-
-    out_channels = 0
-    needs_silhouettes = False
-
-    def forward(self, silhouettes: torch.Tensor | None, plan: SamplingPlan) -> None:
-        return None
-
-
-class VisualHull(Occupancy):
+class VisualHull(SilhouetteHull):
     """Binary visual hull: 1 where every valid view's silhouette sample is > 0."""
 
     @torch.no_grad()
@@ -97,7 +92,7 @@ class VisualHull(Occupancy):
         return self._volume(hull.float(), plan)
 
 
-class ProbabilisticVisualHull(Occupancy):
+class ProbabilisticVisualHull(SilhouetteHull):
     """PVH: product of the valid views' silhouette samples inside the visual hull, 0 elsewhere."""
 
     @torch.no_grad()

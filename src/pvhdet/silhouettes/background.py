@@ -39,7 +39,7 @@ import numpy as np
 
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.errors import DatasetError
-from pvhdet.silhouettes.store import mask_size, read_image
+from pvhdet.data.masks import mask_size, read_image
 
 DEFAULT_THRESHOLD = {"mog2": 16.0, "knn": 400.0}  # OpenCV's varThreshold / dist2Threshold defaults
 METHODS = ("online", "mog2", "knn")

@@ -24,7 +24,7 @@ from torchvision.models.detection import MaskRCNN, MaskRCNN_ResNet50_FPN_V2_Weig
 
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.errors import DatasetError
-from pvhdet.silhouettes.store import mask_size, read_image
+from pvhdet.data.masks import mask_size, read_image
 
 PERSON_LABEL = 1  # COCO category "person" in torchvision's label space
 COCO_NUM_CLASSES = 91

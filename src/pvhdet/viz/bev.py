@@ -10,14 +10,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-import matplotlib
+from matplotlib.figure import Figure
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from pvhdet.data.targets import encode_bev_targets  # noqa: E402
-from pvhdet.geometry import WorldGrid  # noqa: E402
+from pvhdet.data.targets import encode_bev_targets
+from pvhdet.geometry import WorldGrid
 
 
 def ground_truth_map(xy: np.ndarray, bev: WorldGrid, sigma_cells: float = 1.0) -> np.ndarray:
@@ -54,7 +51,8 @@ def comparison_figure(
 ) -> Path:
     """The paper's qualitative figure: per model a row (predicted heatmap, localisation map) and
     the ground truth beside them. ``rows``: (name, heatmap Y x X in [0,1], detections N x 2 m)."""
-    fig, axes = plt.subplots(len(rows), 3, figsize=(9, 3.6 * len(rows) * max(0.6, bev.ny / bev.nx / 2)), squeeze=False)
+    fig = Figure(figsize=(9, 3.6 * len(rows) * max(0.6, bev.ny / bev.nx / 2)))
+    axes = fig.subplots(len(rows), 3, squeeze=False)
     gt = ground_truth_map(gt_xy, bev)
     for r, (name, heat, dets) in enumerate(rows):
         show_map(axes[r, 0], heat, bev, f"{name}: predicted heatmap", vmax=1.0)
@@ -67,5 +65,4 @@ def comparison_figure(
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path

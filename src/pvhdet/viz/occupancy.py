@@ -4,21 +4,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+from matplotlib.figure import Figure
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from pvhdet.geometry import VoxelGrid  # noqa: E402
-from pvhdet.viz.bev import show_map  # noqa: E402
+from pvhdet.geometry import VoxelGrid
+from pvhdet.viz.bev import show_map
 
 
 def occupancy_figure(volume: np.ndarray, voxels: VoxelGrid, path: Path, gt_xy: np.ndarray | None = None, max_points: int = 20000) -> Path:
     """volume: Z x Y x X occupancy in [0, 1] on ``voxels``. Writes top view, slices and a 3D view."""
     Z = volume.shape[0]
     slices = sorted({0, Z // 2, Z - 1})
-    fig = plt.figure(figsize=(4 * (2 + len(slices)), 5))
+    fig = Figure(figsize=(4 * (2 + len(slices)), 5))
     ax = fig.add_subplot(1, 2 + len(slices), 1)
     show_map(ax, volume.max(0), voxels.bev, "occupancy: max over height", cmap="magma", vmax=1.0)
     if gt_xy is not None and len(gt_xy):
@@ -42,5 +39,4 @@ def occupancy_figure(volume: np.ndarray, voxels: VoxelGrid, path: Path, gt_xy: n
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path

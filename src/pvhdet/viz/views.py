@@ -4,14 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+from matplotlib.figure import Figure
+import numpy as np
+import torch
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
-
-from pvhdet.geometry import project_points  # noqa: E402
+from pvhdet.geometry import project_points
 
 
 def project_ground(xy: np.ndarray, K: torch.Tensor, cam_T_world: torch.Tensor, depth_sign: float, size: tuple[int, int]) -> np.ndarray:
@@ -32,7 +29,8 @@ def views_figure(sample: dict[str, torch.Tensor], detections: np.ndarray, path: 
     gt = sample["world_xy"][sample["world_mask"]].double().numpy()
     cols = min(V, 4)
     rows = (V + cols - 1) // cols * (2 if silhouettes and "silhouettes" in sample else 1)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.0 * rows), squeeze=False)
+    fig = Figure(figsize=(3.2 * cols, 2.0 * rows))
+    axes = fig.subplots(rows, cols, squeeze=False)
     for ax in axes.flat:
         ax.axis("off")
     for v in range(V):
@@ -48,5 +46,4 @@ def views_figure(sample: dict[str, torch.Tensor], detections: np.ndarray, path: 
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path

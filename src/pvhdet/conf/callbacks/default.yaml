@@ -25,6 +25,9 @@ on_exception:
   _target_: lightning.pytorch.callbacks.OnExceptionCheckpoint
   dirpath: ${paths.output_dir}/checkpoints
   filename: crashed
+test_results:      # test.txt, gt.txt, frames.txt, metrics.json after every test
+  _target_: pvhdet.lit.callbacks.TestResultFiles
+  dirpath: ${paths.output_dir}
 progress:
   _target_: lightning.pytorch.callbacks.RichProgressBar
 lr_monitor:

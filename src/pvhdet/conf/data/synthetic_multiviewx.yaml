@@ -5,4 +5,4 @@ defaults:
   - _self_
 root: ${paths.data_dir}/synthetic_multiviewx
 silhouettes: rendered
-synth: {rig: multiviewx, frames: 400, image_scale: 0.25, seed: 0}
+synth: {_target_: pvhdet.simulator.SyntheticDataset, rig: multiviewx, frames: 400, image_scale: 0.25, seed: 0}

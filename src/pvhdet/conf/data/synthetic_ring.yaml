@@ -5,4 +5,4 @@ defaults:
 root: ${paths.data_dir}/synthetic_ring
 num_views: 4
 silhouettes: rendered
-synth: {rig: ring, frames: 60, image_scale: 0.25, seed: 0, ring_cameras: 4}
+synth: {_target_: pvhdet.simulator.SyntheticDataset, rig: ring, frames: 60, image_scale: 0.25, seed: 0, ring_cameras: 4}

@@ -6,4 +6,4 @@ defaults:
   - _self_
 root: ${paths.data_dir}/synthetic_wildtrack
 silhouettes: rendered
-synth: {rig: wildtrack, frames: 400, image_scale: 0.25, seed: 0}
+synth: {_target_: pvhdet.simulator.SyntheticDataset, rig: wildtrack, frames: 400, image_scale: 0.25, seed: 0}

@@ -26,8 +26,7 @@ lifter: {z_range: [0.0, 2.0], nz: 4}
 decoder: {pretrained: imagenet, out_channels: 128}
 model:
   bev_channels: 128
-  lr: 1.0e-3
-  weight_decay: 0.0
+  optimizer: {lr: 1.0e-3, weight_decay: 0.0}
   loss: {w_center: 10.0, w_offset: 10.0, w_img_center: 1.0, w_img_foot: 1.0, learned_uncertainty: true, image_per_view: true}
 trainer:
   max_epochs: 30

@@ -1,10 +1,17 @@
-# The LightningModule: BEV width, heads, losses, optimiser (Adam + one-cycle), decoding.
+# The LightningModule: BEV width, heads, losses, optimiser and schedule, decoding.
 bev_channels: 128
 image_heads: true
-loss: {w_center: 1.0, w_offset: 1.0, w_img_center: 1.0, w_img_foot: 1.0}
-lr: 1.0e-3          # one-cycle peak
-weight_decay: 1.0e-4
-pct_start: 0.3
+loss: {w_center: 1.0, w_offset: 1.0, w_img_center: 1.0, w_img_foot: 1.0, learned_uncertainty: false, image_per_view: false}
+optimizer:          # built over the module's parameters
+  _target_: torch.optim.Adam
+  _partial_: true
+  lr: 1.0e-3
+  weight_decay: 1.0e-4
+scheduler:          # stepped every optimiser step; its total_steps is the run's length
+  _target_: torch.optim.lr_scheduler.OneCycleLR
+  _partial_: true
+  max_lr: ${model.optimizer.lr}   # the one-cycle peak
+  pct_start: 0.3
 decode: {k: 100, threshold: 0.4, nms_kernel: 3}
 threshold_m: 0.5    # MODA match distance
 compile: false      # torch.compile the detector

@@ -1,4 +1,4 @@
-"""Decode BEV head outputs (centre logits + sub-cell offsets) into world ground positions.
+"""The model's post-processing: BEV head outputs (centre logits + sub-cell offsets) to world ground positions.
 
 Inverse of :func:`pvhdet.data.targets.encode_bev_targets`: a detection at cell (iy, ix) with
 offset (dx, dy) lies at ``bev.world_from_cell((ix + dx, iy + dy))``.

@@ -16,7 +16,7 @@ parameters skips complete frames (resume after a kill) and redraws the others wi
 bytes (every frame is a pure function of the parameters and its frame number). One process
 writes a dataset folder at a time (an exclusive lock on ``.<out name>.lock`` beside it; others
 wait for it); readers that must not write (the other ranks of a distributed run) wait for
-``synth.done`` with :func:`wait_until_complete`.
+``synth.done`` with :func:`wait_for_synthesis`.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ import os
 import shutil
 import time
 from contextlib import contextmanager
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import cv2
@@ -35,11 +36,14 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from pvhdet.atomic import TMP_SUFFIX, atomic_path, remove_temporaries, write_bytes_atomic
 from pvhdet.data.formats import Layout, write_annotation, write_camera
-from pvhdet.data.synthetic.render import FrameRenderer, RenderedFrame
-from pvhdet.data.synthetic.scene import RIGS, Rig, build_scene, load_rig, resource_path
+from pvhdet.data.masks import silhouette_path, write_manifest, write_mask_atomic
 from pvhdet.errors import DatasetError
-from pvhdet.silhouettes import silhouette_path, write_manifest, write_mask_atomic
+from pvhdet.simulator.frames import FrameRenderer, RenderedFrame
+from pvhdet.simulator.rigs import RIGS, Rig, load_rig, resource_path
+from pvhdet.simulator.scene import build_scene
 
+# The generator's name in synth.json, not a module path: it keeps the value it had when the
+# simulator was pvhdet.data.synthetic, so datasets already on disk keep matching their parameters.
 GENERATOR = "pvhdet.data.synthetic"
 FORMAT_VERSION = 1
 MARKER = "synth.json"
@@ -345,3 +349,26 @@ def wait_for_synthesis(out: Path, timeout_s: float = 6 * 3600.0, poll_s: float =
                                     "(is the data folder shared by every process? render it first with `pvhdet synth`)")
         time.sleep(poll_s)
     return out
+
+
+@dataclass(frozen=True)
+class SyntheticDataset:
+    """A synthetic dataset as a data config names it (``data.synth: {_target_:
+    pvhdet.simulator.SyntheticDataset, rig: ..., frames: ...}``): the DataModule's data source.
+    :meth:`write` renders (or resumes) it at ``root``; :meth:`wait` waits for the process that does.
+    Fields are :func:`synthesize`'s options."""
+
+    rig: str
+    frames: int | None = None
+    image_scale: float = 0.25
+    seed: int = 0
+    num_people: int | None = None
+    ring_cameras: int = 4
+    workers: int = 2
+    progress: bool = True
+
+    def write(self, root: Path) -> Path:
+        return synthesize(out=root, **asdict(self))
+
+    def wait(self, root: Path) -> Path:
+        return wait_for_synthesis(out=root, **asdict(self))

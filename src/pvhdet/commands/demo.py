@@ -17,7 +17,8 @@ from omegaconf import DictConfig, OmegaConf
 from rich.console import Console
 from rich.table import Table
 
-from pvhdet.tasks import build_datamodule, fit, load_checkpoint
+from pvhdet.commands.build import build_datamodule, load_checkpoint
+from pvhdet.commands.fit import main as fit
 
 COLUMNS = ("moda", "modp", "precision", "recall")
 
@@ -79,7 +80,8 @@ def draw_figures(cfg: DictConfig, run_cfgs: dict[str, DictConfig], out: Path) ->
         ckpt = next((Path(run_cfg.paths.output_dir) / "checkpoints").glob("epoch*.ckpt"), None)
         ckpt = ckpt or Path(run_cfg.paths.output_dir) / "checkpoints" / "last.ckpt"
         modules[name] = load_checkpoint(ckpt).eval()
-    dm = build_datamodule(run_cfgs[list(run_cfgs)[-1]], needs_silhouettes=True)
+    dm = build_datamodule(run_cfgs[list(run_cfgs)[-1]])
+    dm.serve(modules[list(run_cfgs)[-1]].net)
     dm.setup("test")
     test = dm.datasets["test"]
     paths = []

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from pvhdet.data.synthetic.writer import synthesize
+from pvhdet.simulator.writer import synthesize
 
 
 def main(cfg: DictConfig) -> str:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from omegaconf import DictConfig, OmegaConf
 
 from pvhdet.data.formats import load_index, resolve_layout
-from pvhdet.silhouettes.store import compute_silhouettes
+from pvhdet.silhouettes.compute import compute_silhouettes
 
 
 def main(cfg: DictConfig) -> int:

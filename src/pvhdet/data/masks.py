@@ -1,4 +1,5 @@
-"""Where silhouettes live on disk, how they are written and read, and the resumable driver.
+"""Where silhouettes live on disk and how they are written and read (what the datasets read and
+the silhouette sources write).
 
 Masks are 8-bit single-channel PNGs at the stored image size, one per view and frame::
 
@@ -10,39 +11,27 @@ others binary 0 / 255 masks. ``source.json`` records which (``"values": "soft" |
 threshold that turns them into silhouettes (``"threshold": 0.5``; the occupancy volume binarises
 with its ``mask_threshold``, 0.5 by default) and the source's options.
 
-:func:`compute_silhouettes` precomputes one source for a whole dataset. It skips masks that
-already exist (a run can be interrupted at any point and restarted), never overwrites a file,
-and writes each mask through :mod:`pvhdet.atomic` (a temporary file in the same folder renamed
-into place), so a mask file is either complete or absent; the driver deletes temporaries of
-killed runs when it starts (it assumes one writer per source folder at a time).
-
-A source is a generator ``(index, todo, **kwargs) -> iterator of (view, frame, uint8 H x W)``
-that yields every ``(view, frame)`` of ``todo`` once: ``maskrcnn`` (:mod:`.maskrcnn`),
-``background`` (:mod:`.background`) and ``boxes`` (:mod:`.boxes`). ``rendered`` masks are
-written by the synthetic generator and can only be checked for, not computed.
+Masks are written through :mod:`pvhdet.atomic` (a temporary file in the same folder renamed into
+place), so a mask file is either complete or absent. The producers are :mod:`pvhdet.silhouettes`
+(``maskrcnn``, ``background``, ``boxes``) and the simulator (``rendered``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
-from pathlib import Path
-
 import json
+from pathlib import Path
 
 import cv2
 import numpy as np
 from PIL import Image
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from pvhdet.atomic import remove_temporaries, write_bytes_atomic
+from pvhdet.atomic import write_bytes_atomic
 from pvhdet.data.formats import DatasetIndex, Layout
 from pvhdet.errors import DatasetError
 
 SOURCES = ("maskrcnn", "background", "boxes", "rendered")
 SOFT_SOURCES = ("maskrcnn",)  # store probabilities; the rest store binary masks
 MANIFEST = "source.json"
-
-MaskSource = Callable[..., Iterator[tuple[int, int, np.ndarray]]]
 
 
 def silhouette_path(root: Path | str, layout: Layout, source: str, view: int, frame: int) -> Path:
@@ -106,63 +95,3 @@ def read_image(path: Path | str, size: tuple[int, int]) -> np.ndarray:
     if image.shape[:2] != tuple(size):
         raise DatasetError(path, f"image is {image.shape[1]}x{image.shape[0]}, expected {size[1]}x{size[0]} (W x H)")
     return image
-
-
-def _source(name: str) -> MaskSource:
-    # Imported here: the sources import this module for read_image.
-    from pvhdet.silhouettes import background, boxes, maskrcnn
-
-    return {"maskrcnn": maskrcnn.maskrcnn_masks, "background": background.background_masks, "boxes": boxes.box_masks}[name]
-
-
-def compute_silhouettes(
-    index: DatasetIndex,
-    source: str,
-    batch_size: int = 4,
-    progress: bool = True,
-    **source_kwargs,
-) -> int:
-    """Write the ``source`` mask of every frame and view of ``index`` that is not on disk yet.
-
-    Returns the number of masks written. ``batch_size`` is the number of images per forward
-    pass for ``maskrcnn``; the other sources stream one image at a time. ``source_kwargs`` go
-    to the source (see :func:`.maskrcnn.maskrcnn_masks`, :func:`.background.background_masks`,
-    :func:`.boxes.box_masks`). Asking for ``rendered`` checks that those masks exist.
-    """
-    if source not in SOURCES:
-        raise ValueError(f"unknown silhouette source {source!r}; expected one of {', '.join(SOURCES)}")
-    if batch_size < 1:
-        raise ValueError(f"batch_size must be >= 1, got {batch_size}")
-    layout = index.layout
-    paths = {
-        (v, f): silhouette_path(index.root, layout, source, v, f) for v in range(layout.num_views) for f in index.frames
-    }
-    todo = [key for key, path in paths.items() if not path.is_file()]
-    if source == "rendered":
-        if todo:
-            raise DatasetError(
-                paths[todo[0]],
-                f"{len(todo)} of {len(paths)} rendered masks are missing; 'rendered' masks are written by the "
-                "synthetic generator (pvhdet.data.synthetic) and cannot be computed here",
-            )
-        return 0
-    for folder in sorted({p.parent for p in paths.values()}):
-        remove_temporaries(folder)
-    write_manifest(index.root, source, source_kwargs)
-    if not todo:
-        return 0
-    kwargs = dict(source_kwargs, batch_size=batch_size) if source == "maskrcnn" else source_kwargs
-    size = mask_size(index)
-    written = 0
-    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
-    with Progress(*columns, disable=not progress) as bar:
-        task = bar.add_task(f"silhouettes/{source}", total=len(todo))
-        for view, frame, mask in _source(source)(index, todo, **kwargs):
-            if mask.shape != size:
-                raise RuntimeError(f"source {source!r} produced a {mask.shape} mask, expected {size}")
-            path = paths[(view, frame)]
-            if not path.exists():  # never overwrite, even a file that appeared meanwhile
-                write_mask_atomic(path, mask)
-                written += 1
-            bar.advance(task)
-    return written

@@ -1,0 +1,137 @@
+"""How a command turns its composed config into parts: the DataModule (its data prepared), the
+LightningModule, the Trainer, and checkpoints to resume or evaluate.
+
+Checkpoint paths: ``ckpt_path=last`` resumes the newest of the run folder's ``checkpoints/last.ckpt``
+and ``last-step.ckpt`` (give ``hydra.run.dir`` of the interrupted run), any other value is a file.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+from dataclasses import asdict
+from pathlib import Path
+
+import hydra
+import lightning as L
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from pvhdet.data.datamodule import MultiviewDataModule
+from pvhdet.errors import CheckpointError, ConfigError, PvhdetError, one_line
+from pvhdet.lit.module import PVHLitModule
+
+log = logging.getLogger(__name__)
+
+
+def output_dir(cfg: DictConfig) -> Path:
+    return Path(cfg.paths.output_dir)
+
+
+def local_rank() -> int:
+    """This process's rank on its node, known before any process group exists: ``LOCAL_RANK``
+    (Lightning's launcher, torchrun) or ``SLURM_LOCALID`` (srun); 0 for a single process."""
+    for key in ("LOCAL_RANK", "SLURM_LOCALID"):
+        if key in os.environ:
+            return int(os.environ[key])
+    return 0
+
+
+def build_datamodule(cfg: DictConfig) -> MultiviewDataModule:
+    """The DataModule of ``cfg.data``, its data rendered and indexed (errors raised before training).
+
+    Data is prepared with Lightning's ``prepare_data`` semantics: the first process of each node
+    renders synthetic data, the others wait for it and only read."""
+    dm: MultiviewDataModule = hydra.utils.instantiate(OmegaConf.to_container(cfg.data, resolve=True), _convert_="all")
+    if local_rank() == 0:
+        dm.prepare_data()
+    else:
+        dm.wait_for_data()
+    dm.load()
+    return dm
+
+
+def build_module(cfg: DictConfig, dm: MultiviewDataModule) -> PVHLitModule:
+    """The LightningModule for ``cfg`` on the grids of ``dm``; ``dm`` then serves what the built
+    model needs (see :meth:`MultiviewDataModule.serve`)."""
+    model = OmegaConf.to_container(cfg.model, resolve=True)
+    net = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in ("encoder", "lifter", "occupancy", "fusion", "decoder")}
+    net.update(bev_channels=model.pop("bev_channels"), image_heads=model.pop("image_heads"))
+    data = {k: v for k, v in OmegaConf.to_container(cfg.data, resolve=True).items() if k != "_target_"}
+    module = PVHLitModule(net=net, bev=asdict(dm.bev_grid), position_grid=asdict(dm.position_grid), data=data, **model)
+    dm.serve(module.net)
+    return module
+
+
+def monitors_validation(callback: DictConfig) -> bool:
+    """Whether a callback config watches a validation metric (``monitor: val/...``)."""
+    return str(callback.get("monitor") or "").startswith("val/")
+
+
+def build_trainer(cfg: DictConfig, validation: bool = True) -> L.Trainer:
+    """The Trainer of ``cfg.trainer`` with the configured callbacks and loggers. Without a
+    validation split (``validation=False``) the callbacks that monitor a validation metric (the
+    best-``val/moda`` checkpoint) are left out: ``last.ckpt`` is then the run's result."""
+    if cfg.trainer.get("accelerator") == "gpu" and not torch.cuda.is_available():
+        raise ConfigError("trainer=gpu but no CUDA device is available; use trainer=cpu")
+    configs = {name: c for name, c in (cfg.get("callbacks") or {}).items() if c is not None}
+    if not validation:
+        dropped = [name for name, c in configs.items() if monitors_validation(c)]
+        if dropped:
+            log.info("no validation split (data.val_fraction=0): callbacks %s are not used; the last checkpoint is tested", dropped)
+        configs = {name: c for name, c in configs.items() if name not in dropped}
+    callbacks = [hydra.utils.instantiate(c) for c in configs.values()]
+    loggers = [hydra.utils.instantiate(c) for c in (cfg.get("logger") or {}).values() if c is not None]
+    return hydra.utils.instantiate(cfg.trainer, callbacks=callbacks, logger=loggers or False)
+
+
+def resolve_ckpt(cfg: DictConfig, required: bool) -> str | None:
+    """``ckpt_path`` as a file path. ``last`` means the newest of this run folder's
+    ``checkpoints/last.ckpt`` (end of epoch) and ``checkpoints/last-step.ckpt`` (every N steps)."""
+    ckpt = cfg.get("ckpt_path")
+    if ckpt is None:
+        if required:
+            raise ConfigError(f"`pvhdet {cfg.task_name}` needs ckpt_path=<file.ckpt>")
+        return None
+    if ckpt == "last":
+        folder = output_dir(cfg) / "checkpoints"
+        candidates = [p for p in (folder / "last.ckpt", folder / "last-step.ckpt") if p.is_file()]
+        if not candidates:
+            raise ConfigError(f"ckpt_path=last: no last.ckpt or last-step.ckpt in {folder} (give hydra.run.dir=<the run to resume>)")
+        return str(max(candidates, key=lambda p: p.stat().st_mtime))
+    if not Path(ckpt).is_file():
+        raise ConfigError(f"checkpoint not found: {ckpt}")
+    return str(ckpt)
+
+
+def read_metrics(out: Path) -> dict[str, float]:
+    path = out / "metrics.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def load_checkpoint(path: str | Path) -> PVHLitModule:
+    """A PVHLitModule from ``path``; CheckpointError (naming the file) when it is corrupt or foreign.
+
+    Corrupt bytes can make torch's (weights-only) unpickler and zip reader raise nearly anything
+    (UnpicklingError, IndexError, AssertionError, RuntimeError, ...; the hostile-input suite found
+    these), so every exception raised while reading the file is reported as the file's problem,
+    with the original class and message."""
+    try:
+        return PVHLitModule.load_from_checkpoint(path, map_location="cpu")
+    except PvhdetError:
+        raise
+    except Exception as exc:
+        raise CheckpointError(path, f"not a readable pvhdet checkpoint ({exc.__class__.__name__}: {one_line(str(exc))[:300]})") from None
+
+
+def load_module(cfg: DictConfig) -> tuple[PVHLitModule, MultiviewDataModule, str]:
+    """The checkpoint's module, a DataModule from ``cfg.data`` checked against its grid, and the
+    checkpoint's path."""
+    ckpt = resolve_ckpt(cfg, required=True)
+    module = load_checkpoint(ckpt)
+    dm = build_datamodule(cfg)
+    if dm.bev_grid != module.bev:
+        raise ConfigError(f"the data's BEV grid {dm.bev_grid} differs from the checkpoint's {module.bev}")
+    dm.serve(module.net)
+    return module, dm, ckpt

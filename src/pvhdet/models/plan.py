@@ -1,0 +1,149 @@
+"""The projection geometry of a batch: which (voxel, view) pairs are valid and where they sample.
+
+Each voxel centre is projected into every view; a view is *valid* for a voxel when the
+projection lies inside the view's real image content and ``depth_sign * z_cam > 0``. The content
+is the whole image unless augmentation resized the view below the network size and padded it
+with zeros: a voxel seen only in the padding is not seen by that view (for the feature mean and
+for the visual hull alike). Features are bilinearly
+sampled (zero outside the feature map, exactly as ``grid_sample(align_corners=False,
+padding_mode="zeros")``) and averaged over the valid views; voxels no view sees are zero.
+
+A :class:`SamplingPlan` is computed once per batch (by the lifter, which caches it while the
+cameras do not change) and shared by the feature volume (:mod:`.lifter`) and the occupancy
+volume (:mod:`.occupancy`). It lists only the (voxel, view) pairs that are valid, sorted by
+voxel, with the four bilinear corners of each, so a lift is a single ``embedding_bag`` call:
+invalid voxels cost nothing and the V per-view volumes are never materialised.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+
+from pvhdet.geometry import project_points
+
+
+@dataclass(frozen=True)
+class SamplingPlan:
+    """Valid (voxel, view) samples of a batch, sorted by voxel. ``E`` = number of valid pairs.
+
+    voxel:   E      flat voxel index in [0, B * N), N = Z * Y * X
+    corner:  E x 4  flat feature-pixel index in [0, B * V * h * w) of the bilinear corners (int32
+                    when every index fits, like count and bag_offset)
+    weight:  E x 4  bilinear weights (0 for corners outside the feature map)
+    count:   B * N  number of valid views per voxel
+    bag_offset:  B * N  start of each voxel's corners in ``corner.reshape(-1)`` (embedding_bag offsets)
+    mean_weight: E x 4  ``weight / count`` of the pair's voxel (the mean over valid views)
+    """
+
+    voxel: torch.Tensor
+    corner: torch.Tensor
+    weight: torch.Tensor
+    count: torch.Tensor
+    bag_offset: torch.Tensor
+    mean_weight: torch.Tensor
+    batch: int
+    views: int
+    volume: tuple[int, int, int]  # (Z, Y, X)
+    feat_size: tuple[int, int]  # (h, w)
+
+    def sample(self, table: torch.Tensor, mean: bool) -> torch.Tensor:
+        """Bilinear samples of a channels-last ``table`` ((B*V*h*w) x C).
+
+        mean=True: mean over valid views per voxel -> (B*N) x C (one fused embedding_bag).
+        mean=False: one sample per valid pair -> E x C.
+        """
+        if not mean:
+            return F.embedding_bag(self.corner, table, per_sample_weights=self.weight.to(table.dtype), mode="sum")
+        weights = self.mean_weight.reshape(-1).to(table.dtype)
+        return F.embedding_bag(self.corner.reshape(-1), table, self.bag_offset, mode="sum", per_sample_weights=weights)
+
+
+def full_content(batch: int, views: int, image_size: tuple[int, int]) -> torch.Tensor:
+    """B x V x 4 content boxes ``(u0, v0, u1, v1)`` covering whole H x W images (pixel edges)."""
+    H, W = image_size
+    return torch.tensor([-0.5, -0.5, W - 0.5, H - 0.5], dtype=torch.float64).expand(batch, views, 4)
+
+
+def build_plan(
+    voxel_xyz: torch.Tensor,
+    pix_T_world: torch.Tensor,
+    depth_sign: torch.Tensor,
+    image_size: tuple[int, int],
+    feat_size: tuple[int, int],
+    volume: tuple[int, int, int],
+    content: torch.Tensor | None = None,
+) -> SamplingPlan:
+    """The sampling plan of ``voxel_xyz`` (N x 3 world metres) in B x V cameras.
+
+    pix_T_world: B x V x 3 x 4 projections of the network-input images (H x W = image_size);
+    depth_sign: B x V; content: B x V x 4 pixel-edge boxes ``(u0, v0, u1, v1)`` of each view's
+    real image content (None: the whole image); features are h x w = feat_size, aligned with
+    the image as a stride-s map (feature pixel j covers image pixels [s*j, s*j + s)).
+    """
+    B, V = pix_T_world.shape[:2]
+    H, W = image_size
+    h, w = feat_size
+    N = voxel_xyz.shape[0]
+    content = full_content(B, V, image_size) if content is None else content
+    with torch.no_grad():
+        voxel, view, xf, yf = _valid_projections(voxel_xyz, pix_T_world, depth_sign, content, image_size, feat_size)
+        x0, y0 = xf.floor(), yf.floor()
+        ax, ay = (xf - x0).float(), (yf - y0).float()  # fractions taken in float64: exact at 1280 px
+        del xf, yf
+        index = torch.int32 if max(B * V * h * w, 4 * len(voxel)) < 2**31 else torch.int64  # int32 halves the plan
+        x0, y0 = x0.to(index), y0.to(index)
+        xs = torch.stack([x0, x0 + 1, x0, x0 + 1], 1)  # E x 4
+        ys = torch.stack([y0, y0, y0 + 1, y0 + 1], 1)
+        weight = torch.stack([(1 - ax) * (1 - ay), ax * (1 - ay), (1 - ax) * ay, ax * ay], 1)
+        weight.mul_((xs >= 0) & (xs < w) & (ys >= 0) & (ys < h))
+        corner = (view.to(index)[:, None] * h + ys.clamp_(0, h - 1)) * w + xs.clamp_(0, w - 1)
+        warn_blind_views(torch.bincount(view, minlength=B * V).reshape(B, V), N)
+        del xs, ys, view
+        count = torch.zeros(B * N, dtype=index, device=voxel.device).index_add_(0, voxel, torch.ones_like(voxel, dtype=index))
+        bag_offset = torch.zeros_like(count)
+        bag_offset[1:] = torch.cumsum(count, 0, dtype=index)[:-1] * 4
+        mean_weight = weight / count[voxel].clamp(min=1).to(weight.dtype)[:, None]
+    return SamplingPlan(
+        voxel=voxel, corner=corner, weight=weight, count=count, bag_offset=bag_offset, mean_weight=mean_weight,
+        batch=B, views=V, volume=volume, feat_size=(h, w),
+    )
+
+
+def warn_blind_views(pairs_per_view: torch.Tensor, voxels: int) -> None:
+    """Warn (once per message) about views that see none of the voxels (B x V valid-pair counts):
+    a wrong calibration, or a camera pointed away from the area; they add nothing to the volume."""
+    blind = sorted({int(v) for v in (pairs_per_view == 0).nonzero()[:, 1]})
+    if blind:
+        warnings.warn(f"view(s) {blind} see none of the {voxels} voxels: check their calibration; the lift averages the other views", stacklevel=3)
+
+
+def _valid_projections(
+    voxel_xyz: torch.Tensor, pix_T_world: torch.Tensor, depth_sign: torch.Tensor, content: torch.Tensor,
+    image_size: tuple[int, int], feat_size: tuple[int, int], chunk: int = 1 << 16,
+) -> tuple[torch.Tensor, ...]:
+    """The valid (voxel, view) pairs sorted by flat voxel then view, as flat indices (E each,
+    int64: voxel in [0, B * N), view in [0, B * V)), and their feature-pixel coordinates
+    (float64). Projected in float64, one sample and ``chunk`` voxels at a time, so no
+    B x V x N intermediate is ever materialised."""
+    H, W = image_size
+    h, w = feat_size
+    B, V = pix_T_world.shape[:2]
+    N = voxel_xyz.shape[0]
+    P, sign = pix_T_world.double(), depth_sign.double()[..., None]  # B x V x 3 x 4, B x V x 1
+    box = content.double().to(P.device)[..., None]  # B x V x 4 x 1
+    parts = []
+    for bi in range(B):
+        u0, v0, u1, v1 = box[bi].unbind(1)  # V x 1 each
+        for start in range(0, N, chunk):
+            uv, z = project_points(P[bi], voxel_xyz[start : start + chunk].double()[None])  # V x n x 2, V x n
+            u, v = uv[..., 0], uv[..., 1]
+            valid = (sign[bi] * z > 1e-6) & (u >= u0) & (u <= u1) & (v >= v0) & (v <= v1)
+            n, vi = valid.T.nonzero(as_tuple=True)  # sorted by (n, v)
+            xf = (u[vi, n] + 0.5) * (w / W) - 0.5  # feature-pixel coordinates
+            yf = (v[vi, n] + 0.5) * (h / H) - 0.5
+            parts.append((n.add_(bi * N + start), vi.add_(bi * V), xf, yf))
+    return tuple(torch.cat(p) for p in zip(*parts))

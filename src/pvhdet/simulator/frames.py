@@ -1,0 +1,84 @@
+"""A scene's frames as pixels: every view's image and mask, and the frame's annotation.
+
+:class:`FrameRenderer` renders each camera's static layer once, then per frame poses the
+people, draws them in every view, applies the frame's exposure and keeps the boxes of the
+people visible enough in each view.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from pvhdet.data.formats import FrameAnnotation
+from pvhdet.geometry import WorldGrid
+from pvhdet.simulator.body import part_table, pose_bodies
+from pvhdet.simulator.scene import Scene
+from pvhdet.simulator.static import render_static
+from pvhdet.simulator.views import amodal_boxes, render_view
+
+MIN_VISIBLE_FULLRES_PIXELS = 20  # fewer visible pixels (at calibration size) = not visible in that view
+
+
+@dataclass(frozen=True)
+class RenderedFrame:
+    """One frame of every view, and its annotation (boxes at calibration size)."""
+
+    images: list[np.ndarray]  # V x (H x W x 3 uint8 BGR)
+    masks: list[np.ndarray]  # V x (H x W uint8)
+    annotation: FrameAnnotation
+
+
+class FrameRenderer:
+    """Renders the frames of a scene at ``image_size``; holds the per-camera static layers.
+
+    Picklable and free of the scene's textures, so a process pool can hold one per worker.
+    """
+
+    def __init__(self, scene: Scene, image_size: tuple[int, int], supersample: int = 2) -> None:
+        self.seed = scene.seed
+        self.people = scene.people
+        self.appearance = scene.appearance
+        self.lighting = scene.lighting
+        self.grid: WorldGrid = scene.rig.layout.grid
+        self.cameras = list(scene.rig.cameras)
+        self.draw_cameras = [c.resized(*image_size) for c in self.cameras]
+        self.image_size = image_size
+        self.table = part_table(scene.appearance)
+        self.statics = [render_static(scene.solids, c, scene.lighting, supersample) for c in self.draw_cameras]
+        H, W = image_size
+        Hc, Wc = self.cameras[0].image_size
+        self.min_pixels = max(1, math.ceil(MIN_VISIBLE_FULLRES_PIXELS * H * W / (Hc * Wc)))
+        rng = np.random.default_rng([scene.seed, 10])
+        self.exposure = rng.uniform(0.94, 1.06, len(self.cameras))
+
+    @property
+    def frames(self) -> list[int]:
+        return [p.frame for p in self.people]
+
+    def render(self, k: int) -> RenderedFrame:
+        """Frame ``self.people[k]``: images, masks and its annotation (boxes at calibration size)."""
+        people = self.people[k]
+        body = pose_bodies(people, self.appearance)
+        rng = np.random.default_rng([self.seed, 9, people.frame])
+        gain = rng.uniform(0.88, 1.1)
+        tint = rng.uniform(0.97, 1.03, 3)
+        V, N = len(self.cameras), len(people)
+        boxes = np.full((N, V, 4), np.nan)
+        images, masks = [], []
+        for v, (cam, draw, static) in enumerate(zip(self.cameras, self.draw_cameras, self.statics)):
+            out = render_view(body, self.table, draw, static, self.lighting)
+            g = gain * self.exposure[v] * rng.uniform(0.98, 1.02) * tint  # per channel (B, G, R)
+            table = np.clip(np.arange(256)[:, None] * g + 0.5, 0, 255).astype(np.uint8)[None]  # 1 x 256 x 3
+            images.append(cv2.LUT(out.image, table))
+            masks.append(out.mask)
+            amodal, front = amodal_boxes(body, self.table, cam)
+            seen = front & (out.visible_pixels >= self.min_pixels)
+            boxes[seen, v] = amodal[seen]
+        ids = self.grid.position_id_from_world(people.xy)
+        xy = self.grid.world_from_position_id(ids).reshape(N, 2)
+        annotation = FrameAnnotation(people.frame, people.person_id.copy(), ids, xy, boxes)
+        return RenderedFrame(images, masks, annotation)
