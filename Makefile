@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test test-all install bench clean
+.PHONY: demo test test-all lint install bench clean
 
 $(BIN)/pvhdet: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,10 +17,14 @@ install: $(BIN)/pvhdet
 demo: install        ## synthetic data, CPU training of baseline and PVH, evaluation, figures
 	$(BIN)/pvhdet demo $(ARGS)
 
-test: install        ## the default (fast) test suite
+lint: install        ## ruff: lint and format check (configured in pyproject.toml)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+test: lint           ## lint, then the default (fast) test suite
 	$(BIN)/python -m pytest -q $(ARGS)
 
-test-all: install    ## everything, slow tests included
+test-all: lint      ## everything, slow tests included
 	$(BIN)/python -m pytest -q -m "slow or not slow" $(ARGS)
 
 bench: install

@@ -35,10 +35,9 @@ from rich.console import Console
 from rich.table import Table
 
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
-from pvhdet.simulator import synthesize
-from pvhdet.data.masks import silhouette_path
+from pvhdet.data.masks import mask_size, read_image, silhouette_path
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks
-from pvhdet.data.masks import mask_size, read_image
+from pvhdet.simulator import synthesize
 
 RESULTS = Path(__file__).parent / "results" / "background.json"
 DATA = Path(tempfile.gettempdir()) / "pvhdet-benchmark-background"  # default: DATA / wildtrack30-seed<seed>
@@ -77,8 +76,12 @@ def iou_scores(predicted: dict, truth: dict, frames: list[int], views: int) -> d
         per_camera.append(inter.sum() / union.sum())
         per_camera_late.append(inter[1:].sum() / union[1:].sum())
         per_image += [i / u for i, u in zip(inter, union) if u > 0]
-    return {"iou_pooled": float(np.mean(per_camera)), "iou_pooled_frames_2plus": float(np.mean(per_camera_late)),
-            "iou_per_image": float(np.mean(per_image)), "iou_pooled_per_camera": [float(x) for x in per_camera]}
+    return {
+        "iou_pooled": float(np.mean(per_camera)),
+        "iou_pooled_frames_2plus": float(np.mean(per_camera_late)),
+        "iou_per_image": float(np.mean(per_image)),
+        "iou_pooled_per_camera": [float(x) for x in per_camera],
+    }
 
 
 def run_source(index: DatasetIndex, method: str) -> tuple[dict, float]:
@@ -106,8 +109,9 @@ def online_apply_rate(index: DatasetIndex, repeats: int = 3) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--data", type=Path, default=None,
-                    help=f"the rendered dataset, rendered there when missing (default: {DATA}/wildtrack30-seed<seed>)")
+    ap.add_argument(
+        "--data", type=Path, default=None, help=f"the rendered dataset, rendered there when missing (default: {DATA}/wildtrack30-seed<seed>)"
+    )
     ap.add_argument("--seed", type=int, default=0, help="the synthetic dataset's seed (appearance, textures)")
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args()
@@ -125,24 +129,46 @@ def main() -> None:
     rows["online"]["frames_per_s_apply_in_memory"] = online_apply_rate(index)
 
     H, W = mask_size(index)
-    table = Table(title=f"IoU vs rendered masks, frames/s per camera on one core\n"
-                        f"synthetic wildtrack, {views} cameras x {len(index.frames)} frames, {W}x{H}")
+    table = Table(
+        title=f"IoU vs rendered masks, frames/s per camera on one core\nsynthetic wildtrack, {views} cameras x {len(index.frames)} frames, {W}x{H}"
+    )
     for col in ("method", "IoU pooled", "pooled, frames 2+", "per image", "fps source", "fps apply"):
         table.add_column(col, justify="left" if col == "method" else "right")
     for name, r in rows.items():
         apply_rate = r.get("frames_per_s_apply_in_memory")
-        table.add_row(name, f"{r['iou_pooled']:.3f}", f"{r['iou_pooled_frames_2plus']:.3f}", f"{r['iou_per_image']:.3f}",
-                      f"{r['frames_per_s_source']:.1f}", "" if apply_rate is None else f"{apply_rate:.1f}")
+        table.add_row(
+            name,
+            f"{r['iou_pooled']:.3f}",
+            f"{r['iou_pooled_frames_2plus']:.3f}",
+            f"{r['iou_per_image']:.3f}",
+            f"{r['frames_per_s_source']:.1f}",
+            "" if apply_rate is None else f"{apply_rate:.1f}",
+        )
     Console(width=100).print(table)
     for name, r in rows.items():
         print(f"{name}: pooled IoU per camera {' '.join(f'{x:.3f}' for x in r['iou_pooled_per_camera'])}")
 
     result = {
-        "dataset": {"rig": "wildtrack", "frames": FRAMES, "image_scale": IMAGE_SCALE, "seed": args.seed, "image_size": [H, W],
-                    "views": views, "path": str(data)},
-        "machine": {"node": platform.node(), "cpu_count": os.cpu_count(), "pinned": pinned, "processor": platform.processor(),
-                    "machine": platform.machine(), "python": platform.python_version(), "opencv": cv2.__version__,
-                    "numpy": np.__version__, "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None},
+        "dataset": {
+            "rig": "wildtrack",
+            "frames": FRAMES,
+            "image_scale": IMAGE_SCALE,
+            "seed": args.seed,
+            "image_size": [H, W],
+            "views": views,
+            "path": str(data),
+        },
+        "machine": {
+            "node": platform.node(),
+            "cpu_count": os.cpu_count(),
+            "pinned": pinned,
+            "processor": platform.processor(),
+            "machine": platform.machine(),
+            "python": platform.python_version(),
+            "opencv": cv2.__version__,
+            "numpy": np.__version__,
+            "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
+        },
         "online_parameters": {k: p.default for k, p in inspect.signature(OnlineBackgroundSubtractor).parameters.items()},
         "methods": rows,
     }

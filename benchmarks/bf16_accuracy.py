@@ -27,8 +27,14 @@ PRECISIONS = ("32-true", "bf16-mixed")
 
 
 def test_once(ckpt: Path, overrides: list[str], precision: str, experiment: str, out: Path) -> dict:
-    args = [f"experiment={experiment}", *overrides, f"ckpt_path={ckpt}", f"trainer.precision={precision}",
-            "callbacks.figures=null", f"hydra.run.dir={out}"]
+    args = [
+        f"experiment={experiment}",
+        *overrides,
+        f"ckpt_path={ckpt}",
+        f"trainer.precision={precision}",
+        "callbacks.figures=null",
+        f"hydra.run.dir={out}",
+    ]
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "pvhdet.cli", "test", *args], check=True, capture_output=True)
     return {**json.loads((out / "metrics.json").read_text()), "wall_s": time.perf_counter() - start}
@@ -48,8 +54,9 @@ def main() -> None:
             if ckpt is None:
                 sys.exit(f"no best checkpoint in {args.demo / name / 'checkpoints'}: run `pvhdet demo` first")
             result = {p: test_once(ckpt, overrides, p, args.experiment, Path(tmp) / f"{name}-{p}") for p in PRECISIONS}
-            rows.append({"model": name, "checkpoint": str(ckpt), **result,
-                         "moda_difference": result["bf16-mixed"]["moda"] - result["32-true"]["moda"]})
+            rows.append(
+                {"model": name, "checkpoint": str(ckpt), **result, "moda_difference": result["bf16-mixed"]["moda"] - result["32-true"]["moda"]}
+            )
     table = Table(title=f"bf16 vs fp32 test metrics ({args.experiment})")
     for column in ("model", "precision", "MODA", "MODP", "precision %", "recall", "wall s"):
         table.add_column(column)

@@ -43,8 +43,15 @@ def bench_render(frames: int, image_scale: float) -> dict:
         renderer.render(k)
     dt = time.perf_counter() - t3
     V = rig.layout.num_views
-    return {"frames": frames, "views": V, "seconds": dt, "frames_per_s": frames / dt, "images_per_s": frames * V / dt,
-            "scene_s": t1 - t0, "static_layers_s": t2 - t1}
+    return {
+        "frames": frames,
+        "views": V,
+        "seconds": dt,
+        "frames_per_s": frames / dt,
+        "images_per_s": frames * V / dt,
+        "scene_s": t1 - t0,
+        "static_layers_s": t2 - t1,
+    }
 
 
 def bench_synthesize(frames: int, image_scale: float, workers: int) -> dict:
@@ -60,9 +67,17 @@ def bench_synthesize(frames: int, image_scale: float, workers: int) -> dict:
         size = sum(p.stat().st_size for p in (out / "Image_subsets").rglob("*.png"))
     V = rig.layout.num_views
     steady_fps = (len(stamps) - 1) / steady if steady > 0 else float("nan")  # NaN > 0 is False
-    return {"frames": frames, "views": V, "workers": workers, "seconds": dt, "frames_per_s": frames / dt,
-            "images_per_s": frames * V / dt, "steady_frames_per_s": steady_fps, "steady_images_per_s": steady_fps * V,
-            "image_bytes_per_frame": size / frames}
+    return {
+        "frames": frames,
+        "views": V,
+        "workers": workers,
+        "seconds": dt,
+        "frames_per_s": frames / dt,
+        "images_per_s": frames * V / dt,
+        "steady_frames_per_s": steady_fps,
+        "steady_images_per_s": steady_fps * V,
+        "image_bytes_per_frame": size / frames,
+    }
 
 
 def main() -> None:
@@ -79,19 +94,43 @@ def main() -> None:
     table = Table(title=f"synthetic wildtrack rig, 7 views, images {size[1]}x{size[0]}")
     for col in ("measurement", "frames", "seconds", "frames/s", "images/s"):
         table.add_column(col, justify="right" if col != "measurement" else "left")
-    table.add_row("render (1 process, in memory)", str(render["frames"]), f"{render['seconds']:.2f}",
-                  f"{render['frames_per_s']:.2f}", f"{render['images_per_s']:.1f}")
+    table.add_row(
+        "render (1 process, in memory)",
+        str(render["frames"]),
+        f"{render['seconds']:.2f}",
+        f"{render['frames_per_s']:.2f}",
+        f"{render['images_per_s']:.1f}",
+    )
     if synth:
-        table.add_row(f"synthesize ({synth['workers']} workers, end to end)", str(synth["frames"]), f"{synth['seconds']:.2f}",
-                      f"{synth['frames_per_s']:.2f}", f"{synth['images_per_s']:.1f}")
-        table.add_row(f"synthesize ({synth['workers']} workers, steady)", str(synth["frames"] - 1), "",
-                      f"{synth['steady_frames_per_s']:.2f}", f"{synth['steady_images_per_s']:.1f}")
+        table.add_row(
+            f"synthesize ({synth['workers']} workers, end to end)",
+            str(synth["frames"]),
+            f"{synth['seconds']:.2f}",
+            f"{synth['frames_per_s']:.2f}",
+            f"{synth['images_per_s']:.1f}",
+        )
+        table.add_row(
+            f"synthesize ({synth['workers']} workers, steady)",
+            str(synth["frames"] - 1),
+            "",
+            f"{synth['steady_frames_per_s']:.2f}",
+            f"{synth['steady_images_per_s']:.1f}",
+        )
     Console().print(table)
-    print(f"scene {render['scene_s']:.2f} s, static layers {render['static_layers_s']:.2f} s"
-          + (f", {synth['image_bytes_per_frame'] / 1e6:.2f} MB of PNG per frame" if synth else ""))
+    print(
+        f"scene {render['scene_s']:.2f} s, static layers {render['static_layers_s']:.2f} s"
+        + (f", {synth['image_bytes_per_frame'] / 1e6:.2f} MB of PNG per frame" if synth else "")
+    )
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    result = {"image_scale": args.image_scale, "image_size": list(size), "cpu_count": os.cpu_count(), "machine": platform.machine(),
-              "python": platform.python_version(), "render": render, "synthesize": synth}
+    result = {
+        "image_scale": args.image_scale,
+        "image_size": list(size),
+        "cpu_count": os.cpu_count(),
+        "machine": platform.machine(),
+        "python": platform.python_version(),
+        "render": render,
+        "synthesize": synth,
+    }
     args.out.write_text(json.dumps(result, indent=1) + "\n")
     print(f"wrote {args.out}")
 

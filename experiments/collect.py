@@ -17,8 +17,8 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import yaml  # noqa: E402
+import matplotlib.pyplot as plt
+import yaml
 
 COLUMNS = ("moda", "modp", "precision", "recall")
 FUSION_ROWS = {
@@ -69,11 +69,18 @@ def table(jobs: list[dict], key: str, rows: dict[str, str], title: str) -> str |
 
 def bar_plot(jobs: list[dict], path: Path) -> None:
     ok = [j for j in jobs if not j.get("failed")]
-    labels = [FUSION_ROWS.get(j["fusion"], j["fusion"]) if j["fusion"] == "NoFusion" else f"{HULL_ROWS.get(j['occupancy'], j['occupancy'])} {FUSION_ROWS[j['fusion']].replace('+PVH ', '')}" for j in ok]
+    labels = [
+        FUSION_ROWS.get(j["fusion"], j["fusion"])
+        if j["fusion"] == "NoFusion"
+        else f"{HULL_ROWS.get(j['occupancy'], j['occupancy'])} {FUSION_ROWS[j['fusion']].replace('+PVH ', '')}"
+        for j in ok
+    ]
     fig, ax = plt.subplots(figsize=(max(6, 1.6 * len(ok)), 4))
     width = 0.2
     for i, c in enumerate(COLUMNS):
-        ax.bar([k + (i - 1.5) * width for k in range(len(ok))], [j[c] for j in ok], width, label=c.upper() if c in ("moda", "modp") else c.capitalize())
+        ax.bar(
+            [k + (i - 1.5) * width for k in range(len(ok))], [j[c] for j in ok], width, label=c.upper() if c in ("moda", "modp") else c.capitalize()
+        )
     ax.set_xticks(range(len(ok)), labels, rotation=20, ha="right", fontsize=8)
     ax.set_ylabel("%")
     ax.legend(fontsize=8)
@@ -84,8 +91,14 @@ def bar_plot(jobs: list[dict], path: Path) -> None:
 
 def collect(sweep: Path, out: Path) -> str:
     jobs = load_jobs(sweep)
-    parts = [t for t in (table(jobs, "fusion", FUSION_ROWS, "PVH integration (the paper's Table 2)"),
-                         table(jobs, "occupancy", HULL_ROWS, "VH vs PVH (the paper's Table 3)")) if t]
+    parts = [
+        t
+        for t in (
+            table(jobs, "fusion", FUSION_ROWS, "PVH integration (the paper's Table 2)"),
+            table(jobs, "occupancy", HULL_ROWS, "VH vs PVH (the paper's Table 3)"),
+        )
+        if t
+    ]
     failed = [j["job"] for j in jobs if j.get("failed")]
     if failed:
         parts.append("Failed jobs (no metrics.json): " + ", ".join(failed))

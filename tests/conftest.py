@@ -1,14 +1,16 @@
-"""Test fixtures: paths of the real calibration/annotation fixtures in ../shared."""
+"""Test fixtures: the real calibration/annotation fixtures in ../shared, a shared data folder, and the
+CLI runs several test modules inspect (a smoke fit, a short training run that learns)."""
 
 from __future__ import annotations
 
 import os
-import sys
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))  # tests/helpers.py
+from tests.helpers import LEARN
+from tests.helpers import run_cli as run
+
 os.environ.setdefault("PVHDET_OFFLINE", "1")  # never try to download weights in tests
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "datasets"
@@ -35,3 +37,20 @@ def multiviewx_root() -> Path:
 def data_dir(tmp_path_factory) -> Path:
     """A data folder shared by the tests that render synthetic datasets through the CLI."""
     return tmp_path_factory.mktemp("data")
+
+
+@pytest.fixture(scope="session")
+def smoke_run(tmp_path_factory, data_dir) -> Path:
+    out = tmp_path_factory.mktemp("smoke_run")
+    run(["fit", "experiment=smoke", f"paths.data_dir={data_dir}", f"hydra.run.dir={out}", "occupancy=pvh", "fusion=mult_concat"])
+    return out
+
+
+@pytest.fixture(scope="session")
+def learned(data_dir, tmp_path_factory) -> Path:
+    """A short real training run (10 epochs on a 40-frame ring rig) and its untrained twin."""
+    out = tmp_path_factory.mktemp("learned")
+    common = ["experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/learn_ring", *LEARN]
+    run(["fit", *common, "trainer.max_epochs=0", f"hydra.run.dir={out / 'untrained'}"])
+    run(["fit", *common, "trainer.max_epochs=10", f"hydra.run.dir={out / 'trained'}"])
+    return out

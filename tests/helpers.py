@@ -14,6 +14,10 @@ from pvhdet.geometry import WorldGrid
 REPO = Path(__file__).resolve().parents[1]
 CONF = REPO / "src" / "pvhdet" / "conf"
 TINY_BEV = WorldGrid(origin=(-2.0, -2.0), cell=0.2, nx=20, ny=20)
+TARGET_BEV = WorldGrid(origin=(-3.0, -9.0), cell=0.1, nx=60, ny=180)  # BEV of the target/decoding tests
+# The short training run of tests/conftest.py::learned (the PVH model, without figures).
+LEARN = ["occupancy=pvh", "fusion=mult_concat", "callbacks.figures=null", "data.synth.frames=40"]
+SCORES = ("moda", "modp", "precision", "recall", "tp", "fp", "fn", "n_gt")  # the counts and scores of metrics.json
 
 
 def run_cli(args, check: bool = True, timeout: float = 900) -> subprocess.CompletedProcess:

@@ -22,10 +22,9 @@ def test_written_files_get_the_mode_an_ordinary_file_gets(tmp_path):
 
 
 def test_a_failed_write_leaves_neither_the_file_nor_a_temporary(tmp_path):
-    with pytest.raises(RuntimeError, match="disk on fire"):
-        with atomic_path(tmp_path / "sub" / "f.json") as tmp:
-            tmp.write_text("{half")
-            raise RuntimeError("disk on fire")
+    with pytest.raises(RuntimeError, match="disk on fire"), atomic_path(tmp_path / "sub" / "f.json") as tmp:
+        tmp.write_text("{half")
+        raise RuntimeError("disk on fire")
     assert list((tmp_path / "sub").iterdir()) == []
 
 

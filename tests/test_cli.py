@@ -10,8 +10,8 @@ import sys
 
 import pytest
 
-from helpers import REPO
-from helpers import run_cli as run
+from tests.helpers import REPO
+from tests.helpers import run_cli as run
 
 
 def test_help_lists_subcommands():
@@ -50,7 +50,7 @@ def test_data_check_broken_dataset_prints_one_line(tmp_path, wildtrack_root):
     root = tmp_path / "w"
     shutil.copytree(wildtrack_root / "calibrations", root / "calibrations")
     (root / "annotations_positions").mkdir()
-    (root / "annotations_positions" / "00000000.json").write_text("[{\"personID\": 1}")
+    (root / "annotations_positions" / "00000000.json").write_text('[{"personID": 1}')
     for p in root.rglob("*"):
         p.chmod(0o755 if p.is_dir() else 0o644)
     proc = run(["data-check", "data=wildtrack", f"data.root={root}"], check=False)
@@ -63,8 +63,10 @@ def test_a_failing_multirun_job_is_reported_and_the_others_run(tmp_path, wildtra
     """Job 0 points at a dataset without its camera folders, job 1 at the real one: Hydra runs
     both, the run exits non-zero, and the failure names the missing folder."""
     (tmp_path / "empty").mkdir()
-    proc = run(["data-check", "-m", "data=wildtrack", f"data.root={tmp_path / 'empty'},{wildtrack_root}",
-                f"hydra.sweep.dir={tmp_path / 'sweep'}"], check=False)
+    proc = run(
+        ["data-check", "-m", "data=wildtrack", f"data.root={tmp_path / 'empty'},{wildtrack_root}", f"hydra.sweep.dir={tmp_path / 'sweep'}"],
+        check=False,
+    )
     assert proc.returncode != 0
     assert str(tmp_path / "empty") in proc.stderr
     rows = [line.split() for line in proc.stdout.splitlines() if line.startswith(("CVLab", "IDIAP"))]
@@ -107,8 +109,7 @@ def test_a_project_conf_adds_experiments(tmp_path):
     """A researcher's ./conf/experiment/my_run.yaml is an option of `experiment`; a project file
     named like a packaged one would be ignored by Hydra, so it is reported."""
     (tmp_path / "conf" / "experiment").mkdir(parents=True)
-    (tmp_path / "conf" / "experiment" / "my_run.yaml").write_text(
-        "# @package _global_\ndefaults:\n  - smoke\ntrainer:\n  max_epochs: 7\n")
+    (tmp_path / "conf" / "experiment" / "my_run.yaml").write_text("# @package _global_\ndefaults:\n  - smoke\ntrainer:\n  max_epochs: 7\n")
     cmd = [sys.executable, "-m", "pvhdet", "fit", "experiment=my_run", "--cfg", "job"]
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
@@ -118,6 +119,19 @@ def test_a_project_conf_adds_experiments(tmp_path):
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=elsewhere, env={**os.environ, "PVHDET_CONF": str(tmp_path / "conf")})
     assert proc.returncode == 0 and "max_epochs: 7" in proc.stdout
     (tmp_path / "conf" / "experiment" / "smoke.yaml").write_text("# @package _global_\n")
-    proc = subprocess.run([sys.executable, "-m", "pvhdet", "fit", "experiment=my_run", "trainer.max_epochs=0", f"paths.data_dir={tmp_path}/data",
-                           f"hydra.run.dir={tmp_path}/run"], capture_output=True, text=True, cwd=tmp_path)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pvhdet",
+            "fit",
+            "experiment=my_run",
+            "trainer.max_epochs=0",
+            f"paths.data_dir={tmp_path}/data",
+            f"hydra.run.dir={tmp_path}/run",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     assert "experiment/smoke.yaml have the names of packaged configs" in proc.stdout + proc.stderr

@@ -45,13 +45,13 @@ import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from helpers import TINY_BEV, module_for, run_cli
 from pvhdet.data.check import check_dataset
 from pvhdet.data.formats import MULTIVIEWX, WILDTRACK, Layout, load_index, resolve_layout
-from pvhdet.simulator import SyntheticDataset
+from pvhdet.data.masks import read_mask, write_mask_atomic
 from pvhdet.errors import DatasetError
 from pvhdet.metrics.reference import read_reference
-from pvhdet.data.masks import read_mask, write_mask_atomic
+from pvhdet.simulator import SyntheticDataset
+from tests.helpers import TINY_BEV, module_for, run_cli
 
 T = TypeVar("T")
 
@@ -93,9 +93,7 @@ def copy_file(src: Path, dst: Path) -> None:
 def calibration_files(root: Path, layout: Layout) -> list[Path]:
     calib = root / "calibrations"
     return [
-        path
-        for name in layout.camera_names
-        for path in (calib / layout.intrinsic_dir / f"intr_{name}.xml", calib / "extrinsic" / f"extr_{name}.xml")
+        path for name in layout.camera_names for path in (calib / layout.intrinsic_dir / f"intr_{name}.xml", calib / "extrinsic" / f"extr_{name}.xml")
     ]
 
 
@@ -145,8 +143,26 @@ def byte_edit(draw, data: bytes) -> bytes:
 NUMBER = re.compile(rb"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?")
 ELEMENT = re.compile(rb"<(\w+)[^>]*>.*?</\1>\s*", re.S)
 BAD_NUMBERS = st.sampled_from(
-    [b"abc", b"nan", b"NaN", b"inf", b"-inf", b"1e999", b"1e308", b"-1e308", b"1e200", b"1e-320", b"0", b"-0", b"",
-     b"0x10", b"1,5", b"9" * 400, b"--1", b"1e"]
+    [
+        b"abc",
+        b"nan",
+        b"NaN",
+        b"inf",
+        b"-inf",
+        b"1e999",
+        b"1e308",
+        b"-1e308",
+        b"1e200",
+        b"1e-320",
+        b"0",
+        b"-0",
+        b"",
+        b"0x10",
+        b"1,5",
+        b"9" * 400,
+        b"--1",
+        b"1e",
+    ]
 ) | st.floats().map(lambda f: repr(f).encode())
 MATRIX_HEADER = {
     b"rows": [b"-1", b"0", b"1", b"2", b"4", b"9", b"2147483648", b"x", b""],
@@ -286,7 +302,12 @@ def test_overflowing_rotation_vector_is_reported(calibrated_copies, value):
 
 @pytest.mark.parametrize(
     "header",
-    ["<rows>3</rows><cols>-3</cols>", "<rows>3</rows><rows>-3</rows><cols>3</cols>", "<rows>3.0</rows><cols>3</cols>", "<rows>1</rows><cols>3</cols>"],
+    [
+        "<rows>3</rows><cols>-3</cols>",
+        "<rows>3</rows><rows>-3</rows><cols>3</cols>",
+        "<rows>3.0</rows><cols>3</cols>",
+        "<rows>1</rows><cols>3</cols>",
+    ],
 )
 def test_opencv_matrix_header_is_checked_before_opencv_reads_it(calibrated_copies, header):
     """OpenCV corrupts its heap on negative dimensions (the process aborts): pinned, found by the search above."""
@@ -335,9 +356,36 @@ def test_unmutated_annotations_pass(annotated_copy):
 
 
 YAML_FRAGMENTS = st.sampled_from(
-    ["2001-13-45", "2001-02-29", ".inf", "-.inf", ".nan", "~", "!!int abc", "!!float x", "!!binary '***'", "0o99",
-     "*undefined", "&a [*a]", "!!python/object:os.system x", "{a: 1", "[1, 2", "'unterminated", "\t1", "yes", "1e999",
-     "[0, 0]", "[-1080, 1920]", "[[1, 2]]", "{x: 1}", "!!set {a, b}", "? [1]\n: 2", "!!bool x", "!!int", "!!timestamp x"]
+    [
+        "2001-13-45",
+        "2001-02-29",
+        ".inf",
+        "-.inf",
+        ".nan",
+        "~",
+        "!!int abc",
+        "!!float x",
+        "!!binary '***'",
+        "0o99",
+        "*undefined",
+        "&a [*a]",
+        "!!python/object:os.system x",
+        "{a: 1",
+        "[1, 2",
+        "'unterminated",
+        "\t1",
+        "yes",
+        "1e999",
+        "[0, 0]",
+        "[-1080, 1920]",
+        "[[1, 2]]",
+        "{x: 1}",
+        "!!set {a, b}",
+        "? [1]\n: 2",
+        "!!bool x",
+        "!!int",
+        "!!timestamp x",
+    ]
 ) | st.text(max_size=6)
 
 
@@ -392,8 +440,21 @@ def test_corrupted_dataset_yaml_is_reported_with_its_file(tmp_path, data):
 
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-MAGIC = [PNG_SIGNATURE, b"\xff\xd8\xff\xe0", b"BM", b"GIF89a", b"II*\x00", b"MM\x00*", b"P5\n", b"P6\n",
-         b"RIFF\x00\x00\x00\x00WEBPVP8 ", b"\x00\x00\x01\x00", b"8BPS", b"DDS ", b"\x00\x00\x00\x0cjP  "]
+MAGIC = [
+    PNG_SIGNATURE,
+    b"\xff\xd8\xff\xe0",
+    b"BM",
+    b"GIF89a",
+    b"II*\x00",
+    b"MM\x00*",
+    b"P5\n",
+    b"P6\n",
+    b"RIFF\x00\x00\x00\x00WEBPVP8 ",
+    b"\x00\x00\x01\x00",
+    b"8BPS",
+    b"DDS ",
+    b"\x00\x00\x00\x0cjP  ",
+]
 
 
 def png_chunk(kind: bytes, payload: bytes) -> bytes:
@@ -405,8 +466,14 @@ def crafted_png(draw) -> bytes:
     """A PNG with valid chunk structure (correct CRCs) but hostile dimensions, pixel format or data."""
     side = st.sampled_from([0, 1, 6, 8, 54, 96, 1080, 1920, 2**31 - 1, 2**32 - 1])
     ihdr = struct.pack(
-        ">IIBBBBB", draw(side), draw(side), draw(st.sampled_from([0, 1, 3, 8, 16])), draw(st.sampled_from([0, 2, 3, 4, 5, 6])),
-        draw(st.integers(0, 1)), draw(st.integers(0, 1)), draw(st.integers(0, 2)),
+        ">IIBBBBB",
+        draw(side),
+        draw(side),
+        draw(st.sampled_from([0, 1, 3, 8, 16])),
+        draw(st.sampled_from([0, 2, 3, 4, 5, 6])),
+        draw(st.integers(0, 1)),
+        draw(st.integers(0, 1)),
+        draw(st.integers(0, 2)),
     )
     body = draw(st.binary(max_size=64))
     idat = zlib.compress(body) if draw(st.booleans()) else body
@@ -575,9 +642,9 @@ def corrupt_bytes(data: bytes, draw) -> bytes:
 @hostile(40)
 @given(data=st.data())
 def test_corrupted_checkpoint_is_reported_with_its_file(tmp_path, checkpoint_file, data):
+    from pvhdet.commands.build import load_checkpoint
     from pvhdet.errors import CheckpointError
     from pvhdet.lit.module import PVHLitModule
-    from pvhdet.commands.build import load_checkpoint
 
     target = tmp_path / "model.ckpt"
     target.write_bytes(corrupt_bytes(checkpoint_file.read_bytes(), data.draw))
@@ -680,8 +747,14 @@ def test_people_outside_the_grid_are_counted_and_reported(tmp_path, caplog):
     from pvhdet.data.datamodule import MultiviewDataModule
 
     def setup(bev_cell: float) -> MultiviewDataModule:
-        dm = MultiviewDataModule(root=str(tmp_path / "ring"), format="generic", num_views=3, input_size=(64, 112), bev_cell=bev_cell,
-                                 synth=SyntheticDataset("ring", frames=10, image_scale=0.1, ring_cameras=3, workers=1, progress=False))
+        dm = MultiviewDataModule(
+            root=str(tmp_path / "ring"),
+            format="generic",
+            num_views=3,
+            input_size=(64, 112),
+            bev_cell=bev_cell,
+            synth=SyntheticDataset("ring", frames=10, image_scale=0.1, ring_cameras=3, workers=1, progress=False),
+        )
         dm.prepare_data()
         caplog.clear()
         with caplog.at_level("WARNING", logger="pvhdet.data.datamodule"):

@@ -30,7 +30,13 @@ def part_imports() -> dict[str, set[str]]:
         if part == "__init__":
             continue
         for node in ast.walk(ast.parse(path.read_text())):
-            names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module] if isinstance(node, ast.ImportFrom) and node.module else []
+            names = (
+                [a.name for a in node.names]
+                if isinstance(node, ast.Import)
+                else [node.module]
+                if isinstance(node, ast.ImportFrom) and node.module
+                else []
+            )
             edges.setdefault(part, set()).update(n.split(".")[1] for n in names if n.startswith("pvhdet.") and n.split(".")[1] != part)
     return edges
 

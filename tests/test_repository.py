@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 
-from helpers import REPO
+from tests.helpers import REPO
 
 
 def tracked_paths() -> list[str]:
@@ -16,7 +16,9 @@ def test_no_link_points_nowhere():
     broken = [p for p in tracked_paths() if os.path.islink(REPO / p) and not (REPO / p).exists()]
     for folder, dirs, files in os.walk(REPO):
         dirs[:] = [d for d in dirs if d not in (".git", ".venv", "data", "outputs", "multirun")]
-        broken += [os.path.join(folder, n) for n in dirs + files if os.path.islink(os.path.join(folder, n)) and not os.path.exists(os.path.join(folder, n))]
+        broken += [
+            os.path.join(folder, n) for n in dirs + files if os.path.islink(os.path.join(folder, n)) and not os.path.exists(os.path.join(folder, n))
+        ]
     assert not broken, f"links that resolve to nothing: {broken}"
 
 

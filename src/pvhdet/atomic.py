@@ -40,9 +40,8 @@ def atomic_path(path: Path | str, durable: bool = False) -> Iterator[Path]:
 
 def write_bytes_atomic(path: Path | str, data: bytes, durable: bool = False) -> None:
     """Write ``data`` to ``path`` through :func:`atomic_path`."""
-    with atomic_path(path, durable) as tmp:
-        with open(tmp, "xb") as f:  # "x": never write into a file another writer made
-            f.write(data)
+    with atomic_path(path, durable) as tmp, open(tmp, "xb") as f:  # "x": never write into a file another writer made
+        f.write(data)
 
 
 def remove_temporaries(folder: Path, recursive: bool = False) -> None:

@@ -17,9 +17,9 @@ import platform
 import resource
 import statistics
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import torch
@@ -84,8 +84,8 @@ def case_fn(name: str, scale: str, nz: int) -> Callable[[], object]:
     if name == "render":
         return render_fn()
     from pvhdet.models.lifter import FeaturePullingLifter
-    from pvhdet.models.plan import build_plan
     from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull
+    from pvhdet.models.plan import build_plan
     from pvhdet.models.reference import naive_lift
 
     x = make_inputs(scale, nz)
@@ -153,8 +153,11 @@ def detector_fn(name: str, x: Inputs, nz: int, V: int) -> Callable[[], object]:
         return forward
     Y, X = x.bev.shape
     batch.update(
-        heatmap=torch.zeros(1, 1, Y, X), offset=torch.zeros(1, 64, 2), offset_index=torch.zeros(1, 64, dtype=torch.long),
-        offset_mask=torch.zeros(1, 64, dtype=torch.bool), img_center_heatmap=torch.zeros(1, V, 1, H // 4, W // 4),
+        heatmap=torch.zeros(1, 1, Y, X),
+        offset=torch.zeros(1, 64, 2),
+        offset_index=torch.zeros(1, 64, dtype=torch.long),
+        offset_mask=torch.zeros(1, 64, dtype=torch.bool),
+        img_center_heatmap=torch.zeros(1, V, 1, H // 4, W // 4),
         img_foot_heatmap=torch.zeros(1, V, 1, H // 4, W // 4),
     )
     loss_fn = DetectionLoss()
@@ -184,8 +187,12 @@ def lift_agreement(scale: str, nz: int) -> dict:
     with torch.no_grad():
         ours, naive = case_fn("lift_ours", scale, nz)().double(), case_fn("lift_naive", scale, nz)().double()
         exact = naive_lift(x.feat[None].double(), x.pix_T_world.double(), x.depth_sign.double(), xyz, x.image)
-    return {"max_abs_difference": float((ours - exact).abs().max()), "naive_fp32_max_abs_difference": float((naive - exact).abs().max()),
-            "max_abs_reference": float(exact.abs().max()), "allclose_1e-5": bool(torch.allclose(ours, exact, atol=1e-5, rtol=1e-5))}
+    return {
+        "max_abs_difference": float((ours - exact).abs().max()),
+        "naive_fp32_max_abs_difference": float((naive - exact).abs().max()),
+        "max_abs_reference": float(exact.abs().max()),
+        "allclose_1e-5": bool(torch.allclose(ours, exact, atol=1e-5, rtol=1e-5)),
+    }
 
 
 def _peak_rss_mb() -> float:
@@ -216,10 +223,15 @@ def run_case(name: str, scale: str, nz: int, repeats: int, threads: int) -> dict
     proc.join()
     t = sorted(result["times"])
     return {
-        "case": name, "scale": scale, "nz": nz,
+        "case": name,
+        "scale": scale,
+        "nz": nz,
         "median_s": statistics.median(t),
-        "p10_s": float(np.percentile(t, 10)), "p90_s": float(np.percentile(t, 90)),
-        "peak_extra_mb": result["peak_extra_mb"], "warmup_s": result["warmup_s"], "repeats": repeats,
+        "p10_s": float(np.percentile(t, 10)),
+        "p90_s": float(np.percentile(t, 90)),
+        "peak_extra_mb": result["peak_extra_mb"],
+        "warmup_s": result["warmup_s"],
+        "repeats": repeats,
     }
 
 
@@ -236,8 +248,12 @@ RATIOS = [  # (case, reference, what the ratio means)
 
 def machine() -> dict:
     return {
-        "host": platform.node(), "cpu": platform.processor() or platform.machine(), "cores": mp.cpu_count(),
-        "torch": torch.__version__, "threads": torch.get_num_threads(), "cuda": torch.cuda.is_available(),
+        "host": platform.node(),
+        "cpu": platform.processor() or platform.machine(),
+        "cores": mp.cpu_count(),
+        "torch": torch.__version__,
+        "threads": torch.get_num_threads(),
+        "cuda": torch.cuda.is_available(),
     }
 
 
@@ -248,7 +264,10 @@ def main(cfg: DictConfig) -> dict:
     for name, scale, nz in jobs:
         rows.append(run_case(name, scale, nz, cfg.repeats, cfg.threads))
         r = rows[-1]
-        print(f"{scale:>6} Z={nz} {name:<18} {r['median_s'] * 1e3:9.1f} ms  [{r['p10_s'] * 1e3:.1f}, {r['p90_s'] * 1e3:.1f}]  +{r['peak_extra_mb']:.0f} MB", flush=True)
+        print(
+            f"{scale:>6} Z={nz} {name:<18} {r['median_s'] * 1e3:9.1f} ms  [{r['p10_s'] * 1e3:.1f}, {r['p90_s'] * 1e3:.1f}]  +{r['peak_extra_mb']:.0f} MB",
+            flush=True,
+        )
     if "render" in cfg.cases:
         r = rows[-1]
         print(f"synthetic rendering: {1 / r['median_s']:.1f} frames/s = {7 / r['median_s']:.0f} images/s (7 views, 270 x 480, 1 process)")
@@ -259,17 +278,27 @@ def main(cfg: DictConfig) -> dict:
             for nz in cfg.nz:
                 a, b = index.get((case, scale, nz)), index.get((ref, scale, nz))
                 if a and b:
-                    ratios.append({"scale": scale, "nz": nz, "case": case, "reference": ref, "meaning": meaning,
-                                   "time_ratio": b["median_s"] / a["median_s"] if case.startswith("lift") else a["median_s"] / b["median_s"],
-                                   "memory_ratio": a["peak_extra_mb"] / max(b["peak_extra_mb"], 1e-9)})
+                    ratios.append(
+                        {
+                            "scale": scale,
+                            "nz": nz,
+                            "case": case,
+                            "reference": ref,
+                            "meaning": meaning,
+                            "time_ratio": b["median_s"] / a["median_s"] if case.startswith("lift") else a["median_s"] / b["median_s"],
+                            "memory_ratio": a["peak_extra_mb"] / max(b["peak_extra_mb"], 1e-9),
+                        }
+                    )
                     if case == "lift_ours":
                         ratios[-1].update(lift_agreement(scale, nz))
     print("\nratios (lift: reference time / ours; others: case / reference)")
     for q in ratios:
         agree = ""
         if "max_abs_difference" in q:
-            agree = (f"   vs exact (float64): ours {q['max_abs_difference']:.1e}, naive fp32 {q['naive_fp32_max_abs_difference']:.1e}"
-                     f" (|exact| <= {q['max_abs_reference']:.1f}; ours allclose 1e-5: {q['allclose_1e-5']})")
+            agree = (
+                f"   vs exact (float64): ours {q['max_abs_difference']:.1e}, naive fp32 {q['naive_fp32_max_abs_difference']:.1e}"
+                f" (|exact| <= {q['max_abs_reference']:.1f}; ours allclose 1e-5: {q['allclose_1e-5']})"
+            )
         print(f"{q['scale']:>6} Z={q['nz']} {q['meaning']:<45} time {q['time_ratio']:6.2f}   memory {q['memory_ratio']:6.3f}{agree}")
     result = {"machine": machine(), "rows": rows, "ratios": ratios}
     out = Path(cfg.out) if cfg.get("out") else Path("benchmarks/results") / f"{platform.node() or 'host'}.json"

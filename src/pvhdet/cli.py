@@ -22,9 +22,9 @@ import importlib
 import logging
 import os
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import hydra
 from hydra._internal.utils import get_args_parser
@@ -62,9 +62,12 @@ COMMANDS: dict[str, Command] = {
 def usage() -> str:
     lines = ["usage: pvhdet <subcommand> [hydra overrides] [-m] [--cfg job] [--help]", "", "subcommands:"]
     lines += [f"  {name:<12} {c.help}" for name, c in COMMANDS.items()]
-    lines += ["", "Every subcommand takes Hydra overrides, e.g. `pvhdet fit experiment=cpu_synthetic trainer.max_epochs=3`;",
-              "`pvhdet <subcommand> --help` shows its config groups and options. Your own configs: ./conf/<group>/<name>.yaml",
-              "(or $PVHDET_CONF) adds options to the packaged groups."]
+    lines += [
+        "",
+        "Every subcommand takes Hydra overrides, e.g. `pvhdet fit experiment=cpu_synthetic trainer.max_epochs=3`;",
+        "`pvhdet <subcommand> --help` shows its config groups and options. Your own configs: ./conf/<group>/<name>.yaml",
+        "(or $PVHDET_CONF) adds options to the packaged groups.",
+    ]
     return "\n".join(lines)
 
 

@@ -206,8 +206,13 @@ class MultiviewDataModule(L.LightningDataModule):
         people = [self.index.annotation(f).xy for f in frames]
         outside = sum(int((~grid.contains(xy)).sum()) for xy in people)
         if outside:
-            log.warning("%s: %d of %d annotated people lie outside the BEV grid %s and are ignored (targets and ground truth)",
-                        self.root, outside, sum(len(xy) for xy in people), grid.extent)
+            log.warning(
+                "%s: %d of %d annotated people lie outside the BEV grid %s and are ignored (targets and ground truth)",
+                self.root,
+                outside,
+                sum(len(xy) for xy in people),
+                grid.extent,
+            )
         return outside
 
     def mask_error_model(self):

@@ -19,8 +19,8 @@ Shapes for V views and network input H x W (``M = max_objects``, BEV grid Y x X,
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import cv2
 import numpy as np
@@ -105,7 +105,9 @@ class MultiviewFrames(Dataset):
             if image is None:
                 raise DatasetError(path, "not a readable image")
             if image.shape[:2] != index.image_size:
-                raise DatasetError(path, f"image size {image.shape[1]}x{image.shape[0]} differs from the dataset's {index.image_size[1]}x{index.image_size[0]}")
+                raise DatasetError(
+                    path, f"image size {image.shape[1]}x{image.shape[0]} differs from the dataset's {index.image_size[1]}x{index.image_size[0]}"
+                )
             tf = self.augmentation.sample(self.input_size, rng) if self.augmentation else identity_transform(self.input_size)
             images.append(tf.apply_image(cv2.cvtColor(image, cv2.COLOR_BGR2RGB)))
             cam = tf.apply_camera(shift.apply_camera(index.cameras[v]))

@@ -62,7 +62,7 @@ class Layout:
         return UNITS[self.unit]
 
     @classmethod
-    def from_yaml(cls, path: Path) -> "Layout":
+    def from_yaml(cls, path: Path) -> Layout:
         """Read a ``dataset.yaml``; every missing or malformed key is reported with the file name."""
         path = Path(path)
         # Besides YAMLError, PyYAML's constructors raise ValueError / KeyError / IndexError /
@@ -285,7 +285,7 @@ def write_camera(root: Path, layout: Layout, camera: Camera) -> None:
     tvec = camera.t.reshape(3, 1) / layout.metres_per_unit
     path = calib / "extrinsic" / f"extr_{camera.name}.xml"
     if layout.extrinsic_format == "text":
-        fmt = lambda v: " ".join(repr(float(x)) for x in v.reshape(-1))  # noqa: E731
+        fmt = lambda v: " ".join(repr(float(x)) for x in v.reshape(-1))
         path.write_text(
             f'<?xml version="1.0"?>\n<opencv_storage>\n  <rvec>\n    {fmt(rvec)}\n  </rvec>\n'
             f"  <tvec>\n    {fmt(tvec)}\n  </tvec>\n</opencv_storage>\n"
@@ -420,12 +420,7 @@ def infer_depth_sign(cameras: list[Camera], annotations: list[FrameAnnotation], 
     """The sign of camera z of annotated, visible people, agreed by every camera."""
     signs = []
     for v, cam in enumerate(cameras):
-        z = [
-            (cam.R @ np.array([*a.xy[n], 0.0]) + cam.t)[2]
-            for a in annotations
-            for n in range(len(a))
-            if not np.isnan(a.boxes[n, v]).any()
-        ]
+        z = [(cam.R @ np.array([*a.xy[n], 0.0]) + cam.t)[2] for a in annotations for n in range(len(a)) if not np.isnan(a.boxes[n, v]).any()]
         if z:
             signs.append(1 if np.median(z) > 0 else -1)
     if not signs:

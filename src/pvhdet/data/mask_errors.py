@@ -84,7 +84,7 @@ class MaskErrorModel:
         return np.random.default_rng([self.seed, *keys])
 
     @classmethod
-    def preset(cls, name: str, image_height: int = REFERENCE_HEIGHT, seed: int = 0) -> "MaskErrorModel":
+    def preset(cls, name: str, image_height: int = REFERENCE_HEIGHT, seed: int = 0) -> MaskErrorModel:
         """A named model; pixel values are scaled from 1080 rows to ``image_height``.
 
         ``"none"``: no errors. ``"maskrcnn_like"``: COCO-trained Mask R-CNN on crowded,
@@ -166,4 +166,3 @@ class MaskErrorModel:
         if self.blur_sigma:
             out = cv2.GaussianBlur(out, (0, 0), self.blur_sigma)
         return np.clip(out, 0.0, 1.0)
-

@@ -16,7 +16,7 @@ each checkpoint and refuses a resume that would draw a different order.
 from __future__ import annotations
 
 import math
-from typing import Iterator
+from collections.abc import Iterator
 
 import torch
 from torch.utils.data import DataLoader, DistributedSampler

@@ -93,9 +93,7 @@ def feature_pixel(uv: np.ndarray, stride: int) -> np.ndarray:
     return np.floor(uv_f + 0.5).astype(np.int64)
 
 
-def encode_image_targets(
-    boxes: np.ndarray, image_size: tuple[int, int], stride: int, sigma: float
-) -> dict[str, Tensor]:
+def encode_image_targets(boxes: np.ndarray, image_size: tuple[int, int], stride: int, sigma: float) -> dict[str, Tensor]:
     """Encode one view's person boxes as image-view heatmaps on the stride-``stride`` feature map.
 
     ``boxes`` is N x 4 (xmin, ymin, xmax, ymax) in input-image pixels of an image of ``image_size``

@@ -97,7 +97,7 @@ class Camera:
         return self.K @ self.cam_T_world
 
     @classmethod
-    def look_at(cls, name: str, centre, target, focal: float, size: tuple[int, int], depth_sign: int = 1) -> "Camera":
+    def look_at(cls, name: str, centre, target, focal: float, size: tuple[int, int], depth_sign: int = 1) -> Camera:
         """A pinhole camera at ``centre`` looking at ``target`` (world z up, no roll), square
         pixels of ``focal``, principal point at the centre of the H x W ``size`` image.
         ``depth_sign=-1`` gives the same pixels with visible points at negative camera z."""
@@ -120,13 +120,13 @@ class Camera:
         uv, w = project_points(torch.from_numpy(self.pix_T_world), torch.from_numpy(np.asarray(xyz, np.float64)))
         return uv.numpy(), self.depth_sign * w.numpy()
 
-    def resized(self, height: int, width: int) -> "Camera":
+    def resized(self, height: int, width: int) -> Camera:
         """The camera of this view's images resized to ``(height, width)``."""
         H, W = self.image_size
         K = scale_intrinsics(torch.from_numpy(self.K), width / W, height / H).numpy()
         return replace(self, K=K, image_size=(height, width))
 
-    def cropped(self, x0: float, y0: float, height: int, width: int) -> "Camera":
+    def cropped(self, x0: float, y0: float, height: int, width: int) -> Camera:
         """The camera of the crop ``[y0:y0+height, x0:x0+width]`` of this view's images."""
         K = crop_intrinsics(torch.from_numpy(self.K), x0, y0).numpy()
         return replace(self, K=K, image_size=(height, width))

@@ -67,7 +67,7 @@ class WorldGrid:
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         return (xy[:, 0] >= x0) & (xy[:, 0] < x1) & (xy[:, 1] >= y0) & (xy[:, 1] < y1)
 
-    def with_cell(self, cell: float) -> "WorldGrid":
+    def with_cell(self, cell: float) -> WorldGrid:
         """The grid over the same extent with cells of ``cell`` metres (BEV resolution)."""
         x0, x1, y0, y1 = self.extent
         nx, ny = int(round((x1 - x0) / cell)), int(round((y1 - y0) / cell))

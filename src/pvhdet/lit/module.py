@@ -132,7 +132,7 @@ class PVHLitModule(L.LightningModule):
         return outputs, losses
 
     def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> torch.Tensor:
-        outputs, losses = self._step(batch, "train")
+        _outputs, losses = self._step(batch, "train")
         if not torch.isfinite(losses["loss"]):
             raise FloatingPointError(f"non-finite training loss {losses['loss'].item()} at step {self.global_step}")
         return losses["loss"]

@@ -187,7 +187,7 @@ def _unique_frames(rows: np.ndarray) -> np.ndarray:
     ided = rows[with_id]
     _, first = np.unique(ided[:, FRAME], return_index=True)
     kept = ided[np.sort(first)]
-    lookup = {frame: row for frame, row in zip(kept[:, FRAME], kept)}
+    lookup = dict(zip(kept[:, FRAME], kept))
     if len(kept) < len(ided) and not all(np.allclose(row, lookup[row[FRAME]]) for row in ided):
         warnings.warn("MODA: rows of the same frame id disagree; counting the first of each", stacklevel=3)
     return np.concatenate([kept, rows[~with_id]])

@@ -22,10 +22,7 @@ class ZCompressor(nn.Module):
 
     def forward(self, volume: Tensor) -> Tensor:
         if volume.ndim != 5 or volume.shape[1:3] != (self.in_channels, self.nz):
-            raise ValueError(
-                f"volume must be B x {self.in_channels} x {self.nz} x Y x X (B x C x Z x Y x X), "
-                f"got shape {tuple(volume.shape)}"
-            )
+            raise ValueError(f"volume must be B x {self.in_channels} x {self.nz} x Y x X (B x C x Z x Y x X), got shape {tuple(volume.shape)}")
         b, c, z, y, x = volume.shape
         # one copy into channels-last memory (B x Y x X x C*Z), viewed as B x C*Z x Y x X
         folded = volume.permute(0, 3, 4, 1, 2).reshape(b, y, x, c * z).permute(0, 3, 1, 2)

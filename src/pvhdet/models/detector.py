@@ -10,7 +10,7 @@ Batch keys and shapes are those of :mod:`pvhdet.data.dataset`.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import torch
 from torch import nn
@@ -74,7 +74,7 @@ class MultiviewDetector(nn.Module):
 
     def forward(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         images = batch["images"]  # B x V x 3 x H x W
-        B, V, _, H, W = images.shape
+        _B, _V, _, H, W = images.shape
         if self.needs_silhouettes and "silhouettes" not in batch:
             raise ValueError("occupancy needs silhouettes but the batch has none; set data.silhouettes=<source>")
         feat = self.encoder(images.flatten(0, 1))  # B*V x C x h x w

@@ -40,10 +40,7 @@ def imagenet_checkpoint(depth: int) -> tuple[str, Path]:
 def _imagenet_state_dict(depth: int) -> dict[str, Tensor]:
     """ImageNet state_dict from the hub cache, downloading it unless ``PVHDET_OFFLINE=1``."""
     url, cached = imagenet_checkpoint(depth)
-    remedy = (
-        f"put {cached.name} (from {url}) into {cached.parent}, "
-        f"or pass pretrained=<path to a local resnet{depth} .pth state_dict>"
-    )
+    remedy = f"put {cached.name} (from {url}) into {cached.parent}, or pass pretrained=<path to a local resnet{depth} .pth state_dict>"
     if os.environ.get("PVHDET_OFFLINE") == "1" and not cached.exists():
         raise RuntimeError(f"ImageNet weights for resnet{depth} are not cached and PVHDET_OFFLINE=1: {remedy}")
     try:

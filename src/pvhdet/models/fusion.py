@@ -38,7 +38,9 @@ class _Weighting(Fusion):
 
     def __init__(self, feature_channels: int, occupancy_channels: int = 1) -> None:
         if occupancy_channels != 1:
-            raise ValueError(f"fusion '{type(self).__name__}' weights the features by a 1-channel occupancy volume, got {occupancy_channels} channels")
+            raise ValueError(
+                f"fusion '{type(self).__name__}' weights the features by a 1-channel occupancy volume, got {occupancy_channels} channels"
+            )
         super().__init__(feature_channels, occupancy_channels)
 
 

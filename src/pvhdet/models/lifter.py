@@ -35,7 +35,11 @@ class FeaturePullingLifter(Lifter):
         return self.voxels.nz
 
     def plan(
-        self, pix_T_world: torch.Tensor, depth_sign: torch.Tensor, image_size: tuple[int, int], feat_size: tuple[int, int],
+        self,
+        pix_T_world: torch.Tensor,
+        depth_sign: torch.Tensor,
+        image_size: tuple[int, int],
+        feat_size: tuple[int, int],
         content: torch.Tensor | None = None,
     ) -> SamplingPlan:
         """The (possibly cached) plan for B x V x 3 x 4 cameras with B x V x 4 content boxes

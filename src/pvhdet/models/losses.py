@@ -43,11 +43,9 @@ def offset_l1(pred: Tensor, target: Tensor, index: Tensor, mask: Tensor) -> Tens
     """
     b, two, y, x = pred.shape
     if two != 2 or target.shape[:1] != (b,) or target.shape[2:] != (2,):
-        raise ValueError(f"offset_l1: pred must be B x 2 x Y x X and target B x M x 2, got "
-                         f"{tuple(pred.shape)} and {tuple(target.shape)}")
+        raise ValueError(f"offset_l1: pred must be B x 2 x Y x X and target B x M x 2, got {tuple(pred.shape)} and {tuple(target.shape)}")
     if index.shape != target.shape[:2] or mask.shape != target.shape[:2]:
-        raise ValueError(f"offset_l1: index {tuple(index.shape)} and mask {tuple(mask.shape)} must be "
-                         f"B x M = {tuple(target.shape[:2])}")
+        raise ValueError(f"offset_l1: index {tuple(index.shape)} and mask {tuple(mask.shape)} must be B x M = {tuple(target.shape[:2])}")
     mask = mask.bool()
     index = index.long().masked_fill(~mask, 0)
     if bool(((index < 0) | (index >= y * x)).any()):
@@ -90,9 +88,7 @@ class DetectionLoss(nn.Module):
         super().__init__()
         self.weights = {"center": w_center, "offset": w_offset, "img_center": w_img_center, "img_foot": w_img_foot}
         self.image_per_view = image_per_view
-        self.log_variance = nn.ParameterDict(
-            {name: nn.Parameter(torch.zeros(())) for name in self.BEV_TERMS} if learned_uncertainty else {}
-        )
+        self.log_variance = nn.ParameterDict({name: nn.Parameter(torch.zeros(())) for name in self.BEV_TERMS} if learned_uncertainty else {})
 
     def forward(self, outputs: dict[str, Tensor], batch: dict[str, Tensor]) -> dict[str, Tensor]:
         terms = {

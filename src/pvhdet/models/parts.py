@@ -48,7 +48,11 @@ class Lifter(nn.Module):
         return self.voxels.nz
 
     def plan(
-        self, pix_T_world: torch.Tensor, depth_sign: torch.Tensor, image_size: tuple[int, int], feat_size: tuple[int, int],
+        self,
+        pix_T_world: torch.Tensor,
+        depth_sign: torch.Tensor,
+        image_size: tuple[int, int],
+        feat_size: tuple[int, int],
         content: torch.Tensor | None = None,
     ) -> SamplingPlan:
         raise NotImplementedError

@@ -85,7 +85,7 @@ def build_plan(
     the image as a stride-s map (feature pixel j covers image pixels [s*j, s*j + s)).
     """
     B, V = pix_T_world.shape[:2]
-    H, W = image_size
+    _H, _W = image_size
     h, w = feat_size
     N = voxel_xyz.shape[0]
     content = full_content(B, V, image_size) if content is None else content
@@ -108,8 +108,16 @@ def build_plan(
         bag_offset[1:] = torch.cumsum(count, 0, dtype=index)[:-1] * 4
         mean_weight = weight / count[voxel].clamp(min=1).to(weight.dtype)[:, None]
     return SamplingPlan(
-        voxel=voxel, corner=corner, weight=weight, count=count, bag_offset=bag_offset, mean_weight=mean_weight,
-        batch=B, views=V, volume=volume, feat_size=(h, w),
+        voxel=voxel,
+        corner=corner,
+        weight=weight,
+        count=count,
+        bag_offset=bag_offset,
+        mean_weight=mean_weight,
+        batch=B,
+        views=V,
+        volume=volume,
+        feat_size=(h, w),
     )
 
 
@@ -122,8 +130,13 @@ def warn_blind_views(pairs_per_view: torch.Tensor, voxels: int) -> None:
 
 
 def _valid_projections(
-    voxel_xyz: torch.Tensor, pix_T_world: torch.Tensor, depth_sign: torch.Tensor, content: torch.Tensor,
-    image_size: tuple[int, int], feat_size: tuple[int, int], chunk: int = 1 << 16,
+    voxel_xyz: torch.Tensor,
+    pix_T_world: torch.Tensor,
+    depth_sign: torch.Tensor,
+    content: torch.Tensor,
+    image_size: tuple[int, int],
+    feat_size: tuple[int, int],
+    chunk: int = 1 << 16,
 ) -> tuple[torch.Tensor, ...]:
     """The valid (voxel, view) pairs sorted by flat voxel then view, as flat indices (E each,
     int64: voxel in [0, B * N), view in [0, B * V)), and their feature-pixel coordinates

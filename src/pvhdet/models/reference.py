@@ -15,7 +15,11 @@ from pvhdet.geometry import project_points
 
 
 def naive_lift(
-    feat: torch.Tensor, pix_T_world: torch.Tensor, depth_sign: torch.Tensor, xyz: torch.Tensor, image_size: tuple[int, int],
+    feat: torch.Tensor,
+    pix_T_world: torch.Tensor,
+    depth_sign: torch.Tensor,
+    xyz: torch.Tensor,
+    image_size: tuple[int, int],
     content: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """feat: B x V x C x h x w; pix_T_world: B x V x 3 x 4; depth_sign: B x V; xyz: Z x Y x X x 3

@@ -38,8 +38,8 @@ import cv2
 import numpy as np
 
 from pvhdet.data.formats import DatasetIndex
-from pvhdet.errors import DatasetError
 from pvhdet.data.masks import mask_size, read_image
+from pvhdet.errors import DatasetError
 
 DEFAULT_THRESHOLD = {"mog2": 16.0, "knn": 400.0}  # OpenCV's varThreshold / dist2Threshold defaults
 METHODS = ("online", "mog2", "knn")
@@ -94,9 +94,7 @@ def gradient_magnitude(image: np.ndarray) -> np.ndarray:
     return np.maximum(np.maximum(per_channel[..., 0], per_channel[..., 1]), per_channel[..., 2])
 
 
-def outline_edge_ratio(
-    mask: np.ndarray, image_edges: np.ndarray, model_edges: np.ndarray, band_px: int
-) -> tuple[np.ndarray, np.ndarray]:
+def outline_edge_ratio(mask: np.ndarray, image_edges: np.ndarray, model_edges: np.ndarray, band_px: int) -> tuple[np.ndarray, np.ndarray]:
     """Per 8-connected blob of ``mask``: summed image over summed model edge strength along its outline.
 
     The outline is the band ``dilate(mask) - erode(mask)`` of diameter ``band_px``. Returns the
@@ -183,8 +181,9 @@ class OnlineBackgroundSubtractor:
             self._start(frame)
             return np.zeros(image.shape[:2], np.uint8)
         if frame.shape != self.background.shape:
-            raise ValueError(f"frame is {image.shape[1]}x{image.shape[0]}, the first one was "
-                             f"{self.background.shape[1]}x{self.background.shape[0]} (W x H)")
+            raise ValueError(
+                f"frame is {image.shape[1]}x{image.shape[0]}, the first one was {self.background.shape[1]}x{self.background.shape[0]} (W x H)"
+            )
         frame = self._correct_exposure(frame)
         differs = self._learn(frame)
         mask = self._silhouettes(frame, differs)

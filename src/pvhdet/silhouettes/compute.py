@@ -49,9 +49,7 @@ def compute_silhouettes(
     if batch_size < 1:
         raise ValueError(f"batch_size must be >= 1, got {batch_size}")
     layout = index.layout
-    paths = {
-        (v, f): silhouette_path(index.root, layout, source, v, f) for v in range(layout.num_views) for f in index.frames
-    }
+    paths = {(v, f): silhouette_path(index.root, layout, source, v, f) for v in range(layout.num_views) for f in index.frames}
     todo = [key for key, path in paths.items() if not path.is_file()]
     if source == "rendered":
         if todo:

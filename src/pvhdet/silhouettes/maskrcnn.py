@@ -23,8 +23,8 @@ import torch
 from torchvision.models.detection import MaskRCNN, MaskRCNN_ResNet50_FPN_V2_Weights, maskrcnn_resnet50_fpn_v2
 
 from pvhdet.data.formats import DatasetIndex
-from pvhdet.errors import DatasetError
 from pvhdet.data.masks import mask_size, read_image
+from pvhdet.errors import DatasetError
 
 PERSON_LABEL = 1  # COCO category "person" in torchvision's label space
 COCO_NUM_CLASSES = 91

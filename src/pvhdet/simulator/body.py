@@ -259,8 +259,8 @@ def _when(rule: str, flags: np.ndarray) -> np.ndarray:
 
 def _albedo(rule: str, app: Appearance) -> np.ndarray:
     """RGB per person (P x 3) of a colour rule: an Appearance slot or top/sleeve/upper_leg/lower_leg."""
-    slot = lambda s: app.colour[:, SLOTS.index(s)]  # noqa: E731
-    flag = lambda f: app.flag[:, FLAGS.index(f)][:, None]  # noqa: E731
+    slot = lambda s: app.colour[:, SLOTS.index(s)]
+    flag = lambda f: app.flag[:, FLAGS.index(f)][:, None]
     top = np.where(flag("jacket"), slot("shirt2"), slot("shirt"))
     rules = {
         "top": top,
@@ -316,7 +316,7 @@ class Body:
         a = self.ring_axes[..., 0:1] * scale
         b = self.ring_axes[..., 1:2] * scale
         cos, sin = np.cos(_RING_ANGLES), np.sin(_RING_ANGLES)
-        return (c[:, :, None] + (a * cos)[..., None] * self.left[:, None, None] + (b * sin)[..., None] * self.forward[:, None, None])
+        return c[:, :, None] + (a * cos)[..., None] * self.left[:, None, None] + (b * sin)[..., None] * self.forward[:, None, None]
 
 
 def pose_bodies(people: FramePeople, app: Appearance) -> Body:
@@ -332,7 +332,7 @@ def pose_bodies(people: FramePeople, app: Appearance) -> Body:
     lft = np.stack([-np.sin(yaw), np.cos(yaw), np.zeros(N)], 1)
     up = np.array([0.0, 0.0, 1.0])
     base = np.column_stack([people.xy, np.zeros(N)]) - FOOT_CENTRE * h * fwd  # the position is the footprint's centre
-    at = lambda z, f=0.0, l=0.0: base + up * (z * h) + fwd * (f * h) + lft * (l * h)  # noqa: E731  (fractions of the height)
+    at = lambda z, f=0.0, side=0.0: base + up * (z * h) + fwd * (f * h) + lft * (side * h)
     c, r = {}, {}
 
     def put(name: str, centre: np.ndarray, radius: np.ndarray) -> None:
@@ -357,7 +357,7 @@ def pose_bodies(people: FramePeople, app: Appearance) -> Body:
         put(f"ankle_{s}", ankle, ANKLE_RADIUS * h)
         put(f"heel_{s}", ankle - HEEL_BACK * h * fwd - HEEL_DROP * h * up, HEEL_RADIUS * h)
         put(f"toe_{s}", ankle + TOE_FORWARD * h * fwd - TOE_DROP * h * up, TOE_RADIUS * h)
-    lift = lambda p: p - up * drop  # noqa: E731
+    lift = lambda p: p - up * drop
     for s, sign in (("L", 1.0), ("R", -1.0)):
         gamma = (-a * ARM_SWING * sign * sin)[:, None]  # upper arm forward of the vertical
         delta = (ELBOW_BEND + ELBOW_SWING_BEND * a)[:, None]  # elbow bend

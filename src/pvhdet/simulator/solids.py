@@ -50,9 +50,7 @@ class Solid:
         return np.concatenate([f.vertices for f in self.faces])
 
 
-def convex_solid(
-    points: np.ndarray, albedo: np.ndarray, textures: dict[int, tuple[np.ndarray, float]] | None = None, shadow: bool = True
-) -> Solid:
+def convex_solid(points: np.ndarray, albedo: np.ndarray, textures: dict[int, tuple[np.ndarray, float]] | None = None, shadow: bool = True) -> Solid:
     """The convex hull of ``points`` (N x 3) as a Solid, coplanar facets merged into polygons.
 
     ``textures`` maps a facet's outward normal direction index (0..5 for +x, -x, +y, -y, +z, -z,
@@ -117,10 +115,12 @@ def prism(centre_xy, radius: float, z0: float, z1: float, albedo, sides: int = 1
     top = radius if top_radius is None else top_radius
     a = np.arange(sides) * 2 * math.pi / sides
     ring = np.stack([np.cos(a), np.sin(a)], 1)
-    pts = np.concatenate([
-        np.column_stack([centre_xy[0] + radius * ring[:, 0], centre_xy[1] + radius * ring[:, 1], np.full(sides, z0)]),
-        np.column_stack([centre_xy[0] + top * ring[:, 0], centre_xy[1] + top * ring[:, 1], np.full(sides, z1)]),
-    ])
+    pts = np.concatenate(
+        [
+            np.column_stack([centre_xy[0] + radius * ring[:, 0], centre_xy[1] + radius * ring[:, 1], np.full(sides, z0)]),
+            np.column_stack([centre_xy[0] + top * ring[:, 0], centre_xy[1] + top * ring[:, 1], np.full(sides, z1)]),
+        ]
+    )
     return convex_solid(pts, np.asarray(albedo, float))
 
 
@@ -130,4 +130,3 @@ def blob(centre, radii, albedo, rng: np.random.Generator, points: int = 40) -> S
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     pts = np.asarray(centre) + d * np.asarray(radii) * rng.uniform(0.85, 1.0, (points, 1))
     return convex_solid(pts, np.asarray(albedo, float))
-

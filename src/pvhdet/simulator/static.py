@@ -182,9 +182,13 @@ def render_static(solids: list[Solid], camera: Camera, lighting: Lighting, super
     fog = np.where(np.isfinite(depth), 1.0 - np.exp(-depth / lighting.haze_distance), 0.0).astype(np.float32)[..., None]
     lit = colour * (1 - fog)
     haze = lighting.sky_horizon.astype(np.float32) * fog
-    down = lambda a: cv2.resize(a, (W, H), interpolation=cv2.INTER_AREA)  # noqa: E731
-    lit, haze, shadow_f, ground = (down(np.ascontiguousarray(bgr(lit))) * 255, down(np.ascontiguousarray(bgr(haze))) * 255,
-                                   down(shadow_f), down(is_ground))
+    down = lambda a: cv2.resize(a, (W, H), interpolation=cv2.INTER_AREA)
+    lit, haze, shadow_f, ground = (
+        down(np.ascontiguousarray(bgr(lit))) * 255,
+        down(np.ascontiguousarray(bgr(haze))) * 255,
+        down(shadow_f),
+        down(is_ground),
+    )
     k = shadow_strength(lighting)
     image = np.clip(lit * (1 - k * shadow_f[..., None]) + haze + 0.5, 0, 255).astype(np.uint8)
     occ_min = occ.reshape(H, ss, W, ss).min(axis=(1, 3))

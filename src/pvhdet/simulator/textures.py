@@ -69,4 +69,3 @@ def facade_texture(width_m: float, height_m: float, rng: np.random.Generator, te
     t = tint[((height_m - y) // floor_h).astype(int)[:, None], (x // pitch).astype(int)[None, :]]
     tex = np.where(win[..., None], glass * t[..., None], tex)
     return (np.clip(tex, 0, 1) * 255).astype(np.uint8)
-

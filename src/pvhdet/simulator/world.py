@@ -90,8 +90,12 @@ def place_occluders(rig: Rig, keep_out: np.ndarray, seed: int) -> tuple[list[Sol
                 side = rng.integers(4)
                 t = rng.uniform(0, 1)
                 d = rng.uniform(1.5, 4.0)
-                xy = [np.array([x0 + t * (x1 - x0), y0 - d]), np.array([x0 + t * (x1 - x0), y1 + d]),
-                      np.array([x0 - d, y0 + t * (y1 - y0)]), np.array([x1 + d, y0 + t * (y1 - y0)])][side]
+                xy = [
+                    np.array([x0 + t * (x1 - x0), y0 - d]),
+                    np.array([x0 + t * (x1 - x0), y1 + d]),
+                    np.array([x0 - d, y0 + t * (y1 - y0)]),
+                    np.array([x1 + d, y0 + t * (y1 - y0)]),
+                ][side]
             else:
                 xy = np.array([rng.uniform(x0 + 0.5, x1 - 0.5), rng.uniform(y0 + 0.5, y1 - 0.5)])
             radius = OCCLUDER_RADIUS[kind]
@@ -174,5 +178,11 @@ def sample_lighting(seed: int) -> Lighting:
     az, el = rng.uniform(-math.pi, math.pi), rng.uniform(math.radians(30), math.radians(65))
     sun = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
     ambient = rng.uniform(0.4, 0.55)
-    return Lighting(sun, ambient, 1.0 - ambient + rng.uniform(0.0, 0.15), np.array([0.35, 0.55, 0.85]) * rng.uniform(0.85, 1.05),
-                    np.array([0.78, 0.83, 0.88]), rng.uniform(150, 300))
+    return Lighting(
+        sun,
+        ambient,
+        1.0 - ambient + rng.uniform(0.0, 0.15),
+        np.array([0.35, 0.55, 0.85]) * rng.uniform(0.85, 1.05),
+        np.array([0.78, 0.83, 0.88]),
+        rng.uniform(150, 300),
+    )

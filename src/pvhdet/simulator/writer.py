@@ -179,15 +179,19 @@ def prepare_output(out: Path, params: dict, overwrite: bool) -> None:
         existing = _read_marker(marker)
         if existing is None:
             if not overwrite:
-                raise DatasetError(out, f"is not empty and is not a pvhdet synthetic dataset (no valid {MARKER}); "
-                                        "choose another folder, or pass overwrite=True to replace its dataset folders")
+                raise DatasetError(
+                    out,
+                    f"is not empty and is not a pvhdet synthetic dataset (no valid {MARKER}); "
+                    "choose another folder, or pass overwrite=True to replace its dataset folders",
+                )
             _remove_owned(out)
         elif existing != params:
             if not overwrite:
                 keys = sorted(k for k in set(existing) | set(params) if existing.get(k) != params.get(k))
                 diff = ", ".join(f"{k}: {existing.get(k)!r} -> {params.get(k)!r}" for k in keys)
-                raise DatasetError(marker, f"was written with different parameters ({diff}); "
-                                           "use another folder, the same parameters, or overwrite=True")
+                raise DatasetError(
+                    marker, f"was written with different parameters ({diff}); use another folder, the same parameters, or overwrite=True"
+                )
             _remove_owned(out)
     out.mkdir(parents=True, exist_ok=True)
     _remove_stale_temporaries(out)
@@ -243,7 +247,7 @@ def _single_threaded_children():
     idle BLAS threads spinning on the same cores halve the speed). The parent's environment is
     restored afterwards."""
     saved = {k: os.environ.get(k) for k in _THREAD_VARS}
-    os.environ.update({k: "1" for k in _THREAD_VARS})
+    os.environ.update(dict.fromkeys(_THREAD_VARS, "1"))
     try:
         yield
     finally:
@@ -269,8 +273,9 @@ def _render_and_write(k: int) -> int:
 PARAMETERS = ("rig", "frames", "image_scale", "seed", "num_people", "ring_cameras")  # what fixes the bytes
 
 
-def _rig_and_params(rig: str, frames: int | None = None, image_scale: float = 0.25, seed: int = 0,
-                    num_people: int | None = None, ring_cameras: int = 4) -> tuple[Rig, dict]:
+def _rig_and_params(
+    rig: str, frames: int | None = None, image_scale: float = 0.25, seed: int = 0, num_people: int | None = None, ring_cameras: int = 4
+) -> tuple[Rig, dict]:
     if rig not in RIGS:
         raise ValueError(f"unknown rig {rig!r}; expected one of {', '.join(RIGS)}")
     the_rig = load_rig(rig, ring_cameras)
@@ -345,8 +350,11 @@ def wait_for_synthesis(out: Path, timeout_s: float = 6 * 3600.0, poll_s: float =
     deadline = time.monotonic() + timeout_s
     while not is_complete(out, params):
         if time.monotonic() > deadline:
-            raise DatasetError(out, f"the synthetic dataset was not completed by the writing process within {timeout_s:.0f} s "
-                                    "(is the data folder shared by every process? render it first with `pvhdet synth`)")
+            raise DatasetError(
+                out,
+                f"the synthetic dataset was not completed by the writing process within {timeout_s:.0f} s "
+                "(is the data folder shared by every process? render it first with `pvhdet synth`)",
+            )
         time.sleep(poll_s)
     return out
 

@@ -57,10 +57,7 @@ def frame_tracks(points: Iterable[TrackPoint]) -> dict[int, FrameTracks]:
     rows: dict[int, list[TrackPoint]] = {}
     for p in points:
         rows.setdefault(p.frame, []).append(p)
-    return {
-        frame: (np.array([p.track_id for p in ps], np.int64), np.array([(p.x_m, p.y_m) for p in ps], np.float64))
-        for frame, ps in rows.items()
-    }
+    return {frame: (np.array([p.track_id for p in ps], np.int64), np.array([(p.x_m, p.y_m) for p in ps], np.float64)) for frame, ps in rows.items()}
 
 
 def mot_metrics(

@@ -7,11 +7,11 @@ the world position of that cell and detections can be overplotted in metres dire
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
-from matplotlib.figure import Figure
 import numpy as np
+from matplotlib.figure import Figure
 
 from pvhdet.data.targets import encode_bev_targets
 from pvhdet.geometry import WorldGrid

@@ -45,7 +45,11 @@ def sample_figures(modules: dict, sample: dict[str, torch.Tensor], out_dir: Path
     frame = int(sample["frame"])
     paths = [
         comparison_figure(
-            any_module.bev, gt, [(n, p["heatmap"], p["detections"]) for n, p in preds.items()], out_dir / f"{tag}_bev_frame{frame}.png", f"frame {frame}"
+            any_module.bev,
+            gt,
+            [(n, p["heatmap"], p["detections"]) for n, p in preds.items()],
+            out_dir / f"{tag}_bev_frame{frame}.png",
+            f"frame {frame}",
         )
     ]
     last_name = list(preds)[-1]

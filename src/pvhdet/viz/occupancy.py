@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from matplotlib.figure import Figure
 import numpy as np
+from matplotlib.figure import Figure
 
 from pvhdet.geometry import VoxelGrid
 from pvhdet.viz.bev import show_map

@@ -5,13 +5,13 @@ from __future__ import annotations
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from PIL import Image  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from PIL import Image
 
-from pvhdet.geometry import VoxelGrid, WorldGrid  # noqa: E402
-from pvhdet.viz import comparison_figure, ground_truth_map, localisation_map, occupancy_figure  # noqa: E402
-from pvhdet.viz.bev import show_map  # noqa: E402
+from pvhdet.geometry import VoxelGrid, WorldGrid
+from pvhdet.viz import comparison_figure, ground_truth_map, localisation_map, occupancy_figure
+from pvhdet.viz.bev import show_map
 
 BEV = WorldGrid(origin=(-3.0, -9.0), cell=0.2, nx=60, ny=180)  # Wildtrack's area at 20 cm
 PEOPLE = np.array([[-2.13, -8.31], [7.53, 20.11], [1.05, 26.55], [8.71, -8.93]])  # off cell borders

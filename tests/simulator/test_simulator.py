@@ -206,8 +206,16 @@ def test_refuses_other_parameters_and_foreign_folders(tmp_path):
 
 @pytest.mark.parametrize(
     "kwargs",
-    [dict(rig="nope"), dict(rig="ring", frames=0), dict(rig="ring", image_scale=0.0), dict(rig="ring", image_scale=1.5),
-     dict(rig="wildtrack", frames=401), dict(rig="wildtrack", num_people=5), dict(rig="ring", ring_cameras=0), dict(rig="ring", workers=0)],
+    [
+        dict(rig="nope"),
+        dict(rig="ring", frames=0),
+        dict(rig="ring", image_scale=0.0),
+        dict(rig="ring", image_scale=1.5),
+        dict(rig="wildtrack", frames=401),
+        dict(rig="wildtrack", num_people=5),
+        dict(rig="ring", ring_cameras=0),
+        dict(rig="ring", workers=0),
+    ],
 )
 def test_bad_arguments_raise_before_writing(kwargs, tmp_path):
     with pytest.raises(ValueError):

@@ -15,14 +15,23 @@ import sys
 
 import pytest
 
-from helpers import REPO
-from helpers import run_cli as run
+from tests.helpers import REPO
+from tests.helpers import run_cli as run
 
 
 def common(data_dir, name: str) -> list[str]:
     # 30 frames -> 27 train+val, 3 test frames: not divisible by 2 processes
-    return ["experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/{name}", "data.synth.frames=30",
-            "callbacks.figures=null", "trainer.max_epochs=2", "trainer.strategy=ddp", "trainer.accelerator=cpu", "trainer.devices=2"]
+    return [
+        "experiment=smoke",
+        f"paths.data_dir={data_dir}",
+        f"data.root={data_dir}/{name}",
+        "data.synth.frames=30",
+        "callbacks.figures=null",
+        "trainer.max_epochs=2",
+        "trainer.strategy=ddp",
+        "trainer.accelerator=cpu",
+        "trainer.devices=2",
+    ]
 
 
 def launch(launcher: str, args: list[str], port: int) -> None:
@@ -36,8 +45,14 @@ def launch(launcher: str, args: list[str], port: int) -> None:
         envs = [env]
     else:  # srun: every task is started by SLURM with its rank in the environment
         cmds = [[sys.executable, "-m", "pvhdet", *args]] * 2
-        slurm = dict(SLURM_NTASKS="2", SLURM_NTASKS_PER_NODE="2", SLURM_NODEID="0", SLURM_JOB_NAME="pvhdet-test",
-                     SLURM_JOB_ID=str(port), SLURM_NODELIST="127.0.0.1")
+        slurm = dict(
+            SLURM_NTASKS="2",
+            SLURM_NTASKS_PER_NODE="2",
+            SLURM_NODEID="0",
+            SLURM_JOB_NAME="pvhdet-test",
+            SLURM_JOB_ID=str(port),
+            SLURM_NODELIST="127.0.0.1",
+        )
         envs = [{**env, **slurm, "SLURM_PROCID": str(r), "SLURM_LOCALID": str(r)} for r in range(2)]
     procs = [subprocess.Popen(c, cwd=REPO, env=e, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) for c, e in zip(cmds, envs)]
     outputs = [p.communicate(timeout=900)[0] for p in procs]

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
-from pvhdet.simulator import synthesize
 from pvhdet.data.masks import silhouette_path
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks
+from pvhdet.simulator import synthesize
 
 RING = dict(frames=12, seed=0, workers=1, progress=False)
 

@@ -9,7 +9,7 @@ import torch
 
 from pvhdet.data.augment import ViewTransform
 from pvhdet.data.formats import MULTIVIEWX, WILDTRACK, read_camera
-from pvhdet.geometry import Camera, VoxelGrid, WorldGrid, project_points
+from pvhdet.geometry import Camera, VoxelGrid, project_points
 
 
 @pytest.mark.parametrize("which", ["wildtrack", "multiviewx"])
@@ -34,7 +34,7 @@ def test_camera_units_are_metres(wildtrack_root):
 
 def random_camera(rng, size=(108, 192)) -> Camera:
     R = cv2.Rodrigues(rng.normal(size=3) * 0.1 + np.array([np.pi / 2 + 0.3, 0, 0]))[0]
-    return Camera("c", np.array([[150.0, 0, 95.2], [0, 151, 54.3], [0, 0, 1]]), R, rng.normal(size=3) + [0, 1, 6], size)
+    return Camera("c", np.array([[150.0, 0, 95.2], [0, 151, 54.3], [0, 0, 1]]), R, rng.normal(size=3) + np.array([0, 1, 6]), size)
 
 
 @pytest.mark.parametrize("sign", [1, -1])
@@ -43,7 +43,7 @@ def test_look_at_camera_sees_its_target_upright(sign):
     cam = Camera.look_at("c", centre, target, 120.0, size, depth_sign=sign)
     np.testing.assert_allclose(cam.centre, centre, atol=1e-12)
     np.testing.assert_allclose(cam.R @ cam.R.T, np.eye(3), atol=1e-12)
-    uv, depth = cam.project(np.stack([target, target + [0.0, 0.0, 1.0]]))
+    uv, depth = cam.project(np.stack([target, target + np.array([0.0, 0.0, 1.0])]))
     np.testing.assert_allclose(uv[0], [(160 - 1) / 2, (90 - 1) / 2], atol=1e-9)  # the target at the principal point
     assert abs(uv[1, 0] - uv[0, 0]) < 1e-9 and uv[1, 1] < uv[0, 1]  # world up is image up, no roll
     assert (depth > 0).all() and sign * (cam.R @ target + cam.t)[2] > 0  # in front, in the sign's convention

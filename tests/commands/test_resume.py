@@ -1,6 +1,6 @@
-"""Resumable, deterministic training: the epoch sampler's contract, two identical runs, and a run
-killed with SIGKILL mid-epoch then resumed with ``ckpt_path=last`` ending exactly where an
-uninterrupted run ends (weights bit for bit, test metrics, detections)."""
+"""Resumable, deterministic training end to end: two runs with one seed are identical, and a run killed with SIGKILL
+mid-epoch then resumed with ``ckpt_path=last`` ends exactly where an uninterrupted run ends (weights bit for bit,
+test metrics, detections); a resume with another sampling contract is refused."""
 
 from __future__ import annotations
 
@@ -15,17 +15,23 @@ from pathlib import Path
 import pytest
 import torch
 
-from helpers import REPO
-from helpers import run_cli as run
-from pvhdet.data.sampling import EpochSampler
+from tests.helpers import REPO
+from tests.helpers import run_cli as run
 
-# 30 frames: 24 train, 3 val, 3 test; batch 1 -> 24 steps an epoch, a step checkpoint every 5
 STEPS_PER_EPOCH = 24
 
 
 def common(data_dir: Path) -> list[str]:
-    return ["experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/resume_ring", "data.synth.frames=30",
-            "callbacks.figures=null", "trainer.max_epochs=2", "callbacks.step_checkpoint.every_n_train_steps=5", "seed=3"]
+    return [
+        "experiment=smoke",
+        f"paths.data_dir={data_dir}",
+        f"data.root={data_dir}/resume_ring",
+        "data.synth.frames=30",
+        "callbacks.figures=null",
+        "trainer.max_epochs=2",
+        "callbacks.step_checkpoint.every_n_train_steps=5",
+        "seed=3",
+    ]
 
 
 def weights(run_dir: Path) -> dict[str, torch.Tensor]:
@@ -41,43 +47,6 @@ def assert_same_run(a: Path, b: Path) -> None:
     assert (a / "test.txt").read_text() == (b / "test.txt").read_text()
 
 
-# --- the sampler -------------------------------------------------------------------------------
-def test_sampler_order_is_a_function_of_seed_and_epoch():
-    a, b = EpochSampler(10, 2, seed=1), EpochSampler(10, 2, seed=1)
-    for epoch in range(3):
-        a.set_epoch(epoch), b.set_epoch(epoch)
-        items = list(a)
-        assert items == list(b) and sorted(i for i, _ in items) == list(range(10))
-        assert {e for _, e in items} == {epoch}
-    a.set_epoch(0)
-    first = [i for i, _ in a]
-    a.set_epoch(1)
-    assert first != [i for i, _ in a]
-    assert first != [i for i, _ in EpochSampler(10, 2, seed=2)]
-
-
-def test_sampler_resumes_mid_epoch_and_rolls_over_a_finished_one():
-    full = EpochSampler(10, 3, seed=0)
-    full.set_epoch(2)
-    resumed = EpochSampler(10, 3, seed=0, resume=(2, 2))  # 2 batches of 3 trained in epoch 2
-    assert list(resumed) == list(full)[6:]
-    assert len(resumed) == 10  # Lightning counts the skipped batches as done
-    resumed.set_epoch(3)
-    full.set_epoch(3)
-    assert list(resumed) == list(full)  # later epochs are whole
-    finished = EpochSampler(10, 3, seed=0, resume=(2, 4))  # ceil(10 / 3) = 4 batches: epoch 2 is over
-    assert list(finished) == list(full)
-
-
-@pytest.mark.parametrize("n, world", [(7, 2), (10, 3), (1, 2)])
-def test_sampler_shares_cover_every_frame_under_ddp(n, world):
-    shares = [list(EpochSampler(n, 1, seed=0, num_replicas=world, rank=r)) for r in range(world)]
-    assert len({len(s) for s in shares}) == 1  # equal lengths: no process waits for another
-    seen = [i for s in shares for i, _ in s]
-    assert set(seen) == set(range(n)) and len(seen) == -(-n // world) * world
-
-
-# --- end to end ----------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def whole_run(data_dir, tmp_path_factory) -> Path:
     """An uninterrupted run: the reference of both end-to-end tests."""
@@ -134,7 +103,9 @@ def test_sigkill_mid_epoch_then_resume_equals_an_uninterrupted_run(whole_run, da
 
 def test_resume_with_another_sampling_contract_is_refused(whole_run, data_dir, tmp_path):
     """Resuming with another batch size would silently train on another order: refused, one line."""
-    proc = run(["fit", *common(data_dir), f"ckpt_path={whole_run / 'checkpoints' / 'last-step.ckpt'}", "data.batch_size=2",
-                f"hydra.run.dir={tmp_path}"], check=False)
+    proc = run(
+        ["fit", *common(data_dir), f"ckpt_path={whole_run / 'checkpoints' / 'last-step.ckpt'}", "data.batch_size=2", f"hydra.run.dir={tmp_path}"],
+        check=False,
+    )
     assert proc.returncode == 2, proc.stderr[-2000:]
     assert "cannot resume" in proc.stderr and "batch_size" in proc.stderr

@@ -1,4 +1,4 @@
-"""Every config group option and experiment composes; every model option runs forward/backward."""
+"""The detector wired from every config option runs forward and backward; channels follow the parts' declarations."""
 
 from __future__ import annotations
 
@@ -6,29 +6,15 @@ import numpy as np
 import pytest
 import torch
 
-from helpers import CONF, compose_cfg, module_for
 from pvhdet.geometry import Camera
-
-EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
-
-
-@pytest.mark.parametrize("experiment", EXPERIMENTS)
-def test_every_experiment_composes(experiment):
-    cfg = compose_cfg([f"experiment={experiment}"])
-    assert cfg.data._target_.endswith("MultiviewDataModule")
-    h, w = cfg.data.input_size
-    assert h % 16 == 0 and w % 16 == 0
-
-
-@pytest.mark.parametrize("group", ["data", "encoder", "lifter", "occupancy", "fusion", "decoder", "trainer", "logger"])
-def test_every_group_option_composes(group):
-    for option in sorted(p.stem for p in (CONF / group).glob("*.yaml")):
-        cfg = compose_cfg([f"{group}={option}"])
-        assert cfg[group] is not None
+from tests.helpers import module_for
 
 
 def tiny_batch(V=3, B=1, size=(64, 96), with_sil=True):
-    cams = [Camera.look_at(f"c{i}", (5 * np.cos(a), 5 * np.sin(a), 3.0), (0, 0, 0.5), 70.0, size) for i, a in enumerate(np.linspace(0, 2 * np.pi, V, endpoint=False))]
+    cams = [
+        Camera.look_at(f"c{i}", (5 * np.cos(a), 5 * np.sin(a), 3.0), (0, 0, 0.5), 70.0, size)
+        for i, a in enumerate(np.linspace(0, 2 * np.pi, V, endpoint=False))
+    ]
     batch = {
         "images": torch.rand(B, V, 3, *size),
         "K": torch.tensor(np.stack([c.K for c in cams]), dtype=torch.float32)[None].repeat(B, 1, 1, 1),

@@ -1,0 +1,1 @@
+"""The pvhdet test suite; its folders mirror src/pvhdet."""

@@ -1,0 +1,50 @@
+"""`pvhdet test`: a reloaded checkpoint reproduces its metrics, another BEV grid is refused, and a whole other
+dataset (`data.split=all`) is scored like `pvhdet evaluate` scores the files it writes."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tests.helpers import LEARN, SCORES
+from tests.helpers import run_cli as run
+
+
+def test_reloaded_checkpoint_gives_the_same_metrics(smoke_run, data_dir, tmp_path):
+    best = next((smoke_run / "checkpoints").glob("epoch*.ckpt"))
+    run(["test", "experiment=smoke", f"paths.data_dir={data_dir}", f"ckpt_path={best}", f"hydra.run.dir={tmp_path}"])
+    before = json.loads((smoke_run / "metrics.json").read_text())
+    after = json.loads((tmp_path / "metrics.json").read_text())
+    assert after == before
+    assert (tmp_path / "test.txt").read_text() == (smoke_run / "test.txt").read_text()
+
+
+def test_checkpoint_on_another_bev_grid_is_refused(smoke_run, data_dir, tmp_path):
+    best = next((smoke_run / "checkpoints").glob("epoch*.ckpt"))
+    proc = run(
+        ["test", "experiment=smoke", f"paths.data_dir={data_dir}", f"ckpt_path={best}", "data.bev_cell=0.2", f"hydra.run.dir={tmp_path}"], check=False
+    )
+    assert proc.returncode == 2 and "differs from the checkpoint's" in proc.stderr, proc.stderr[-2000:]
+
+
+def test_a_whole_other_dataset_is_scored_and_equals_evaluate_on_its_files(learned, data_dir, tmp_path):
+    """`pvhdet test data.split=all` scores every frame of another dataset (the ring rig rendered
+    with another seed), and `pvhdet evaluate` on the files it writes gives the same numbers."""
+    ckpt = next((learned / "trained" / "checkpoints").glob("epoch*.ckpt"))
+    other = [
+        "experiment=smoke",
+        f"paths.data_dir={data_dir}",
+        f"data.root={data_dir}/other_ring",
+        "data.synth.frames=12",
+        "data.synth.seed=1",
+        "data.split=all",
+        *LEARN[:3],
+    ]
+    run(["test", *other, f"ckpt_path={ckpt}", f"hydra.run.dir={tmp_path / 'test'}"])
+    tested = json.loads((tmp_path / "test" / "metrics.json").read_text())
+    assert tested["frames"] == 12 and tested["tp"] > 0
+    files = [f"{name}={tmp_path / 'test' / f'{stem}.txt'}" for name, stem in (("pred", "test"), ("gt", "gt"), ("frames", "frames"))]
+    run(["evaluate", *files, f"json={tmp_path / 'evaluated.json'}"])
+    evaluated = json.loads((tmp_path / "evaluated.json").read_text())
+    assert {k: evaluated[k] for k in SCORES} == pytest.approx({k: tested[k] for k in SCORES}, abs=1e-3)
