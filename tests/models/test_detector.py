@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 import pytest
 import torch
 
 from pvhdet.geometry import Camera
-from tests.helpers import module_for
+from pvhdet.models import MultiviewDetector, build_detector
+from pvhdet.models.decoder import ResNetBEVDecoder
+from pvhdet.models.encoder import ResNetEncoder
+from pvhdet.models.fusion import MultConcatFusion, MultFusion, NoFusion
+from pvhdet.models.lifter import FeaturePullingLifter
+from pvhdet.models.occupancy import NoOccupancy
+from tests.helpers import TINY_BEV, module_for
 
 
 def tiny_batch(V=3, B=1, size=(64, 96), with_sil=True):
@@ -70,3 +78,51 @@ def test_occupancy_requires_silhouettes():
     module = module_for(["occupancy=pvh", "fusion=mult_concat"])
     with pytest.raises(ValueError, match="silhouettes"):
         module(tiny_batch(with_sil=False))
+
+
+@pytest.mark.parametrize("occupancy,fusion", [("none", "none"), ("visual_hull", "concat"), ("pvh", "mult_concat")])
+def test_builder_without_hydra_gives_the_configured_detector(occupancy, fusion):
+    """build_detector(*, ...) and the Hydra configs build the same detector: same parameters and
+    shapes, and with the same weights the same outputs."""
+    hydra_built = module_for([f"occupancy={occupancy}", f"fusion={fusion}"]).net
+    built = build_detector(bev=TINY_BEV, feature_channels=8, decoder_channels=8, bev_channels=8, occupancy=occupancy, fusion=fusion)
+    shapes = {k: v.shape for k, v in hydra_built.state_dict().items()}
+    assert shapes == {k: v.shape for k, v in built.state_dict().items()}
+    built.load_state_dict(hydra_built.state_dict())
+    batch = tiny_batch()
+    hydra_built.eval(), built.eval()
+    with torch.no_grad():
+        torch.testing.assert_close(built(batch)["center"], hydra_built(batch)["center"])
+    with pytest.raises(ValueError, match="unknown fusion"):
+        build_detector(bev=TINY_BEV, fusion="add")
+
+
+def test_wrong_part_combinations_are_refused_where_the_parts_are_wired():
+    def parts(**changes):
+        kwargs = dict(
+            encoder=ResNetEncoder(18, "none", 8),
+            lifter=FeaturePullingLifter(TINY_BEV, nz=2),
+            occupancy=NoOccupancy(),
+            fusion=NoFusion,
+            decoder=partial(ResNetBEVDecoder, out_channels=8),
+            bev_channels=8,
+        )
+        return {**kwargs, **changes}
+
+    MultiviewDetector(**parts())  # the baseline is a valid combination
+    with pytest.raises(ValueError, match="needs an occupancy volume"):
+        MultiviewDetector(**parts(fusion=MultConcatFusion))
+    with pytest.raises(TypeError, match=r"encoder must be a pvhdet\.models\.parts\.Encoder"):
+        MultiviewDetector(**parts(encoder=torch.nn.Conv2d(3, 8, 3)))
+    with pytest.raises(TypeError, match="decoder must be"):
+        MultiviewDetector(**parts(decoder=lambda in_channels: torch.nn.Identity()))
+    with pytest.raises(ValueError, match="1-channel occupancy"):
+        MultFusion(feature_channels=8, occupancy_channels=2)
+
+
+def test_the_built_model_says_what_the_data_must_serve():
+    baseline = module_for(["occupancy=none", "fusion=none"]).net
+    pvh = module_for(["occupancy=pvh", "fusion=mult_concat"]).net
+    ignored = module_for(["occupancy=pvh", "fusion=none"]).net  # fusion=none ignores the occupancy volume
+    assert (baseline.needs_silhouettes, pvh.needs_silhouettes, ignored.needs_silhouettes) == (False, True, False)
+    assert pvh.image_stride == pvh.encoder.stride == 4

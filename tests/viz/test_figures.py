@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -64,3 +67,9 @@ def test_figures_are_written(tmp_path):
     for path in (p, q):
         with Image.open(path) as im:
             assert im.size[0] > 200 and im.size[1] > 200
+
+
+def test_importing_viz_keeps_the_callers_matplotlib_backend():
+    code = "import matplotlib; matplotlib.use('svg'); import pvhdet.viz, pvhdet.lit.callbacks; print(matplotlib.get_backend())"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "svg"
