@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import torch
 
-from pvhdet.data.targets import draw_gaussian, encode_bev_targets, encode_image_targets
+from pvhdet.data.targets import encode_bev_targets, encode_image_targets, gaussian_heatmap
 from tests.helpers import TARGET_BEV as BEV
 
 
@@ -23,25 +23,26 @@ def gaussian_reference(shape: tuple[int, int], cx: int, cy: int, sigma: float) -
     return out
 
 
-def test_draw_gaussian_matches_formula_and_peaks_at_one():
-    heatmap = torch.zeros(10, 12)
-    draw_gaussian(heatmap, centre_ix=5, centre_iy=4, sigma=1.5)
-    assert heatmap[4, 5].item() == 1.0
-    np.testing.assert_allclose(heatmap.numpy(), gaussian_reference((10, 12), 5, 4, 1.5), atol=1e-6)
+def test_gaussian_matches_formula_and_peaks_at_one():
+    heatmap = gaussian_heatmap((10, 12), np.array([[5, 4]]), sigma=1.5)
+    assert heatmap[4, 5] == 1.0 and heatmap.dtype == np.float32
+    np.testing.assert_allclose(heatmap, gaussian_reference((10, 12), 5, 4, 1.5), atol=1e-6)
     # truncation: (ix, iy) = (5 + 4, 4 + 2) is sqrt(20) = 4.47 <= 4.5 cells away, (5 + 4, 4 + 3) is 5 > 4.5
     assert heatmap[6, 9] > 0 and heatmap[7, 9] == 0
 
 
-def test_draw_gaussian_max_combines_and_clips_at_border():
-    heatmap = torch.zeros(6, 6)
-    heatmap[0, 2] = 0.9  # the Gaussian gives exp(-4 / 2) = 0.135 there: keeps 0.9
-    heatmap[0, 1] = 0.1  # the Gaussian gives exp(-1 / 2) = 0.607 there: takes it
-    draw_gaussian(heatmap, centre_ix=0, centre_iy=0, sigma=1.0)
-    assert heatmap[0, 2].item() == pytest.approx(0.9)
-    assert heatmap[0, 1].item() == pytest.approx(math.exp(-0.5))
-    assert heatmap[0, 0].item() == 1.0
+def test_gaussians_max_combine_and_clip_at_border():
+    # centres (0, 0) and (2, 0): at (1, 0) both give exp(-1 / 2) = 0.607 (the max, not the sum);
+    # a centre 2 cells off the map draws its visible tail, one 4 cells off (> 3 sigma) nothing
+    heatmap = gaussian_heatmap((6, 6), np.array([[0, 0], [2, 0], [-2, 5], [-4, 3]]), sigma=1.0)
+    assert heatmap[0, 0] == 1.0 and heatmap[0, 2] == 1.0
+    assert heatmap[0, 1] == pytest.approx(math.exp(-0.5))
+    np.testing.assert_allclose(heatmap[5, :2], [math.exp(-4 / 2), math.exp(-9 / 2)], rtol=1e-6)  # tail of (-2, 5)
+    expected = np.maximum(gaussian_reference((6, 6), 0, 0, 1.0), gaussian_reference((6, 6), 2, 0, 1.0))
+    expected = np.maximum(expected, gaussian_reference((6, 6), -2, 5, 1.0))
+    np.testing.assert_allclose(heatmap, expected, atol=1e-6)
     with pytest.raises(ValueError, match="sigma"):
-        draw_gaussian(heatmap, 0, 0, sigma=0.0)
+        gaussian_heatmap((6, 6), np.array([[0, 0]]), sigma=0.0)
 
 
 def test_encode_bev_peak_cell_and_offset_by_hand():

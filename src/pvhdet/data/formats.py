@@ -351,7 +351,10 @@ def read_annotation(path: Path, layout: Layout, frame: int) -> FrameAnnotation:
     if off_grid.any():
         raise DatasetError(path, f"unknown positionID {int(position_id[off_grid][0])} (grid is {layout.grid.nx} x {layout.grid.ny})")
     xy = layout.grid.world_from_position_id(position_id) if len(pos) else np.zeros((0, 2))
-    return FrameAnnotation(frame=frame, person_id=np.asarray(pids, np.int64), position_id=position_id, xy=xy, boxes=boxes)
+    person_id = np.asarray(pids, np.int64)
+    for array in (person_id, position_id, xy, boxes):
+        array.setflags(write=False)  # annotations are read once and shared (DatasetIndex.annotation)
+    return FrameAnnotation(frame=frame, person_id=person_id, position_id=position_id, xy=xy, boxes=boxes)
 
 
 def write_annotation(path: Path, annotation: FrameAnnotation) -> None:
@@ -407,13 +410,18 @@ class DatasetIndex:
     image_paths: dict[int, list[Path]] | None  # None when the dataset has no images
     image_size: tuple[int, int] | None  # (H, W) of the stored images
     problems: list[str] = field(default_factory=list)  # frames that could not be paired, and why
+    _annotations: dict[int, FrameAnnotation] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def num_views(self) -> int:
         return self.layout.num_views
 
     def annotation(self, frame: int) -> FrameAnnotation:
-        return read_annotation(self.annotation_paths[frame], self.layout, frame)
+        """The frame's annotation, read (and checked) once, then kept: training reads every
+        frame every epoch."""
+        if frame not in self._annotations:
+            self._annotations[frame] = read_annotation(self.annotation_paths[frame], self.layout, frame)
+        return self._annotations[frame]
 
 
 def infer_depth_sign(cameras: list[Camera], annotations: list[FrameAnnotation], source: Path) -> int:

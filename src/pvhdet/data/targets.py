@@ -3,7 +3,7 @@
 BEV (CenterNet style, on a :class:`~pvhdet.geometry.WorldGrid` ``bev``): a person at world ``xy``
 has continuous cell coordinate ``c = bev.cell_from_world(xy)`` = (ix, iy); its centre cell is
 ``floor(c)`` and its offset ``c - floor(c)`` in [0, 1), channel order (dx, dy). A Gaussian with peak
-exactly 1.0 is drawn at the centre cell; decoding inverts this with
+exactly 1.0 is drawn at the centre cell (:func:`gaussian_heatmap`); decoding inverts this with
 ``bev.world_from_cell(floor_cell + offset)`` (see :func:`pvhdet.models.decode.decode_bev`).
 
 Image view: Gaussians at each box's centre and at its foot, the bottom centre
@@ -21,30 +21,27 @@ from torch import Tensor
 from pvhdet.geometry import WorldGrid
 
 
-def draw_gaussian(heatmap: Tensor, centre_ix: int, centre_iy: int, sigma: float) -> None:
-    """Max-combine ``exp(-d^2 / (2 sigma^2))`` around cell (centre_iy, centre_ix) into ``heatmap``.
-
-    ``heatmap`` is Y x X and is modified in place; ``d`` is the distance in cells to the centre, so
-    the centre cell gets exactly 1.0. Cells with ``d > 3 sigma`` are left untouched (truncation).
-    The part of the Gaussian that falls outside the map is dropped, so a centre off the map only
-    draws its visible tail.
-    """
-    if heatmap.ndim != 2:
-        raise ValueError(f"heatmap must be Y x X, got shape {tuple(heatmap.shape)}")
+def gaussian_heatmap(shape: tuple[int, int], centres: np.ndarray, sigma: float) -> np.ndarray:
+    """Y x X float32 map: the max over ``centres`` (N x 2 integer cells (ix, iy)) of
+    ``exp(-d^2 / (2 sigma^2))``, ``d`` the distance in cells to the centre, so each centre cell is
+    exactly 1.0. Cells with ``d > 3 sigma`` get nothing from that centre (truncation). The part of a
+    Gaussian that falls outside the map is dropped, so a centre off the map only draws its visible
+    tail. One stamp is computed and max-combined at each centre (the targets of every sample are
+    drawn with it, so it is vectorised rather than evaluated per cell)."""
     if not sigma > 0:
         raise ValueError(f"sigma must be > 0, got {sigma}")
-    ny, nx = heatmap.shape
-    radius = int(math.floor(3.0 * sigma))
-    x0, x1 = max(centre_ix - radius, 0), min(centre_ix + radius + 1, nx)
-    y0, y1 = max(centre_iy - radius, 0), min(centre_iy + radius + 1, ny)
-    if x0 >= x1 or y0 >= y1:
-        return
-    dx = torch.arange(x0, x1, dtype=heatmap.dtype, device=heatmap.device) - centre_ix  # w
-    dy = torch.arange(y0, y1, dtype=heatmap.dtype, device=heatmap.device) - centre_iy  # h
-    d2 = dy[:, None] ** 2 + dx[None, :] ** 2  # h x w
-    gaussian = torch.exp(-d2 / (2.0 * sigma**2))
-    gaussian = torch.where(d2 <= (3.0 * sigma) ** 2, gaussian, torch.zeros_like(gaussian))
-    heatmap[y0:y1, x0:x1] = torch.maximum(heatmap[y0:y1, x0:x1], gaussian)
+    ny, nx = shape
+    r = int(math.floor(3.0 * sigma))
+    d = np.arange(-r, r + 1, dtype=np.float32)
+    d2 = d[:, None] ** 2 + d[None, :] ** 2  # (2r+1) x (2r+1)
+    stamp = np.where(d2 <= (3.0 * sigma) ** 2, np.exp(-d2 / np.float32(2.0 * sigma**2)), np.float32(0.0)).astype(np.float32)
+    m = 2 * r  # margin: a centre up to r cells off the map still reaches it
+    canvas = np.zeros((ny + 2 * m, nx + 2 * m), dtype=np.float32)  # cell (ix, iy) at [iy + m, ix + m]
+    for ix, iy in np.asarray(centres, dtype=np.int64).reshape(-1, 2):
+        if -r <= ix < nx + r and -r <= iy < ny + r:  # else no part of it is on the map
+            window = canvas[iy + m - r : iy + m + r + 1, ix + m - r : ix + m + r + 1]
+            np.maximum(window, stamp, out=window)
+    return np.ascontiguousarray(canvas[m : m + ny, m : m + nx])
 
 
 def encode_bev_targets(xy: np.ndarray, bev: WorldGrid, sigma_cells: float, max_objects: int) -> dict[str, Tensor]:
@@ -70,9 +67,7 @@ def encode_bev_targets(xy: np.ndarray, bev: WorldGrid, sigma_cells: float, max_o
     if len(centre) > max_objects:
         raise ValueError(f"{len(centre)} people on the BEV grid exceed max_objects={max_objects}")
 
-    heatmap = torch.zeros(bev.ny, bev.nx, dtype=torch.float32)  # Y x X
-    for ix, iy in centre:
-        draw_gaussian(heatmap, int(ix), int(iy), sigma_cells)
+    heatmap = torch.from_numpy(gaussian_heatmap(bev.shape, centre, sigma_cells))  # Y x X
     n = len(centre)
     offset = torch.zeros(max_objects, 2, dtype=torch.float32)
     offset[:n] = torch.from_numpy(cell - centre).float()
@@ -119,9 +114,7 @@ def encode_image_targets(boxes: np.ndarray, image_size: tuple[int, int], stride:
     }
     out = {}
     for name, uv in points.items():
-        heatmap = torch.zeros(hf, wf, dtype=torch.float32)  # H/s x W/s
-        for ix, iy in feature_pixel(uv, stride):
-            if 0 <= ix < wf and 0 <= iy < hf:
-                draw_gaussian(heatmap, int(ix), int(iy), sigma)
-        out[name] = heatmap[None]
+        cells = feature_pixel(uv, stride)  # N x 2
+        on_map = (cells[:, 0] >= 0) & (cells[:, 0] < wf) & (cells[:, 1] >= 0) & (cells[:, 1] < hf)
+        out[name] = torch.from_numpy(gaussian_heatmap((hf, wf), cells[on_map], sigma))[None]  # 1 x H/s x W/s
     return out

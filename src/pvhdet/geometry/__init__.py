@@ -2,9 +2,9 @@
 
 from pvhdet.geometry.camera import (
     Camera,
-    crop_intrinsics,
+    cropped_T_image,
     project_points,
-    scale_intrinsics,
+    resized_T_image,
     stack_projections,
 )
 from pvhdet.geometry.grid import VoxelGrid, WorldGrid
@@ -13,8 +13,8 @@ __all__ = [
     "Camera",
     "VoxelGrid",
     "WorldGrid",
-    "crop_intrinsics",
+    "cropped_T_image",
     "project_points",
-    "scale_intrinsics",
+    "resized_T_image",
     "stack_projections",
 ]

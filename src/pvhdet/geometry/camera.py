@@ -2,8 +2,8 @@
 
 Pixel convention (OpenCV): pixel ``(u, v)`` has its centre at integer coordinates, so an
 image of width ``W`` spans ``u`` in ``[-0.5, W - 0.5]``. Resizing an image by ``s`` maps
-``u -> (u + 0.5) * s - 0.5``; cropping at ``(x0, y0)`` maps ``u -> u - x0``. The intrinsics
-helpers below apply exactly these maps, so a resized/cropped camera projects a world point
+``u -> (u + 0.5) * s - 0.5``; cropping at ``(x0, y0)`` maps ``u -> u - x0``.
+:func:`resized_T_image` and :func:`cropped_T_image` are exactly these maps, so a resized/cropped camera projects a world point
 to where the resized/cropped image shows it.
 
 ``depth_sign`` is +1 when visible points have positive camera z (Wildtrack) and -1 when the
@@ -18,31 +18,15 @@ import numpy as np
 import torch
 
 
-def scale_intrinsics(K: torch.Tensor, sx: torch.Tensor | float, sy: torch.Tensor | float) -> torch.Tensor:
-    """Intrinsics after resizing the image by ``(sx, sy)``.
-
-    K: ... x 3 x 3; sx, sy: scalars or tensors broadcastable to K's batch shape. Returns ... x 3 x 3.
-    """
-    sx = torch.as_tensor(sx, dtype=K.dtype, device=K.device)
-    sy = torch.as_tensor(sy, dtype=K.dtype, device=K.device)
-    out = K.clone()
-    out[..., 0, :] = K[..., 0, :] * sx[..., None]
-    out[..., 1, :] = K[..., 1, :] * sy[..., None]
-    # Half-pixel correction: (u + 0.5) * s - 0.5 on the homogeneous row.
-    out[..., 0, 2] = out[..., 0, 2] + 0.5 * sx - 0.5
-    out[..., 1, 2] = out[..., 1, 2] + 0.5 * sy - 0.5
-    return out
+def resized_T_image(sx: float, sy: float) -> np.ndarray:
+    """3 x 3 pixel map of resizing an image by ``(sx, sy)``: ``u -> (u + 0.5) sx - 0.5``.
+    The intrinsics of the resized image are ``resized_T_image(sx, sy) @ K``."""
+    return np.array([[sx, 0.0, 0.5 * sx - 0.5], [0.0, sy, 0.5 * sy - 0.5], [0.0, 0.0, 1.0]])
 
 
-def crop_intrinsics(K: torch.Tensor, x0: torch.Tensor | float, y0: torch.Tensor | float) -> torch.Tensor:
-    """Intrinsics after cropping the image at top-left ``(x0, y0)`` (may be negative = padding).
-
-    K: ... x 3 x 3. Returns ... x 3 x 3.
-    """
-    out = K.clone()
-    out[..., 0, 2] = K[..., 0, 2] - torch.as_tensor(x0, dtype=K.dtype, device=K.device)
-    out[..., 1, 2] = K[..., 1, 2] - torch.as_tensor(y0, dtype=K.dtype, device=K.device)
-    return out
+def cropped_T_image(x0: float, y0: float) -> np.ndarray:
+    """3 x 3 pixel map of cropping at top-left ``(x0, y0)`` (negative = padding): ``u -> u - x0``."""
+    return np.array([[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]])
 
 
 def stack_projections(K: torch.Tensor, cam_T_world: torch.Tensor) -> torch.Tensor:
@@ -123,10 +107,8 @@ class Camera:
     def resized(self, height: int, width: int) -> Camera:
         """The camera of this view's images resized to ``(height, width)``."""
         H, W = self.image_size
-        K = scale_intrinsics(torch.from_numpy(self.K), width / W, height / H).numpy()
-        return replace(self, K=K, image_size=(height, width))
+        return replace(self, K=resized_T_image(width / W, height / H) @ self.K, image_size=(height, width))
 
     def cropped(self, x0: float, y0: float, height: int, width: int) -> Camera:
         """The camera of the crop ``[y0:y0+height, x0:x0+width]`` of this view's images."""
-        K = crop_intrinsics(torch.from_numpy(self.K), x0, y0).numpy()
-        return replace(self, K=K, image_size=(height, width))
+        return replace(self, K=cropped_T_image(x0, y0) @ self.K, image_size=(height, width))

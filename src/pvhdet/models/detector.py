@@ -14,6 +14,7 @@ from collections.abc import Callable
 
 import torch
 from torch import nn
+from torch.profiler import record_function
 
 from pvhdet.geometry import stack_projections
 from pvhdet.models.bev import ZCompressor
@@ -77,15 +78,24 @@ class MultiviewDetector(nn.Module):
         _B, _V, _, H, W = images.shape
         if self.needs_silhouettes and "silhouettes" not in batch:
             raise ValueError("occupancy needs silhouettes but the batch has none; set data.silhouettes=<source>")
-        feat = self.encoder(images.flatten(0, 1))  # B*V x C x h x w
-        pix_T_world = stack_projections(batch["K"], batch["cam_T_world"])  # B x V x 3 x 4
-        plan = self.lifter.plan(pix_T_world, batch["depth_sign"], (H, W), tuple(feat.shape[-2:]), batch.get("content"))
-        volume = self.lifter(feat, plan)  # B x C x Z x Y x X
-        occupancy = self.occupancy(batch.get("silhouettes"), plan)  # B x 1 x Z x Y x X | None
-        bev = self.bev(self.fusion(volume, occupancy))  # B x Cb x Y x X
-        out = self.heads.forward_bev(self.decoder(bev))
-        if self.heads.has_image_heads:
-            out.update(self.heads.forward_image(feat))
+        # record_function: the stages as torch.profiler shows them (no cost when it is off)
+        with record_function("encoder"):
+            feat = self.encoder(images.flatten(0, 1))  # B*V x C x h x w
+        with record_function("plan"):
+            pix_T_world = stack_projections(batch["K"], batch["cam_T_world"])  # B x V x 3 x 4
+            plan = self.lifter.plan(pix_T_world, batch["depth_sign"], (H, W), tuple(feat.shape[-2:]), batch.get("content"))
+        with record_function("lift"):
+            volume = self.lifter(feat, plan)  # B x C x Z x Y x X
+        with record_function("occupancy"):
+            occupancy = self.occupancy(batch.get("silhouettes"), plan)  # B x 1 x Z x Y x X | None
+        with record_function("fusion_bev"):
+            bev = self.bev(self.fusion(volume, occupancy))  # B x Cb x Y x X
+        with record_function("decoder"):
+            decoded = self.decoder(bev)
+        with record_function("heads"):
+            out = self.heads.forward_bev(decoded)
+            if self.heads.has_image_heads:
+                out.update(self.heads.forward_image(feat))
         if occupancy is not None:
             out["occupancy"] = occupancy
         return out
