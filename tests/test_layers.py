@@ -15,7 +15,8 @@ LAYERS = [
     {"data", "models", "metrics", "tracking"},
     {"simulator", "silhouettes", "viz"},
     {"lit"},
-    {"bench", "commands"},
+    {"benchmark"},
+    {"commands"},
     {"cli"},
     {"__main__"},
 ]

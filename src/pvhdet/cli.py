@@ -50,12 +50,16 @@ COMMANDS: dict[str, Command] = {
     "validate": Command("validate", "pvhdet.commands.validate:main", "validate a checkpoint: ckpt_path=<file>"),
     "test": Command("test", "pvhdet.commands.test:main", "test a checkpoint (data.split=all: every frame), writing metrics.json, test.txt, gt.txt"),
     "predict": Command("predict", "pvhdet.commands.predict:main", "detections of a checkpoint on every frame of data.root (JSON/CSV + test.txt)"),
+    "track": Command("track", "pvhdet.commands.track:main", "track on the ground plane: ckpt_path=<file> or detections=<detections.csv>"),
+    "evaluate-tracks": Command(
+        "evaluate_tracks", "pvhdet.commands.evaluate_tracks:main", "MOT metrics of tracks: pred=<tracks.csv> gt=<dataset root>"
+    ),
     "evaluate": Command("evaluate", "pvhdet.commands.evaluate:main", "score reference-format files: pred=<file> gt=<file> [frames=<file>]"),
     "synth": Command("synth", "pvhdet.commands.synth:main", "render a synthetic dataset: rig=<wildtrack|multiviewx|ring> out=<dir>"),
     "data-check": Command("data_check", "pvhdet.commands.data_check:main", "validate a dataset: data=<wildtrack|multiviewx|generic> data.root=<dir>"),
     "silhouettes": Command("silhouettes", "pvhdet.commands.silhouettes:main", "precompute masks: source=<maskrcnn|background|boxes>"),
     "demo": Command("demo", "pvhdet.commands.demo:main", "synthetic data, CPU training of baseline and PVH, table and figures"),
-    "bench": Command("bench", "pvhdet.bench:main", "speed/memory benchmark: table + JSON"),
+    "bench": Command("bench", "pvhdet.commands.bench:main", "speed/memory benchmark: table + JSON"),
 }
 
 

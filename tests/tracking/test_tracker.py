@@ -221,7 +221,7 @@ def test_tracks_json_round_trip(tmp_path):
 def test_read_detections(tmp_path):
     path = tmp_path / "detections.csv"
     path.write_text("frame,x_m,y_m,grid_x,grid_y,score\n0,1.0,2.0,160,440,0.9\n10,-1.5,0.25,60,370,0.6\n0,3.0,4.0,240,520,0.7\n")
-    frames = read_detections(path, seconds_per_frame=0.1, frames=[0, 5, 10])
+    frames = read_detections(path, frame_rate=10.0, frames=[0, 5, 10])
     assert [(d.frame, d.time_s) for d in frames] == [(0, 0.0), (5, 0.5), (10, 1.0)]
     np.testing.assert_array_equal(frames[0].xy, [[1.0, 2.0], [3.0, 4.0]])
     np.testing.assert_array_equal(frames[0].scores, [0.9, 0.7])
@@ -243,7 +243,7 @@ def test_malformed_detections_name_file_and_line(tmp_path, text, problem):
     path = tmp_path / "detections.csv"
     path.write_text(text)
     with pytest.raises(DatasetError) as info:
-        read_detections(path, seconds_per_frame=0.5)
+        read_detections(path, frame_rate=2.0)
     assert str(path) in str(info.value)
     assert problem in str(info.value)
 

@@ -52,6 +52,7 @@ class Layout:
     annotation_digits: int = 8
     image_digits: int = 8
     image_ext: str = ".png"
+    frame_rate: float | None = None  # frame numbers per second (None: unknown; tracking needs it)
 
     @property
     def num_views(self) -> int:
@@ -95,6 +96,7 @@ class Layout:
                 annotation_digits=int(spec.get("annotation_digits", 8)),
                 image_digits=int(spec.get("image_digits", 8)),
                 image_ext="." + str(spec.get("image_ext", "png")).lstrip("."),
+                frame_rate=None if spec.get("frame_rate") is None else float(spec["frame_rate"]),
             )
         except (KeyError, TypeError, ValueError, IndexError, OverflowError) as exc:  # OverflowError: int(.inf)
             raise DatasetError(path, f"malformed dataset.yaml: missing or bad key ({exc!r})") from None
@@ -116,6 +118,8 @@ class Layout:
         finite = np.isfinite([*self.grid.origin, self.grid.cell]).all()
         if self.grid.nx < 1 or self.grid.ny < 1 or not self.grid.cell > 0 or not finite:
             raise DatasetError(source, f"grid: bad shape/cell/origin {self.grid}")
+        if self.frame_rate is not None and not (np.isfinite(self.frame_rate) and self.frame_rate > 0):
+            raise DatasetError(source, f"frame_rate must be a positive number of frames per second, got {self.frame_rate}")
         if not (1 <= self.annotation_digits <= 16 and 1 <= self.image_digits <= 16):  # used as format widths
             digits = (self.annotation_digits, self.image_digits)
             raise DatasetError(source, f"annotation_digits and image_digits must be 1..16, got {digits}")
@@ -134,8 +138,15 @@ class Layout:
             "annotation_digits": self.annotation_digits,
             "image_digits": self.image_digits,
             "image_ext": self.image_ext.lstrip("."),
+            "frame_rate": self.frame_rate,
         }
         Path(path).write_text(yaml.safe_dump(spec, sort_keys=False))
+
+    def time_of(self, frame: int) -> float:
+        """Seconds from frame number 0 to ``frame`` (the tracker's clock)."""
+        if self.frame_rate is None:
+            raise DatasetError(self.name, "the frame rate is unknown: give frame_rate (frame numbers per second) in dataset.yaml")
+        return frame / self.frame_rate
 
     def annotation_name(self, frame: int) -> str:
         return f"{frame:0{self.annotation_digits}d}.json"
@@ -157,6 +168,7 @@ WILDTRACK = Layout(
     annotation_digits=8,
     image_digits=8,
     image_ext=".png",
+    frame_rate=10.0,  # 10 fps video; frames 0, 5, 10, ... are annotated, 0.5 s apart
 )
 
 MULTIVIEWX = Layout(
@@ -172,21 +184,26 @@ MULTIVIEWX = Layout(
     annotation_digits=5,
     image_digits=4,
     image_ext=".png",
+    frame_rate=2.0,  # every frame annotated, 0.5 s apart
 )
 
 LAYOUTS = {"wildtrack": WILDTRACK, "multiviewx": MULTIVIEWX}
 
 
 def resolve_layout(root: Path, fmt: str) -> Layout:
-    """The layout of ``root``: ``fmt`` is "wildtrack", "multiviewx" or "generic" (reads dataset.yaml)."""
+    """The layout of ``root``: ``fmt`` is "wildtrack", "multiviewx", "generic" (reads dataset.yaml)
+    or "auto": generic when ``root`` has a dataset.yaml, else Wildtrack's layout when its
+    calibrations are in ``intrinsic_zero/``, else MultiviewX's."""
     root = Path(root)
+    if fmt == "auto":
+        fmt = "generic" if (root / "dataset.yaml").is_file() else "wildtrack" if (root / "calibrations" / "intrinsic_zero").is_dir() else "multiviewx"
     if fmt == "generic":
         path = root / "dataset.yaml"
         if not path.is_file():
             raise DatasetError(path, "generic datasets need a dataset.yaml describing the rig (see README)")
         return Layout.from_yaml(path)
     if fmt not in LAYOUTS:
-        raise DatasetError(root, f"unknown dataset format {fmt!r}; expected wildtrack, multiviewx or generic")
+        raise DatasetError(root, f"unknown dataset format {fmt!r}; expected wildtrack, multiviewx, generic or auto")
     return LAYOUTS[fmt]
 
 

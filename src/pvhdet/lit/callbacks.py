@@ -9,6 +9,7 @@ from pathlib import Path
 import lightning as L
 
 from pvhdet.metrics import write_frames, write_reference
+from pvhdet.tracking.files import write_detections
 from pvhdet.viz.inspect import sample_figures
 
 log = logging.getLogger(__name__)
@@ -20,6 +21,8 @@ class TestResultFiles(L.Callback):
     - ``test.txt`` / ``gt.txt``: predictions and ground truth in the reference ``frame x y`` format
       on the positionID grid (:func:`pvhdet.metrics.write_reference`);
     - ``frames.txt``: the evaluated frames, so that an empty one is scored as empty;
+    - ``detections.csv`` / ``.json``: the predictions with their scores (what ``pvhdet track
+      detections=...`` tracks);
     - ``metrics.json``: the scores, the number of frames and the checkpoint file that was tested.
     """
 
@@ -36,8 +39,9 @@ class TestResultFiles(L.Callback):
         write_reference(out / "test.txt", results.frames, [p.double().numpy() for p in results.predictions], grid)
         write_reference(out / "gt.txt", results.frames, [g.double().numpy() for g in results.ground_truth], grid)
         write_frames(out / "frames.txt", results.frames)
+        write_detections(out, results.frames, [p.double().numpy() for p in results.predictions], [c.numpy() for c in results.confidences], grid)
         checkpoint = Path(trainer.ckpt_path).name if trainer.ckpt_path else None
-        (out / "metrics.json").write_text(json.dumps({**results.scores, "frames": len(results.frames), "checkpoint": checkpoint}, indent=2))
+        (out / "metrics.json").write_text(json.dumps({**results.metrics, "frames": len(results.frames), "checkpoint": checkpoint}, indent=2))
         log.info("test results written to %s", out)
 
 

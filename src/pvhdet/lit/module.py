@@ -48,12 +48,13 @@ def detector_from_configs(net: dict, bev: WorldGrid) -> MultiviewDetector:
 
 @dataclass(frozen=True)
 class TestResults:
-    """What a test produced: the scores and, per evaluated frame (ascending, each once), the
-    predicted and ground-truth positions (N x 2 and M x 2 world metres)."""
+    """What a test produced: the metrics and, per evaluated frame (ascending, each once), the
+    predicted positions (N x 2 world metres) with their scores (N) and the ground truth (M x 2)."""
 
-    scores: dict[str, float]
+    metrics: dict[str, float]
     frames: list[int]
     predictions: list[torch.Tensor]
+    confidences: list[torch.Tensor]
     ground_truth: list[torch.Tensor]
 
 
@@ -98,7 +99,7 @@ class PVHLitModule(L.LightningModule):
         self.val_moda = MODA(threshold_m=threshold_m)
         self.test_moda = MODA(threshold_m=threshold_m)
         self.test_results: TestResults | None = None  # the last test's, for the result-file callback
-        self._test_rows: list[tuple[int, torch.Tensor, torch.Tensor]] = []
+        self._test_rows: list[tuple[int, torch.Tensor, torch.Tensor, torch.Tensor]] = []  # frame, xy, score, gt
         self._forward = torch.compile(self.net) if compile else self.net
 
     # --- core -----------------------------------------------------------------------------
@@ -149,10 +150,10 @@ class PVHLitModule(L.LightningModule):
 
     def test_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
         outputs, _ = self._step(batch, "test")
-        preds = [d["xy"] for d in self.detections(outputs, batch["frame"])]
+        dets = self.detections(outputs, batch["frame"])
         gts = self.ground_truth(batch)
-        self.test_moda.update(preds, gts, batch["frame"])
-        self._test_rows += [(int(f), p.detach().cpu(), g.detach().cpu()) for f, p, g in zip(batch["frame"], preds, gts)]
+        self.test_moda.update([d["xy"] for d in dets], gts, batch["frame"])
+        self._test_rows += [(int(f), d["xy"], d["score"], g.detach().cpu()) for f, d, g in zip(batch["frame"], dets, gts)]
 
     def on_test_epoch_end(self) -> None:
         scores = {k: float(v) for k, v in self.test_moda.compute().items()}
@@ -161,10 +162,10 @@ class PVHLitModule(L.LightningModule):
         self.test_moda.reset()
         rows = self._gather_rows(self._test_rows)
         self._test_rows = []
-        self.test_results = TestResults(scores, [r[0] for r in rows], [r[1] for r in rows], [r[2] for r in rows])
+        self.test_results = TestResults(scores, *(list(column) for column in zip(*rows))) if rows else TestResults(scores, [], [], [], [])
 
     def _gather_rows(self, rows: list) -> list:
-        """All processes' (frame, pred, gt) rows, each frame once (distributed samplers repeat frames)."""
+        """All processes' (frame, ...) rows, each frame once (distributed samplers repeat frames)."""
         if self.trainer.world_size > 1:
             gathered: list[list] = [None] * self.trainer.world_size  # type: ignore[list-item]
             torch.distributed.all_gather_object(gathered, rows)

@@ -30,9 +30,11 @@ def build_detector(
     pretrained: str = "none",
     feature_channels: int = 128,
     frozen_bn: bool = False,
+    checkpoint_encoder: bool = False,
     lifter: str = "feature_pulling",
     z_range: tuple[float, float] = (0.0, 2.0),
     nz: int = 4,
+    cache_plans: bool = True,
     occupancy: str = "pvh",
     mask_threshold: float = 0.5,
     blur_sigma: float = 1.0,
@@ -55,8 +57,8 @@ def build_detector(
     _choose("fusion", fusion, FUSIONS)
     hull = {} if occupancy == "none" else {"blur_sigma": blur_sigma, "mask_threshold": mask_threshold}
     return MultiviewDetector(
-        encoder=ResNetEncoder(encoder_depth, pretrained, feature_channels, frozen_bn),
-        lifter=FeaturePullingLifter(bev, z_range, nz) if lifter == "feature_pulling" else GroundHomographyLifter(bev),
+        encoder=ResNetEncoder(encoder_depth, pretrained, feature_channels, frozen_bn, checkpoint_encoder),
+        lifter=FeaturePullingLifter(bev, z_range, nz, cache_plans) if lifter == "feature_pulling" else GroundHomographyLifter(bev, cache_plans),
         occupancy=OCCUPANCIES[occupancy](**hull),
         fusion=FUSIONS[fusion],
         decoder=partial(ResNetBEVDecoder, out_channels=decoder_channels, pretrained=decoder_pretrained),

@@ -21,6 +21,7 @@ import torch
 import torch.nn.functional as F
 import torchvision
 from torch import Tensor, nn
+from torch.utils.checkpoint import checkpoint as activation_checkpoint
 from torchvision.ops.misc import FrozenBatchNorm2d
 
 from pvhdet.models.parts import Encoder
@@ -115,13 +116,17 @@ class ResNetEncoder(Encoder):
     conv3x3+BN+ReLU to ``out_channels``, then a linear 1x1 conv (features may be signed).
     ImageNet normalisation happens inside ``forward``. H and W must be multiples of 16.
     ``frozen_bn``: the ResNet trunk's BatchNorms are frozen at their (ImageNet) values, as in
-    TrackTacular's encoder; the fusion convs' BatchNorms still train.
+    TrackTacular's encoder; the fusion convs' BatchNorms still train. ``checkpoint``: in training,
+    the trunk's layers keep no activations for the backward pass and are recomputed there
+    (activation checkpointing: less memory at full resolution, one more trunk forward per step;
+    trainable BatchNorms would see each batch twice, so use it with ``frozen_bn``).
     """
 
     stride: int = 4
 
-    def __init__(self, depth: int = 18, pretrained: str = "none", out_channels: int = 128, frozen_bn: bool = False) -> None:
+    def __init__(self, depth: int = 18, pretrained: str = "none", out_channels: int = 128, frozen_bn: bool = False, checkpoint: bool = False) -> None:
         super().__init__()
+        self.checkpoint = checkpoint
         resnet = torchvision_resnet(depth, pretrained, ENCODER_PREFIXES, frozen_bn)
         self.out_channels = out_channels
         self.stem = nn.Sequential(resnet.conv1, resnet.bn1, resnet.relu, resnet.maxpool)
@@ -139,6 +144,11 @@ class ResNetEncoder(Encoder):
         last = layer[-1]
         return (last.conv3 if hasattr(last, "conv3") else last.conv2).out_channels
 
+    def _run(self, layer: nn.Module, x: Tensor) -> Tensor:
+        if self.checkpoint and self.training and torch.is_grad_enabled():
+            return activation_checkpoint(layer, x, use_reentrant=False)
+        return layer(x)
+
     def forward(self, images: Tensor) -> Tensor:
         if images.ndim != 4 or images.shape[1] != 3:
             raise ValueError(f"images must be BV x 3 x H x W, got shape {tuple(images.shape)}")
@@ -148,9 +158,9 @@ class ResNetEncoder(Encoder):
         # channels-last from here on: the convolutions keep it (2x faster under bf16 on CPU), and the
         # lifter reads the features as a (pixel x channel) table without a copy
         x = ((images - self.mean) / self.std).contiguous(memory_format=torch.channels_last)  # BV x 3 x H x W
-        x1 = self.layer1(self.stem(x))  # BV x c1 x H/4 x W/4
-        x2 = self.layer2(x1)  # BV x c2 x H/8 x W/8
-        x3 = self.layer3(x2)  # BV x c3 x H/16 x W/16
+        x1 = self._run(self.layer1, self._run(self.stem, x))  # BV x c1 x H/4 x W/4
+        x2 = self._run(self.layer2, x1)  # BV x c2 x H/8 x W/8
+        x3 = self._run(self.layer3, x2)  # BV x c3 x H/16 x W/16
         x = self.fuse2(upsample_concat(x3, x2))  # BV x c2 x H/8 x W/8
         x = self.fuse1(upsample_concat(x, x1))  # BV x C x H/4 x W/4
         return self.out(x)

@@ -19,9 +19,7 @@ import cv2
 import numpy as np
 
 from pvhdet.geometry import WorldGrid
-from pvhdet.simulator.rigs import resource_path
-
-FRAME_DT = 0.5  # seconds between frames (Wildtrack's annotated frames are 2 fps)
+from pvhdet.simulator.rigs import FRAME_DT, resource_path
 
 SLOTS = ("skin", "hair", "shirt", "shirt2", "trousers", "shoes", "bag", "hat")
 FLAGS = ("stripes", "jacket", "backpack", "long_hair", "hat", "short_sleeves", "shorts", "skirt")

@@ -18,6 +18,7 @@ from pvhdet.data.formats import MULTIVIEWX, WILDTRACK, Layout, read_camera
 from pvhdet.geometry import Camera, WorldGrid
 
 RIGS = ("wildtrack", "multiviewx", "ring")
+FRAME_DT = 0.5  # seconds between the simulated walkers' frames (Wildtrack's annotated frames are 2 fps)
 RING_SIZE = 12.0  # side of the ring rig's square, metres
 RING_RADIUS = 10.0  # camera distance from the square's centre, metres
 RING_HEIGHT = 3.0  # camera height, metres
@@ -63,6 +64,7 @@ def ring_rig(num_cameras: int) -> Rig:
         image_dirs=tuple(f"C{i + 1}" for i in range(num_cameras)),
         grid=grid,
         calibration_size=RING_CALIBRATION_SIZE,  # the other fields: Layout's defaults (m, OpenCV XML, PNG)
+        frame_rate=1.0 / FRAME_DT,  # the walkers move FRAME_DT per frame number
     )
     c = RING_SIZE / 2
     cameras = []

@@ -4,7 +4,7 @@
 -> :class:`TrackPoint` list -> ``tracks.csv`` / ``tracks.json``, scored against ground truth by
 :func:`mot_metrics` (HOTA, MOTA, IDF1, ... at 1 m ground distance)::
 
-    frames = read_detections("detections.csv", SECONDS_PER_FRAME_NUMBER["wildtrack"], index.frames)
+    frames = read_detections("detections.csv", index.layout.frame_rate, index.frames)
     points = KalmanTracker().track(frames)
     write_tracks_csv("tracks.csv", points)
     gt = {f: (index.annotation(f).person_id, index.annotation(f).xy) for f in index.frames}
@@ -14,10 +14,9 @@
 from pvhdet.tracking.files import read_detections, read_tracks_csv, read_tracks_json, write_tracks_csv, write_tracks_json
 from pvhdet.tracking.kalman import ConstantVelocityKalman
 from pvhdet.tracking.metrics import frame_tracks, mot_metrics
-from pvhdet.tracking.tracker import SECONDS_PER_FRAME_NUMBER, Detections, KalmanTracker, Tracker, TrackPoint
+from pvhdet.tracking.tracker import Detections, KalmanTracker, Tracker, TrackPoint
 
 __all__ = [
-    "SECONDS_PER_FRAME_NUMBER",
     "ConstantVelocityKalman",
     "Detections",
     "KalmanTracker",

@@ -1,9 +1,11 @@
-"""The tracker's files: ``detections.csv`` in (``pvhdet predict``'s output), tracks out.
+"""Result files of detection and tracking: ``detections.csv`` / ``.json`` (``pvhdet predict``'s
+output, the tracker's input) and ``tracks.csv`` / ``.json`` (``pvhdet track``'s output).
 
 ::
 
     detections.csv   frame,x_m,y_m,grid_x,grid_y,score    one detection a line; a frame without
                                                           detections has no line
+    detections.json  [{"frame": f, "detections": [{"x_m", "y_m", "grid_x", "grid_y", "score"}, ...]}, ...]
     tracks.csv       frame,track_id,x_m,y_m,score         one track point a line
     tracks.json      [{"frame": f, "tracks": [{"track_id": i, "x_m": x, "y_m": y, "score": s}, ...]}, ...]
 
@@ -24,17 +26,47 @@ import numpy as np
 
 from pvhdet.atomic import atomic_path
 from pvhdet.errors import DatasetError
+from pvhdet.geometry import WorldGrid
 from pvhdet.tracking.tracker import Detections, TrackPoint
 
 DETECTIONS_HEADER = ("frame", "x_m", "y_m", "grid_x", "grid_y", "score")
 TRACKS_HEADER = ("frame", "track_id", "x_m", "y_m", "score")
 
 
-def read_detections(path: Path | str, seconds_per_frame: float, frames: Iterable[int] | None = None) -> list[Detections]:
+def write_detections(out: Path | str, frames: list[int], xys: list[np.ndarray], scores: list[np.ndarray], grid: WorldGrid) -> int:
+    """Write ``detections.csv`` and ``detections.json`` into ``out``: per frame ``frames[i]`` its
+    detections ``xys[i]`` (N x 2 world metres) with ``scores[i]`` (N), and their continuous
+    positionID-grid coordinates on ``grid``. Every frame gets a JSON record (an empty one too).
+    Returns the number of detections."""
+    out = Path(out)
+    records, lines = [], [",".join(DETECTIONS_HEADER)]
+    for frame, xy, score in zip(frames, xys, scores):
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        cells = grid.cell_from_world(xy)
+        dets = [
+            {
+                "x_m": round(float(p[0]), 4),
+                "y_m": round(float(p[1]), 4),
+                "grid_x": round(float(c[0]), 2),
+                "grid_y": round(float(c[1]), 2),
+                "score": round(float(s), 4),
+            }
+            for p, c, s in zip(xy, cells, np.asarray(score, dtype=np.float64).reshape(-1))
+        ]
+        records.append({"frame": int(frame), "detections": dets})
+        lines += [f"{int(frame)},{d['x_m']:.4f},{d['y_m']:.4f},{d['grid_x']:.2f},{d['grid_y']:.2f},{d['score']:.4f}" for d in dets]
+    with atomic_path(out / "detections.json") as tmp:
+        tmp.write_text(json.dumps(records, indent=1))
+    with atomic_path(out / "detections.csv") as tmp:
+        tmp.write_text("\n".join(lines) + "\n")
+    return len(lines) - 1
+
+
+def read_detections(path: Path | str, frame_rate: float, frames: Iterable[int] | None = None) -> list[Detections]:
     """The detections of ``path``, one :class:`Detections` per frame, sorted by frame.
 
-    A frame's time is ``frame * seconds_per_frame`` (see
-    :data:`pvhdet.tracking.tracker.SECONDS_PER_FRAME_NUMBER`). Frames without detections have
+    A frame's time is ``frame / frame_rate`` seconds (the dataset layout's ``frame_rate``, frame
+    numbers per second). Frames without detections have
     no line in the file, so pass the sequence's ``frames`` for them to appear, empty; the result
     covers those and every frame of the file. The grid columns are checked but not returned.
     """
@@ -47,7 +79,7 @@ def read_detections(path: Path | str, seconds_per_frame: float, frames: Iterable
     result = []
     for frame in sorted(rows):
         table = np.array(rows[frame], dtype=np.float64).reshape(-1, 3)  # N x (x, y, score)
-        result.append(Detections(frame, frame * seconds_per_frame, table[:, :2], table[:, 2]))
+        result.append(Detections(frame, frame / frame_rate, table[:, :2], table[:, 2]))
     return result
 
 

@@ -44,9 +44,23 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 
 import numpy as np
-from trackeval.metrics import CLEAR, HOTA, Identity
 
 from pvhdet.tracking.tracker import TrackPoint
+
+TRACKEVAL_MISSING = (
+    "MOT metrics need TrackEval, an optional dependency: pip install --no-deps 'trackeval>=1.3' tabulate pycocotools "
+    "(--no-deps keeps trackeval's GUI OpenCV, which would replace pvhdet's headless one, out; `make install` does this)"
+)
+
+
+def _trackeval_metrics():
+    """TrackEval's HOTA, CLEAR and Identity classes, or an ImportError saying how to install it."""
+    try:
+        from trackeval.metrics import CLEAR, HOTA, Identity
+    except ImportError as exc:
+        raise ImportError(f"{TRACKEVAL_MISSING} ({exc})") from None
+    return HOTA, CLEAR, Identity
+
 
 FrameTracks = tuple[np.ndarray, np.ndarray]  # ids (N,) integers, xy (N x 2) world metres
 NO_TRACKS: FrameTracks = (np.zeros(0, np.int64), np.zeros((0, 2)))
@@ -76,6 +90,7 @@ def mot_metrics(
     """
     if not threshold_m > 0:
         raise ValueError(f"threshold_m must be > 0, got {threshold_m}")
+    HOTA, CLEAR, Identity = _trackeval_metrics()
     frames = sorted(set(gt) | set(pred) if frames is None else set(frames))
     gt_t = [_checked(gt.get(f, NO_TRACKS), "gt", f) for f in frames]
     pred_t = [_checked(pred.get(f, NO_TRACKS), "pred", f) for f in frames]

@@ -2,8 +2,9 @@
 
 A tracker consumes :class:`Detections`, one frame at a time in increasing time, and emits
 :class:`TrackPoint` records of confirmed tracks. Frames carry their time in seconds: frame
-numbers map to time differently per dataset (``SECONDS_PER_FRAME_NUMBER``) and a sequence may
-skip frames, so the motion model is predicted over the real elapsed time.
+numbers map to time differently per dataset (its layout's ``frame_rate``: Wildtrack numbers
+10 fps video frames and annotates every fifth, MultiviewX annotates every frame at 2 fps) and a
+sequence may skip frames, so the motion model is predicted over the real elapsed time.
 
 :class:`KalmanTracker` is tracking by detection with one constant-velocity Kalman filter per
 track (:mod:`pvhdet.tracking.kalman`) and Hungarian assignment on ground distance.
@@ -19,11 +20,6 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from pvhdet.tracking.kalman import ConstantVelocityKalman
-
-# Seconds between frame numbers n and n + 1 of the public datasets. Wildtrack's annotated frames
-# are numbered 0, 5, 10, ... and are 0.5 s apart; MultiviewX's are numbered 0, 1, 2, ... also
-# 0.5 s apart (both annotate at 2 fps).
-SECONDS_PER_FRAME_NUMBER = {"wildtrack": 0.1, "multiviewx": 0.5}
 
 
 @dataclass(frozen=True)

@@ -3,3 +3,5 @@ _target_: pvhdet.models.encoder.ResNetEncoder
 depth: 18
 pretrained: none   # imagenet | none | /path/to/resnet.pth
 out_channels: 128
+frozen_bn: false   # BatchNorms of the ResNet trunk fixed at their loaded values (the paper recipe: true)
+checkpoint: false  # recompute the trunk in backward: less training memory, one more trunk forward

@@ -1,5 +1,5 @@
-# EarlyBird-style ResNet encoder: layers 1-3, upsample-and-concatenate fusion, stride 4.
-_target_: pvhdet.models.encoder.ResNetEncoder
+# resnet18.yaml with a ResNet-50 trunk.
+defaults:
+  - resnet18
+  - _self_
 depth: 50
-pretrained: none   # imagenet | none | /path/to/resnet.pth
-out_channels: 128

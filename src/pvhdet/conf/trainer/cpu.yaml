@@ -6,10 +6,12 @@ strategy: auto
 devices: 1
 num_nodes: 1
 max_epochs: 10
+max_steps: -1             # > 0: stop after this many optimiser steps (whichever comes first)
 precision: 32-true       # bf16-mixed is about 2x faster on CPUs with AMX
 accumulate_grad_batches: 1
 gradient_clip_val: 10.0
 log_every_n_steps: 10
+enable_progress_bar: true
 deterministic: false
 num_sanity_val_steps: 0
 default_root_dir: ${paths.output_dir}

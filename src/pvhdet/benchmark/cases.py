@@ -1,0 +1,121 @@
+"""The timed cases: what each one builds (outside the timing) and the callable that is timed.
+
+Names: ``lift_naive`` (the simple_bev-style reference), ``lift_ours`` (plan + pull), ``lift_plan``
+(the plan alone), ``lift_ours_cached`` (pull with a fixed rig's plan), ``occupancy_vh`` /
+``occupancy_pvh``; ``forward_*`` (inference with a cached plan) and ``train_*`` (one training
+step) of the detector: ``_baseline`` (no occupancy), ``_pvh`` (PVH + mult_concat) or
+``_pvh_mult_add``, ``_bf16`` (autocast), ``_ckpt`` (encoder activation checkpointing),
+``_compiled`` (torch.compile, compiled in the warm-up call); ``render`` (one synthetic frame).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from itertools import count
+
+import torch
+
+from pvhdet.benchmark.inputs import make_detector, make_inputs
+from pvhdet.geometry import VoxelGrid
+from pvhdet.models.losses import DetectionLoss
+from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull
+from pvhdet.models.plan import build_plan
+from pvhdet.models.reference import naive_lift
+from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, image_size_for, load_rig
+
+
+def render_fn() -> Callable[[], object]:
+    """One synthetic frame (7 views of the Wildtrack rig at image_scale 0.25) per call, in memory."""
+    rig = load_rig("wildtrack")
+    renderer = FrameRenderer(build_scene(rig, 400, 0, texel=ground_texel(0.25)), image_size_for(rig.layout.calibration_size, 0.25))
+    frames = count()
+    return lambda: renderer.render(next(frames) % 400)
+
+
+def case_fn(name: str, scale: str, nz: int, device: str = "cpu") -> Callable[[], object]:
+    """The callable a case times (inputs built here, outside the timing)."""
+    if name == "render":
+        return render_fn()
+    if name.startswith(("forward_", "train_")):
+        return detector_fn(name, scale, nz, device)
+    x = make_inputs(scale, device)
+    voxels = VoxelGrid(x.bev, (0.0, 2.0), nz)
+    xyz = voxels.centres(device=device).reshape(-1, 3)
+    feat_size = tuple(x.feat.shape[-2:])
+    make_plan = lambda: build_plan(xyz, x.pix_T_world, x.depth_sign, x.image, feat_size, voxels.shape)
+    if name == "lift_naive":
+        centres = voxels.centres(device=device)
+        return lambda: naive_lift(x.feat[None], x.pix_T_world, x.depth_sign, centres, x.image)
+    if name == "lift_plan":
+        return make_plan
+    lift = lambda plan: plan.sample(x.feat.permute(0, 2, 3, 1).reshape(-1, x.feat.shape[1]), mean=True)
+    if name == "lift_ours":
+        return lambda: lift(make_plan())
+    plan = make_plan()
+    if name == "lift_ours_cached":
+        return lambda: lift(plan)
+    if name in ("occupancy_vh", "occupancy_pvh"):
+        hull = VisualHull() if name == "occupancy_vh" else ProbabilisticVisualHull()
+        return lambda: hull(x.silhouettes, plan)
+    raise ValueError(f"unknown bench case {name!r}")
+
+
+def detector_fn(name: str, scale: str, nz: int, device: str) -> Callable[[], object]:
+    """The detector's inference (``forward_``, cached plan) or one training step (``train_``,
+    Adam, the plan built each step as augmentation changes the cameras)."""
+    pvh = "_pvh" in name
+    fusion = "mult_add" if "_mult_add" in name else "mult_concat"
+    net = make_detector(
+        scale,
+        nz,
+        occupancy="pvh" if pvh else "none",
+        fusion=fusion if pvh else "none",
+        cache_plans=name.startswith("forward_"),
+        checkpoint_encoder="_ckpt" in name,
+    ).to(device)
+    x = make_inputs(scale, device)
+    autocast = lambda: torch.autocast(device.split(":")[0], dtype=torch.bfloat16, enabled="_bf16" in name)
+    if name.endswith("_compiled"):  # model.compile=true; compilation happens in the warm-up call
+        net = torch.compile(net)
+    if name.startswith("forward_"):
+        net.eval()
+        batch = x.batch()
+
+        def forward():
+            with torch.inference_mode(), autocast():
+                return net(batch)
+
+        return forward
+    batch = x.batch(targets=True)
+    loss_fn = DetectionLoss()
+    opt = torch.optim.Adam(net.parameters(), lr=1e-4)
+
+    def step():
+        with autocast():
+            loss = loss_fn(net(batch), batch)["loss"]
+        loss.backward()
+        opt.step()
+        opt.zero_grad(set_to_none=True)
+
+    return step
+
+
+def lift_agreement(scale: str, nz: int) -> dict:
+    """How far the timed lifts (the ``lift_ours`` and ``lift_naive`` callables themselves) are
+    from the exact one: the naive reference run in float64 (its float32 run places samples with
+    float32 pixel coordinates, ~1e-4 px off at 1280 px, which shows as ~1e-4 differences on
+    random features). Reports the largest |ours (fp32) - exact|, the largest |naive fp32 -
+    exact|, the largest |exact|, and whether ours is allclose(atol=rtol=1e-5) to it (the target)."""
+    x = make_inputs(scale)
+    xyz = VoxelGrid(x.bev, (0.0, 2.0), nz).centres().double()
+    with torch.no_grad():
+        Z, Y, X = nz, *x.bev.shape
+        ours = case_fn("lift_ours", scale, nz)().reshape(Z, Y, X, -1).permute(3, 0, 1, 2)[None].double()
+        naive = case_fn("lift_naive", scale, nz)().double()
+        exact = naive_lift(x.feat[None].double(), x.pix_T_world.double(), x.depth_sign.double(), xyz, x.image)
+    return {
+        "max_abs_difference": float((ours - exact).abs().max()),
+        "naive_fp32_max_abs_difference": float((naive - exact).abs().max()),
+        "max_abs_reference": float(exact.abs().max()),
+        "allclose_1e-5": bool(torch.allclose(ours, exact, atol=1e-5, rtol=1e-5)),
+    }

@@ -1,0 +1,123 @@
+"""Synchronized cameras as streams: one video file or image folder per camera, read in lockstep.
+
+Frames are decoded one at a time (never all in memory) and kept in sync by frame index:
+
+- an image folder holds ``<frame number>.<ext>`` files; a frame number missing in some camera's
+  folder is reported and skipped for every camera (the others are not shifted onto it);
+- a video is read in order; its frame index is its timestamp times its frame rate, so a gap in
+  the timestamps (a dropped frame) is reported and that index skipped for every camera;
+- a camera that ends before the others is reported, and the streams stop there.
+
+Every problem is a warning naming the camera's file; :attr:`SynchronizedStreams.problems` keeps
+them (the caller reports how many frames were skipped).
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from pvhdet.data.formats import IMAGE_EXTENSIONS
+from pvhdet.errors import DatasetError
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class SyncedFrame:
+    """Frame ``index`` of every camera: BGR uint8 H x W x 3 images, in camera order."""
+
+    index: int
+    images: list[np.ndarray]
+
+
+class CameraStream:
+    """One camera's frames as ``(frame index, BGR image)`` in increasing index order."""
+
+    def __init__(self, source: Path | str) -> None:
+        self.source = Path(source)
+        if self.source.is_dir():
+            files = {int(p.stem): p for p in self.source.iterdir() if p.suffix.lower() in IMAGE_EXTENSIONS and re.fullmatch(r"\d+", p.stem)}
+            if not files:
+                raise DatasetError(self.source, "no <frame number>.png|jpg images in this camera folder")
+            self.files = dict(sorted(files.items()))
+            self.fps = None
+        elif self.source.is_file():
+            capture = cv2.VideoCapture(str(self.source))
+            if not capture.isOpened():
+                raise DatasetError(self.source, "OpenCV cannot open this video")
+            self.fps = capture.get(cv2.CAP_PROP_FPS) or None
+            capture.release()
+            self.files = None
+        else:
+            raise DatasetError(self.source, "no such video file or image folder")
+
+    def __iter__(self) -> Iterator[tuple[int, np.ndarray]]:
+        if self.files is not None:
+            for index, path in self.files.items():
+                image = cv2.imread(str(path), cv2.IMREAD_COLOR)
+                if image is None:
+                    raise DatasetError(path, "not a readable image")
+                yield index, image
+            return
+        capture = cv2.VideoCapture(str(self.source))
+        try:
+            expected = 0
+            while True:
+                ok, image = capture.read()
+                if not ok:
+                    return
+                millis = capture.get(cv2.CAP_PROP_POS_MSEC)
+                index = int(round(millis * self.fps / 1000.0)) if self.fps and millis > 0 else expected
+                yield max(index, expected), image
+                expected = max(index, expected) + 1
+        finally:
+            capture.release()
+
+
+@dataclass
+class SynchronizedStreams:
+    """The cameras ``sources`` (one video or image folder each, in the rig's camera order) in
+    lockstep: iterating yields a :class:`SyncedFrame` per frame index every camera has."""
+
+    sources: list[Path]
+    problems: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.streams = [CameraStream(s) for s in self.sources]
+
+    @property
+    def fps(self) -> float | None:
+        """The videos' frame rate (None for image folders)."""
+        return next((s.fps for s in self.streams if s.fps), None)
+
+    def _report(self, message: str) -> None:
+        log.warning(message)
+        self.problems.append(message)
+
+    def __iter__(self) -> Iterator[SyncedFrame]:
+        iterators = [iter(s) for s in self.streams]
+        heads: list[tuple[int, np.ndarray] | None] = [next(it, None) for it in iterators]
+        while True:
+            ended = [s.source for s, h in zip(self.streams, heads) if h is None]
+            if ended:
+                if len(ended) < len(self.streams):
+                    self._report(f"{', '.join(map(str, ended))}: ended while other cameras have frames; stopping")
+                return
+            index = max(h[0] for h in heads)  # the earliest index every camera can still have
+            for c, it in enumerate(iterators):
+                while heads[c] is not None and heads[c][0] < index:
+                    lacking = [str(s.source) for s, h in zip(self.streams, heads) if h is not None and h[0] > heads[c][0]]
+                    self._report(f"frame {heads[c][0]}: no image from {', '.join(lacking)}; skipped for every camera")
+                    heads[c] = next(it, None)
+            if any(h is None for h in heads):
+                continue
+            if all(h[0] == index for h in heads):
+                yield SyncedFrame(index, [h[1] for h in heads])
+                heads = [next(it, None) for it in iterators]
