@@ -1,4 +1,5 @@
-"""Files that are either complete or absent, for every writer of datasets and masks.
+"""Files that are either complete or absent, for every writer of datasets and masks, and the
+lock that keeps a second writer of the same folder out.
 
 A file is written under a temporary name in its own folder, then renamed into place
 (``os.replace`` is atomic within a file system), so a reader or a resumed run never sees half a
@@ -50,3 +51,27 @@ def remove_temporaries(folder: Path, recursive: bool = False) -> None:
         for p in folder.rglob(f".*{TMP_SUFFIX}") if recursive else folder.glob(f".*{TMP_SUFFIX}"):
             if p.is_file():
                 p.unlink(missing_ok=True)
+
+
+@contextmanager
+def exclusive_lock(path: Path | str, wait: bool = True) -> Iterator[bool]:
+    """Hold an exclusive ``flock`` on the file ``path`` for the block (POSIX; elsewhere no lock is
+    taken and the block always gets it). ``wait=False``: do not wait for another holder; the
+    block then gets False and must leave the locked work alone. Yields whether it holds the lock."""
+    try:
+        import fcntl
+    except ImportError:  # Windows: one writer is assumed
+        yield True
+        return
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+        except BlockingIOError:
+            yield False
+            return
+        try:
+            yield True
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)

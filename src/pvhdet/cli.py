@@ -43,6 +43,7 @@ class Command:
     config: str  # primary config in conf/
     target: str  # "module:function" run with the composed config
     help: str
+    positional: str | None = None  # a bare first argument is this key's value (`pvhdet collect <dir>`)
 
 
 COMMANDS: dict[str, Command] = {
@@ -59,6 +60,9 @@ COMMANDS: dict[str, Command] = {
     "data-check": Command("data_check", "pvhdet.commands.data_check:main", "validate a dataset: data=<wildtrack|multiviewx|generic> data.root=<dir>"),
     "silhouettes": Command("silhouettes", "pvhdet.commands.silhouettes:main", "precompute masks: source=<maskrcnn|background|boxes>"),
     "demo": Command("demo", "pvhdet.commands.demo:main", "synthetic data, CPU training of baseline and PVH, table and figures"),
+    "collect": Command(
+        "collect", "pvhdet.commands.collect:main", "a sweep's jobs as tables with seed statistics: pvhdet collect <sweep dir>", positional="dir"
+    ),
     "bench": Command("bench", "pvhdet.commands.bench:main", "speed/memory benchmark: table + JSON"),
 }
 
@@ -121,12 +125,14 @@ def _resolve(target: str) -> Callable[[DictConfig], object]:
 def relaunch_argv(script: str, command: str) -> list[str]:
     """What a process relaunched for this job must run: the subcommand and the job's own overrides
     (a multirun job's sweep values resolved, no ``-m``). In a multirun job Hydra's ``run.dir`` is
-    pointed at the job's folder, which Lightning's DDP launcher gives the processes it starts."""
+    pointed at the job's folder, which Lightning's DDP launcher gives the processes it starts; a
+    ``+sweep=`` override is dropped (its swept values are among the job's overrides already, and
+    its ``hydra.mode: MULTIRUN`` would make the relaunched process a sweep of its own)."""
     hc = HydraConfig.get()
     if hc.mode == RunMode.MULTIRUN:
         with read_write(hc.run):
             hc.run.dir = hc.runtime.output_dir
-    return [script, command, *hc.overrides.task]
+    return [script, command, *(o for o in hc.overrides.task if not o.lstrip("+~").startswith("sweep="))]
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -139,6 +145,8 @@ def main(argv: list[str] | None = None) -> None:
         print(f"pvhdet: unknown subcommand {command!r}\n\n{usage()}", file=sys.stderr)
         sys.exit(2)
     spec = COMMANDS[command]
+    if spec.positional and rest and "=" not in rest[0] and not rest[0].startswith("-"):
+        rest = [f"{spec.positional}={rest[0]}", *rest[1:]]
     script = sys.argv[0]
     try:
         conf = project_conf()

@@ -77,3 +77,17 @@ def test_faint_soft_halo_does_not_widen_the_hull():
     assert torch.equal(VisualHull()(halo, plan), vh_clean)
     torch.testing.assert_close(ProbabilisticVisualHull()(halo, plan), ProbabilisticVisualHull()(clean, plan))
     assert VisualHull(mask_threshold=0.0)(halo, plan).sum() > 1.5 * vh_clean.sum()  # "> 0" keeps the halo
+
+
+def test_min_views_drops_voxels_only_one_camera_sees():
+    """With every silhouette full, the hull is every seen voxel; min_views=2 keeps only those at
+    least two cameras see (the phantom cones of a single view are gone), and PVH follows it."""
+    _, P, sign = rig()
+    plan = FeaturePullingLifter(WIDE, nz=3).plan(P, sign, SIZE, (16, 24))
+    sil = torch.ones(1, 3, 1, *SIZE)
+    count = plan.count.reshape(-1)
+    assert (count == 1).any() and (count >= 2).any()
+    assert torch.equal(VisualHull(blur_sigma=0.0)(sil, plan).reshape(-1), (count >= 1).float())
+    assert torch.equal(VisualHull(blur_sigma=0.0, min_views=2)(sil, plan).reshape(-1), (count >= 2).float())
+    pvh = ProbabilisticVisualHull(blur_sigma=0.0, min_views=2)(sil, plan).reshape(-1)
+    assert pvh[count == 1].max() == 0 and pvh[count >= 2].min() > 0  # < 1 only where bilinear corners leave the image

@@ -25,7 +25,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from pvhdet.commands.build import build_datamodule, load_checkpoint, read_metrics
-from pvhdet.commands.fit import main as fit
+from pvhdet.commands.fit import train_and_test
 from pvhdet.commands.track import annotated_tracks
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.geometry import WorldGrid
@@ -133,7 +133,7 @@ def main(cfg: DictConfig) -> dict:
     else:
         for name, run_cfg in run_cfgs.items():
             start = time.perf_counter()
-            metrics = fit(run_cfg)
+            metrics = train_and_test(run_cfg)
             results[name] = {**{c: float(metrics[c]) for c in COLUMNS[:4]}, "train_s": time.perf_counter() - start}
     for name, run_cfg in run_cfgs.items():
         tracks[name], mot = track_test_split(cfg, Path(run_cfg.paths.output_dir), index)

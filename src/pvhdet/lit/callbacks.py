@@ -7,6 +7,7 @@ import logging
 from pathlib import Path
 
 import lightning as L
+import numpy as np
 
 from pvhdet.metrics import write_frames, write_reference
 from pvhdet.tracking.files import write_detections
@@ -23,6 +24,8 @@ class TestResultFiles(L.Callback):
     - ``frames.txt``: the evaluated frames, so that an empty one is scored as empty;
     - ``detections.csv`` / ``.json``: the predictions with their scores (what ``pvhdet track
       detections=...`` tracks);
+    - ``per_frame.csv``: each frame's TP, FP, FN, ground truth, MODP sum and predictions (what
+      paired, per-frame statistics such as ``pvhdet collect``'s bootstrap intervals need);
     - ``metrics.json``: the scores, the number of frames and the checkpoint file that was tested.
     """
 
@@ -39,6 +42,10 @@ class TestResultFiles(L.Callback):
         write_reference(out / "test.txt", results.frames, [p.double().numpy() for p in results.predictions], grid)
         write_reference(out / "gt.txt", results.frames, [g.double().numpy() for g in results.ground_truth], grid)
         write_frames(out / "frames.txt", results.frames)
+        header = "frame,tp,fp,fn,n_gt,modp_sum,n_pred"
+        np.savetxt(
+            out / "per_frame.csv", results.per_frame, fmt=["%d", "%d", "%d", "%d", "%d", "%.6f", "%d"], delimiter=",", header=header, comments=""
+        )
         write_detections(out, results.frames, [p.double().numpy() for p in results.predictions], [c.numpy() for c in results.confidences], grid)
         checkpoint = Path(trainer.ckpt_path).name if trainer.ckpt_path else None
         (out / "metrics.json").write_text(json.dumps({**results.metrics, "frames": len(results.frames), "checkpoint": checkpoint}, indent=2))

@@ -19,6 +19,7 @@ from typing import Any
 
 import hydra
 import lightning as L
+import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
@@ -56,6 +57,7 @@ class TestResults:
     predictions: list[torch.Tensor]
     confidences: list[torch.Tensor]
     ground_truth: list[torch.Tensor]
+    per_frame: np.ndarray  # F x 7: the metric's rows (frame, TP, FP, FN, N_gt, sum(1 - d/t), N_pred)
 
 
 def warn_if_undefined(scores: dict[str, float], split: str) -> None:
@@ -159,10 +161,12 @@ class PVHLitModule(L.LightningModule):
         scores = {k: float(v) for k, v in self.test_moda.compute().items()}
         warn_if_undefined(scores, "test")
         self.log_dict({f"test/{k}": scores[k] for k in ("moda", "modp", "precision", "recall")}, sync_dist=True)
+        per_frame = self.test_moda.frame_rows()
         self.test_moda.reset()
         rows = self._gather_rows(self._test_rows)
         self._test_rows = []
-        self.test_results = TestResults(scores, *(list(column) for column in zip(*rows))) if rows else TestResults(scores, [], [], [], [])
+        columns = [list(column) for column in zip(*rows)] if rows else [[], [], [], []]
+        self.test_results = TestResults(scores, *columns, per_frame=per_frame)
 
     def _gather_rows(self, rows: list) -> list:
         """All processes' (frame, ...) rows, each frame once (distributed samplers repeat frames)."""

@@ -165,20 +165,26 @@ class MODA(Metric):
 
     def compute(self) -> dict[str, Tensor]:
         """Totals over the counted frames and the four percentages (see the class docstring)."""
-        rows = self.frame_rows()
-        tp, fp, fn, n_gt = (int(round(rows[:, c].sum())) for c in (TP, FP, FN, N_GT))
-        dist_ratio = float(rows[:, DIST_RATIO].sum())
-        scores = {
-            "moda": 100.0 * (1.0 - (fp + fn) / n_gt) if n_gt else math.nan,
-            "modp": 100.0 * dist_ratio / tp if tp else 0.0,
-            "precision": 100.0 * tp / (tp + fp) if tp + fp else 0.0,
-            "recall": 100.0 * tp / n_gt if n_gt else math.nan,
-        }
-        if self.compat is not None:
-            scores = {name: value if value > 0 else 0.0 for name, value in scores.items()}
-        counts = {"tp": tp, "fp": fp, "fn": fn, "n_gt": n_gt}
+        scores, counts = scores_of_rows(self.frame_rows(), clip=self.compat is not None)
         out = {name: torch.tensor(value, dtype=torch.float32) for name, value in scores.items()}
         return out | {name: torch.tensor(value, dtype=torch.int64) for name, value in counts.items()}
+
+
+def scores_of_rows(rows: np.ndarray, clip: bool = False) -> tuple[dict[str, float], dict[str, int]]:
+    """MODA, MODP, precision, recall (percent) and the TP/FP/FN/N_gt totals of per-frame rows
+    (F x 7, the columns of :data:`FRAME` .. :data:`N_PRED`); ``clip``: the reference tools'
+    ``x if x > 0 else 0``. Undefined values as in :class:`MODA`."""
+    tp, fp, fn, n_gt = (int(round(rows[:, c].sum())) for c in (TP, FP, FN, N_GT))
+    dist_ratio = float(rows[:, DIST_RATIO].sum())
+    scores = {
+        "moda": 100.0 * (1.0 - (fp + fn) / n_gt) if n_gt else math.nan,
+        "modp": 100.0 * dist_ratio / tp if tp else 0.0,
+        "precision": 100.0 * tp / (tp + fp) if tp + fp else 0.0,
+        "recall": 100.0 * tp / n_gt if n_gt else math.nan,
+    }
+    if clip:
+        scores = {name: value if value > 0 else 0.0 for name, value in scores.items()}
+    return scores, {"tp": tp, "fp": fp, "fn": fn, "n_gt": n_gt}
 
 
 def _unique_frames(rows: np.ndarray) -> np.ndarray:

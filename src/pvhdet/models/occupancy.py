@@ -7,7 +7,7 @@ lifter's :class:`~pvhdet.models.lifter.SamplingPlan`, so a voxel's per-view silh
 ``F_i^o`` comes from exactly the pixel its features come from. With ``N_v`` the number of valid
 views of a voxel:
 
-    VH  = 1 if #{i valid : F_i^o > 0} == N_v and N_v > 0, else 0
+    VH  = 1 if #{i valid : F_i^o > 0} == N_v and N_v >= min_views (1: the paper), else 0
     PVH = prod_{i valid} F_i^o  where VH == 1, else 0
 
 Binarising first is what makes VH the intersection of the silhouette cones (up to the
@@ -45,11 +45,12 @@ def per_view_samples(silhouettes: torch.Tensor, plan: SamplingPlan, blur_sigma: 
     return plan.sample(table, mean=False)[:, 0]
 
 
-def hull_and_product(samples: torch.Tensor, plan: SamplingPlan) -> tuple[torch.Tensor, torch.Tensor]:
-    """(visual hull, product of samples) per voxel, both B*N, from the E per-pair samples."""
+def hull_and_product(samples: torch.Tensor, plan: SamplingPlan, min_views: int = 1) -> tuple[torch.Tensor, torch.Tensor]:
+    """(visual hull, product of samples) per voxel, both B*N, from the E per-pair samples. The
+    hull needs at least ``min_views`` valid views (1: the paper's rule)."""
     total = plan.count.numel()
     positive = torch.zeros(total, dtype=torch.long, device=samples.device).index_add_(0, plan.voxel, (samples > 0).long())
-    hull = (positive == plan.count) & (plan.count > 0)
+    hull = (positive == plan.count) & (plan.count >= min_views)
     product = torch.ones(total, dtype=samples.dtype, device=samples.device).scatter_reduce_(0, plan.voxel, samples, reduce="prod")
     return hull, product
 
@@ -65,14 +66,21 @@ class NoOccupancy(Occupancy):
 
 
 class SilhouetteHull(Occupancy):
-    """The hulls' common part: binarised, blurred silhouette samples per valid (voxel, view) pair."""
+    """The hulls' common part: binarised, blurred silhouette samples per valid (voxel, view) pair.
 
-    def __init__(self, blur_sigma: float = 1.0, mask_threshold: float = 0.5) -> None:
+    ``min_views``: a voxel is in the hull only where at least that many valid views see it.
+    The paper's rule is 1; 2 removes the phantom volumes a single camera's silhouette cone leaves
+    where no other camera sees (at the edges of the area)."""
+
+    def __init__(self, blur_sigma: float = 1.0, mask_threshold: float = 0.5, min_views: int = 1) -> None:
         super().__init__()
         if not 0.0 <= mask_threshold < 1.0:
             raise ValueError(f"mask_threshold must be in [0, 1), got {mask_threshold}")
+        if min_views < 1:
+            raise ValueError(f"min_views must be >= 1, got {min_views}")
         self.blur_sigma = blur_sigma
         self.mask_threshold = mask_threshold
+        self.min_views = min_views
 
     def samples(self, silhouettes: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
         """The binarised, blurred silhouette value of every valid (voxel, view) pair: E."""
@@ -88,7 +96,7 @@ class VisualHull(SilhouetteHull):
 
     @torch.no_grad()
     def forward(self, silhouettes: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
-        hull, _ = hull_and_product(self.samples(silhouettes, plan), plan)
+        hull, _ = hull_and_product(self.samples(silhouettes, plan), plan, self.min_views)
         return self._volume(hull.float(), plan)
 
 
@@ -97,5 +105,5 @@ class ProbabilisticVisualHull(SilhouetteHull):
 
     @torch.no_grad()
     def forward(self, silhouettes: torch.Tensor, plan: SamplingPlan) -> torch.Tensor:
-        hull, product = hull_and_product(self.samples(silhouettes, plan), plan)
+        hull, product = hull_and_product(self.samples(silhouettes, plan), plan, self.min_views)
         return self._volume(torch.where(hull, product, torch.zeros_like(product)), plan)

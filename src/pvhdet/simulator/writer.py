@@ -34,7 +34,7 @@ from pathlib import Path
 import cv2
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from pvhdet.atomic import TMP_SUFFIX, atomic_path, remove_temporaries, write_bytes_atomic
+from pvhdet.atomic import TMP_SUFFIX, atomic_path, exclusive_lock, remove_temporaries, write_bytes_atomic
 from pvhdet.data.formats import Layout, write_annotation, write_camera
 from pvhdet.data.masks import silhouette_path, write_manifest, write_mask_atomic
 from pvhdet.errors import DatasetError
@@ -123,25 +123,6 @@ def is_complete(out: Path, params: dict) -> bool:
     """Whether ``out`` holds every frame of a dataset written with ``params``."""
     done = out / DONE
     return done.is_file() and done.read_bytes() == _params_bytes(params)
-
-
-@contextmanager
-def _exclusive(out: Path):
-    """One writer per dataset folder: an exclusive ``flock`` on ``.<name>.lock`` beside ``out``
-    (POSIX; elsewhere no lock). A second writer waits here, then finds the frames complete."""
-    try:
-        import fcntl
-    except ImportError:  # Windows: one writer is assumed
-        yield
-        return
-    lock = out.parent / f".{out.name}.lock"
-    lock.parent.mkdir(parents=True, exist_ok=True)
-    with open(lock, "a") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
 
 
 def _remove_owned(out: Path) -> None:
@@ -308,7 +289,7 @@ def synthesize(
         raise ValueError(f"workers must be a positive integer, got {workers!r}")
     the_rig, params = _rig_and_params(rig, frames, image_scale, seed, num_people, ring_cameras)
     out = Path(out)
-    with _exclusive(out):
+    with exclusive_lock(out.parent / f".{out.name}.lock"):  # a second writer waits, then finds the frames complete
         _write_dataset(the_rig, out, params, overwrite, workers, progress)
     return out
 

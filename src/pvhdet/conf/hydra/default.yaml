@@ -1,5 +1,5 @@
 # Run folders: outputs/<subcommand>/<date_time>; multirun jobs: multirun/<subcommand>/<date_time>/<job number>
-# (each job's .hydra/overrides.yaml and config.yaml say what it ran; experiments/collect.py reads them).
+# (each job's .hydra/overrides.yaml and config.yaml say what it ran; `pvhdet collect` reads .hydra/hydra.yaml).
 run:
   dir: outputs/${task_name}/${now:%Y-%m-%d_%H-%M-%S}
 sweep:

@@ -3,3 +3,4 @@
 _target_: pvhdet.models.occupancy.VisualHull
 mask_threshold: 0.5   # silhouettes are binarised (> 0.5, Mask R-CNN's rule) before anything else
 blur_sigma: 1.0       # then a Gaussian blur (input pixels) against aliasing, then the downsampling
+min_views: 1          # a voxel needs at least this many valid views to be in the hull (1: the paper)
