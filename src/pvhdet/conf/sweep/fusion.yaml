@@ -12,7 +12,7 @@ hydra:
   job:
     config:
       override_dirname:
-        exclude_keys: [sweep, paths.data_dir]
+        exclude_keys: [sweep, paths.data_dir, data.num_workers, trainer.enable_progress_bar, callbacks.progress]  # not results
   sweeper:
     params:
       occupancy: pvh

@@ -13,7 +13,7 @@ hydra:
   job:
     config:
       override_dirname:
-        exclude_keys: [sweep, paths.data_dir]
+        exclude_keys: [sweep, paths.data_dir, data.num_workers, trainer.enable_progress_bar, callbacks.progress]  # not results
   sweeper:
     params:
       fusion: mult_concat
