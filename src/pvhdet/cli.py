@@ -63,6 +63,10 @@ COMMANDS: dict[str, Command] = {
     "collect": Command(
         "collect", "pvhdet.commands.collect:main", "a sweep's jobs as tables with seed statistics: pvhdet collect <sweep dir>", positional="dir"
     ),
+    "video": Command(
+        "video", "pvhdet.commands.video:main", "a model on your rig's videos: ckpt_path=<file> rig=<dir> videos=<dir> -> detections, tracks, bev.mp4"
+    ),
+    "export": Command("export", "pvhdet.commands.export:main", "a deployable model for one rig: ckpt_path=<file> [format=onnx|torch] [rig=<dir>]"),
     "bench": Command("bench", "pvhdet.commands.bench:main", "speed/memory benchmark: table + JSON"),
 }
 

@@ -5,18 +5,22 @@ Names: ``lift_naive`` (the simple_bev-style reference), ``lift_ours`` (plan + pu
 ``occupancy_pvh``; ``forward_*`` (inference with a cached plan) and ``train_*`` (one training
 step) of the detector: ``_baseline`` (no occupancy), ``_pvh`` (PVH + mult_concat) or
 ``_pvh_mult_add``, ``_bf16`` (autocast), ``_ckpt`` (encoder activation checkpointing),
-``_compiled`` (torch.compile, compiled in the warm-up call); ``render`` (one synthetic frame).
+``_compiled`` (torch.compile, compiled in the warm-up call), ``_onnx`` (exported, run by
+onnxruntime; needs the ``export`` extra); ``render`` (one synthetic frame).
 """
 
 from __future__ import annotations
 
+import tempfile
 from collections.abc import Callable
 from itertools import count
+from pathlib import Path
 
 import torch
 
 from pvhdet.benchmark.inputs import make_detector, make_inputs
 from pvhdet.geometry import VoxelGrid
+from pvhdet.models.fixed_rig import FixedRigDetector, export_model, load_exported
 from pvhdet.models.losses import DetectionLoss
 from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull
 from pvhdet.models.plan import build_plan
@@ -77,6 +81,8 @@ def detector_fn(name: str, scale: str, nz: int, device: str) -> Callable[[], obj
     autocast = lambda: torch.autocast(device.split(":")[0], dtype=torch.bfloat16, enabled="_bf16" in name)
     if name.endswith("_compiled"):  # model.compile=true; compilation happens in the warm-up call
         net = torch.compile(net)
+    if name.endswith("_onnx"):
+        return exported_fn(net, x)
     if name.startswith("forward_"):
         net.eval()
         batch = x.batch()
@@ -98,6 +104,18 @@ def detector_fn(name: str, scale: str, nz: int, device: str) -> Callable[[], obj
         opt.zero_grad(set_to_none=True)
 
     return step
+
+
+def exported_fn(net, x) -> Callable[[], object]:
+    """The detector fixed to the rig, exported to ONNX (as ``pvhdet export`` does, outside the
+    timing) and run by onnxruntime on the CPU, fp32."""
+    H, W = x.image
+    content = torch.tensor([-0.5, -0.5, W - 0.5, H - 0.5]).expand(x.K.shape[1], 4)
+    detector = FixedRigDetector(net.cpu(), x.K[0].cpu(), x.cam_T_world[0].cpu(), x.depth_sign[0].cpu(), content, x.image)
+    path = Path(tempfile.mkdtemp(prefix="pvhdet_bench_")) / "detector.onnx"
+    run = load_exported(export_model(detector, path, "onnx"), threads=torch.get_num_threads())
+    images, silhouettes = x.images[0].cpu().numpy(), x.silhouettes[0].cpu().numpy()
+    return lambda: run(images, silhouettes)
 
 
 def lift_agreement(scale: str, nz: int) -> dict:

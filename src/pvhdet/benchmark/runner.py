@@ -25,6 +25,7 @@ RATIOS = [  # (case, reference, what the ratio means; lift ratios are reference 
     ("train_pvh_bf16", "train_pvh", "bf16 / fp32 training step time"),
     ("train_pvh_bf16_ckpt", "train_pvh_bf16", "encoder checkpointing / plain training step"),
     ("forward_pvh_compiled", "forward_pvh", "torch.compile / eager forward time"),
+    ("forward_pvh_onnx", "forward_pvh", "ONNX Runtime (pvhdet export) / eager forward time"),
 ]
 
 

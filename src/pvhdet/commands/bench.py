@@ -23,7 +23,7 @@ from pvhdet.errors import ConfigError
 
 CPU_CASES = [
     "lift_naive", "lift_plan", "lift_ours", "lift_ours_cached", "occupancy_vh", "occupancy_pvh",
-    "forward_baseline", "forward_pvh", "forward_pvh_bf16", "train_baseline", "train_pvh", "train_pvh_bf16", "render",
+    "forward_baseline", "forward_pvh", "forward_pvh_bf16", "forward_pvh_onnx", "train_baseline", "train_pvh", "train_pvh_bf16", "render",
 ]  # fmt: skip
 GPU_CASES = ["forward_pvh", "forward_pvh_bf16", "train_pvh_bf16", "train_pvh_bf16_ckpt"]
 

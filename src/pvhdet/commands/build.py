@@ -1,5 +1,5 @@
 """How a command turns its composed config into parts: the DataModule (its data prepared), the
-LightningModule, the Trainer, and checkpoints to resume or evaluate.
+LightningModule, the Trainer, checkpoints to resume or evaluate, and a checkpoint fixed to a rig.
 
 Checkpoint paths: ``ckpt_path=last`` resumes the newest of the run folder's ``checkpoints/last.ckpt``
 and ``last-step.ckpt`` (give ``hydra.run.dir`` of the interrupted run), any other value is a file.
@@ -15,12 +15,17 @@ from pathlib import Path
 
 import hydra
 import lightning as L
+import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
+from pvhdet.data.augment import identity_transform
 from pvhdet.data.datamodule import MultiviewDataModule
+from pvhdet.data.dataset import network_view, stack_views
 from pvhdet.errors import CheckpointError, ConfigError, PvhdetError, one_line
+from pvhdet.geometry import Camera
 from pvhdet.lit.module import PVHLitModule
+from pvhdet.models.fixed_rig import FixedRigDetector
 
 log = logging.getLogger(__name__)
 
@@ -135,3 +140,15 @@ def load_module(cfg: DictConfig) -> tuple[PVHLitModule, MultiviewDataModule, str
         raise ConfigError(f"the data's BEV grid {dm.bev_grid} differs from the checkpoint's {module.bev}")
     dm.serve(module.net)
     return module, dm, ckpt
+
+
+def rig_detector(module: PVHLitModule, cameras: list[Camera]) -> tuple[FixedRigDetector, dict[str, torch.Tensor]]:
+    """The checkpoint's network fixed to ``cameras`` (a rig's, at their calibration size) at its
+    training input size, in eval mode, and the view entries of a batch of that rig (``K``,
+    ``cam_T_world``, ``depth_sign``, ``content``: what its plan was built from)."""
+    input_size = tuple(module.hparams.data["input_size"])
+    tf = identity_transform(input_size)
+    views = stack_views([network_view(np.zeros((*c.image_size, 3), np.uint8), c, tf) for c in cameras])
+    views.pop("images")
+    detector = FixedRigDetector(module.net, views["K"], views["cam_T_world"], views["depth_sign"], views["content"], input_size)
+    return detector.eval(), views

@@ -33,7 +33,34 @@ from pvhdet.data.formats import DatasetIndex
 from pvhdet.data.masks import read_mask, silhouette_path
 from pvhdet.data.targets import encode_bev_targets, encode_image_targets
 from pvhdet.errors import DatasetError
-from pvhdet.geometry import WorldGrid
+from pvhdet.geometry import Camera, WorldGrid
+
+
+@dataclass(frozen=True)
+class NetworkView:
+    """One view as the network sees it: the RGB uint8 H x W x 3 input image, its camera and the
+    pixel-edge box ``(u0, v0, u1, v1)`` of its real image content (see ``ViewTransform.content_box``)."""
+
+    image: np.ndarray
+    camera: Camera
+    content: tuple[float, float, float, float]
+
+
+def network_view(image: np.ndarray, camera: Camera, tf: ViewTransform) -> NetworkView:
+    """A stored BGR uint8 image of ``camera`` (any size of its aspect) through ``tf``."""
+    return NetworkView(tf.apply_image(cv2.cvtColor(image, cv2.COLOR_BGR2RGB)), tf.apply_camera(camera), tf.content_box())
+
+
+def stack_views(views: list[NetworkView]) -> dict[str, torch.Tensor]:
+    """``images`` V x 3 x H x W in [0, 1], ``K``, ``cam_T_world``, ``depth_sign``, ``content``: the
+    view entries of a sample (module docstring)."""
+    return {
+        "images": torch.from_numpy(np.stack([v.image for v in views])).permute(0, 3, 1, 2).float().div_(255.0),
+        "K": torch.tensor(np.stack([v.camera.K for v in views]), dtype=torch.float32),
+        "cam_T_world": torch.tensor(np.stack([v.camera.cam_T_world for v in views]), dtype=torch.float32),
+        "depth_sign": torch.tensor([v.camera.depth_sign for v in views], dtype=torch.float32),
+        "content": torch.tensor([v.content for v in views], dtype=torch.float32),
+    }
 
 
 @dataclass(frozen=True)
@@ -99,7 +126,7 @@ class MultiviewFrames(Dataset):
         ann = index.annotation(frame)
         calib_size = index.layout.calibration_size
         shift = self.augmentation.sample_shift(rng) if self.augmentation else NO_SHIFT
-        images, Ks, exts, signs, contents, sils, centers, feet = [], [], [], [], [], [], [], []
+        views, sils, centers, feet = [], [], [], []
         for v, path in enumerate(index.image_paths[frame]):
             image = cv2.imread(str(path), cv2.IMREAD_COLOR)
             if image is None:
@@ -109,12 +136,7 @@ class MultiviewFrames(Dataset):
                     path, f"image size {image.shape[1]}x{image.shape[0]} differs from the dataset's {index.image_size[1]}x{index.image_size[0]}"
                 )
             tf = self.augmentation.sample(self.input_size, rng) if self.augmentation else identity_transform(self.input_size)
-            images.append(tf.apply_image(cv2.cvtColor(image, cv2.COLOR_BGR2RGB)))
-            cam = tf.apply_camera(shift.apply_camera(index.cameras[v]))
-            Ks.append(cam.K)
-            contents.append(tf.content_box())
-            exts.append(cam.cam_T_world)
-            signs.append(cam.depth_sign)
+            views.append(network_view(image, shift.apply_camera(index.cameras[v]), tf))
             boxes = tf.apply_boxes(ann.boxes[:, v], calib_size)  # N x 4 network pixels, NaN = not visible
             img_t = encode_image_targets(boxes, self.input_size, spec.image_stride, spec.image_sigma)
             centers.append(img_t["img_center_heatmap"])
@@ -122,11 +144,7 @@ class MultiviewFrames(Dataset):
             if self.silhouette_source is not None:
                 sils.append(self._silhouette(v, frame, image.shape[:2], tf, ann.boxes[:, v], rng))
         sample = {
-            "images": torch.from_numpy(np.stack(images)).permute(0, 3, 1, 2).float().div_(255.0),
-            "K": torch.tensor(np.stack(Ks), dtype=torch.float32),
-            "cam_T_world": torch.tensor(np.stack(exts), dtype=torch.float32),
-            "depth_sign": torch.tensor(signs, dtype=torch.float32),
-            "content": torch.tensor(contents, dtype=torch.float32),
+            **stack_views(views),
             "img_center_heatmap": torch.stack(centers),
             "img_foot_heatmap": torch.stack(feet),
             "frame": torch.tensor(frame, dtype=torch.int64),

@@ -521,3 +521,16 @@ def load_index(root: Path | str, layout: Layout, num_views: int | None = None, c
         image_size=image_size,
         problems=problems,
     )
+
+
+def read_rig(root: Path | str, fmt: str = "auto") -> tuple[Layout, list[Camera]]:
+    """The layout and cameras of a calibrated rig at ``root`` (``dataset.yaml`` + ``calibrations/``,
+    no annotations or images needed: a deployed rig). Its depth sign must be given (1 or -1):
+    without annotations there is nothing to infer it from."""
+    root = Path(root)
+    if not root.is_dir():
+        raise DatasetError(root, "rig folder does not exist")
+    layout = resolve_layout(root, fmt)
+    if layout.depth_sign is None:
+        raise DatasetError(root / "dataset.yaml", "depth_sign is 'auto', which needs annotations; give 1 or -1 for a rig (see README)")
+    return layout, [read_camera(root, layout, v) for v in range(layout.num_views)]

@@ -48,11 +48,13 @@ class CameraStream:
                 raise DatasetError(self.source, "no <frame number>.png|jpg images in this camera folder")
             self.files = dict(sorted(files.items()))
             self.fps = None
+            self.frame_count = None  # numbered files: a gap is seen by number, not by length
         elif self.source.is_file():
             capture = cv2.VideoCapture(str(self.source))
             if not capture.isOpened():
                 raise DatasetError(self.source, "OpenCV cannot open this video")
             self.fps = capture.get(cv2.CAP_PROP_FPS) or None
+            self.frame_count = int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) or None
             capture.release()
             self.files = None
         else:
@@ -91,6 +93,17 @@ class SynchronizedStreams:
 
     def __post_init__(self) -> None:
         self.streams = [CameraStream(s) for s in self.sources]
+        counts = {s.source: s.frame_count for s in self.streams if s.frame_count is not None}
+        if len(set(counts.values())) > 1:  # a constant-rate file that lost a frame is only shorter
+            longest = max(counts.values())
+            short = ", ".join(f"{p} has {n}" for p, n in counts.items() if n < longest)
+            self._report(f"cameras differ in length: {short} of {longest} frames (a dropped frame shifts every later one)")
+
+    @property
+    def length(self) -> int | None:
+        """Frames of the shortest camera (a video's header count; None when one is unknown)."""
+        lengths = [len(s.files) if s.files is not None else s.frame_count for s in self.streams]
+        return None if None in lengths else min(lengths)
 
     @property
     def fps(self) -> float | None:
@@ -121,3 +134,27 @@ class SynchronizedStreams:
             if all(h[0] == index for h in heads):
                 yield SyncedFrame(index, [h[1] for h in heads])
                 heads = [next(it, None) for it in iterators]
+
+
+VIDEO_EXTENSIONS = (".mp4", ".avi", ".mov", ".mkv", ".m4v")
+
+
+def camera_sources(videos: str | Path | list, image_dirs: tuple[str, ...], camera_names: tuple[str, ...]) -> list[Path]:
+    """One source per camera, in rig order: ``videos`` is that list already, or a folder holding
+    per camera an image folder or a video named like its image folder (``C1``) or its camera
+    (``CVLab1``): ``C1/``, ``C1.mp4``, ``CVLab1.mp4``, ..."""
+    if isinstance(videos, (list, tuple)):
+        if len(videos) != len(image_dirs):
+            raise DatasetError(str(videos), f"camera count mismatch: {len(videos)} videos for a rig of {len(image_dirs)} cameras")
+        return [Path(v) for v in videos]
+    folder = Path(videos)
+    if not folder.is_dir():
+        raise DatasetError(folder, "videos= must be a list of files/folders (one per camera) or a folder of them")
+    sources = []
+    for d, name in zip(image_dirs, camera_names):
+        found = [folder / d] if (folder / d).is_dir() else [folder / f"{stem}{ext}" for stem in (d, name) for ext in VIDEO_EXTENSIONS]
+        found = [p for p in found if p.exists()]
+        if not found:
+            raise DatasetError(folder, f"no video or image folder for camera {name}: expected {d}/, {d}.mp4 or {name}.mp4")
+        sources.append(found[0])
+    return sources

@@ -21,6 +21,7 @@ from pvhdet.models.bev import ZCompressor
 from pvhdet.models.heads import DetectionHeads
 from pvhdet.models.occupancy import NoOccupancy
 from pvhdet.models.parts import Decoder, Encoder, Fusion, Lifter, Occupancy
+from pvhdet.models.plan import SamplingPlan
 
 
 def _check_role(part: object, role: type, name: str) -> None:
@@ -75,19 +76,27 @@ class MultiviewDetector(nn.Module):
 
     def forward(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         images = batch["images"]  # B x V x 3 x H x W
-        _B, _V, _, H, W = images.shape
         if self.needs_silhouettes and "silhouettes" not in batch:
             raise ValueError("occupancy needs silhouettes but the batch has none; set data.silhouettes=<source>")
         # record_function: the stages as torch.profiler shows them (no cost when it is off)
         with record_function("encoder"):
             feat = self.encoder(images.flatten(0, 1))  # B*V x C x h x w
         with record_function("plan"):
-            pix_T_world = stack_projections(batch["K"], batch["cam_T_world"])  # B x V x 3 x 4
-            plan = self.lifter.plan(pix_T_world, batch["depth_sign"], (H, W), tuple(feat.shape[-2:]), batch.get("content"))
+            plan = self.plan(batch, tuple(feat.shape[-2:]))
+        return self.forward_planned(feat, batch.get("silhouettes"), plan)
+
+    def plan(self, batch: dict[str, torch.Tensor], feat_size: tuple[int, int]) -> SamplingPlan:
+        """The lifter's sampling plan of the batch's cameras for features of ``feat_size``."""
+        pix_T_world = stack_projections(batch["K"], batch["cam_T_world"])  # B x V x 3 x 4
+        return self.lifter.plan(pix_T_world, batch["depth_sign"], tuple(batch["images"].shape[-2:]), feat_size, batch.get("content"))
+
+    def forward_planned(self, feat: torch.Tensor, silhouettes: torch.Tensor | None, plan: SamplingPlan) -> dict[str, torch.Tensor]:
+        """Everything after the encoder: ``feat`` B*V x C x h x w, ``silhouettes`` B x V x 1 x H x W
+        (or None without an occupancy volume) and the batch's plan -> the outputs of :meth:`forward`."""
         with record_function("lift"):
             volume = self.lifter(feat, plan)  # B x C x Z x Y x X
         with record_function("occupancy"):
-            occupancy = self.occupancy(batch.get("silhouettes"), plan)  # B x 1 x Z x Y x X | None
+            occupancy = self.occupancy(silhouettes, plan)  # B x 1 x Z x Y x X | None
         with record_function("fusion_bev"):
             bev = self.bev(self.fusion(volume, occupancy))  # B x Cb x Y x X
         with record_function("decoder"):

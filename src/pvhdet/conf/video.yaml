@@ -1,0 +1,22 @@
+# `pvhdet video ckpt_path=<file.ckpt> rig=<dir> videos=<dir>|[<C1.mp4>, ...]`: detections, tracks
+# and a BEV video of a trained model on a calibrated rig's synchronized cameras (README "Run it on
+# your own cameras"). Writes into the run folder, or `out=<dir>`.
+defaults:
+  - _self_
+  - paths: default
+  - tracker: kalman
+  - hydra: default
+task_name: video
+ckpt_path: null
+rig: null             # folder with dataset.yaml (depth_sign 1 or -1) and calibrations/
+rig_format: auto      # the rig's layout: auto | generic | wildtrack | multiviewx
+videos: null          # a folder with C1.mp4 ... (or C1/ image folders, or <camera name>.mp4), or a list
+frame_rate: null      # frames per second; null: the videos' own (image folders: dataset.yaml's frame_rate)
+max_frames: null      # stop after this many frames
+silhouettes: background  # the PVH's masks: background (online, below), or a source stored in the rig folder
+background:           # the online subtractor of the PVH's silhouettes (OnlineBackgroundSubtractor options)
+  max_width: 480      # it runs at most this many pixels wide
+bev_video: true       # write bev.mp4
+views: true           # and tile the camera views beside the map
+progress: true
+out: null
