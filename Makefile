@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 $(BIN)/pvhdet: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q "torch==2.14.1" "torchvision==0.29.1"
-	$(BIN)/pip install -q -e ".[dev]"
+	$(BIN)/pip install -q -e ".[dev,export]"
 	$(BIN)/pip install -q --no-deps "trackeval>=1.3" "tabulate>=0.9" "pycocotools>=2.0.7"  # MOT metrics, without GUI OpenCV
 	touch $@
 

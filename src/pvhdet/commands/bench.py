@@ -8,6 +8,7 @@ stdout and JSON (``out=...``, default ``benchmarks/results/<host>.json``).
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import platform
 from pathlib import Path
@@ -38,6 +39,9 @@ def main(cfg: DictConfig) -> dict:
         raise ConfigError("bench device=cuda but no CUDA device is available")
     torch.set_num_threads(cfg.threads)
     cases = choose(cfg.cases, CPU_CASES, GPU_CASES, device)
+    if importlib.util.find_spec("onnxruntime") is None and any(c.endswith("_onnx") for c in cases):
+        print("onnxruntime is not installed (pip install -e '.[export]'): the _onnx cases are left out")
+        cases = [c for c in cases if not c.endswith("_onnx")]
     scales = choose(cfg.scales, ["cpu", "paper"], ["paper"], device)
     rows = []
     jobs = [(name, scale, nz) for scale in scales for nz in cfg.nz for name in cases if name != "render"]

@@ -147,7 +147,9 @@ def main(cfg: DictConfig) -> dict:
     for row in rows:
         table.add_row(*row)
     Console().print(table)
-    (out / "results.md").write_text(markdown_table(rows) + "\n")
+    note = f"One seed (seed={cfg.seed}). {cfg.seed_note}"
+    Console().print(note)
+    (out / "results.md").write_text(markdown_table(rows) + "\n\n" + note + "\n")
     (out / "results.json").write_text(json.dumps({"profile": cfg.profile.name, "results": results}, indent=2))
     figures = [*draw_figures(cfg, run_cfgs, out), out / "figures" / "test_trajectories.png"]
     Console().print(f"results and {len(figures)} figures in {out}")
