@@ -7,6 +7,8 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from pvhdet.viz.save import save_figure
+
 
 def ablation_figure(rows: Sequence[dict], path: Path, title: str) -> None:
     """``rows``: dicts with ``label``, ``moda``, ``moda_std``, ``seeds`` and ``paper`` (a dict with
@@ -24,5 +26,4 @@ def ablation_figure(rows: Sequence[dict], path: Path, title: str) -> None:
     ax.set_title(title, fontsize=9)
     ax.grid(axis="y", alpha=0.3)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)

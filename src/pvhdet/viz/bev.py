@@ -15,6 +15,7 @@ from matplotlib.figure import Figure
 
 from pvhdet.data.targets import encode_bev_targets
 from pvhdet.geometry import WorldGrid
+from pvhdet.viz.save import save_figure
 
 
 def ground_truth_map(xy: np.ndarray, bev: WorldGrid, sigma_cells: float = 1.0) -> np.ndarray:
@@ -60,9 +61,4 @@ def comparison_figure(
         show_map(axes[r, 2], gt, bev, f"ground truth ({len(gt_xy)})", vmax=1.0)
         if len(gt_xy):
             axes[r, 1].scatter(gt_xy[:, 0], gt_xy[:, 1], s=14, facecolors="none", edgecolors="tab:green", linewidths=0.8)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path, title)

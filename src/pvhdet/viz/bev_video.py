@@ -1,5 +1,5 @@
-"""An mp4 of the ground plane: the BEV occupancy heatmap per frame with the detections (white
-rings) and confirmed tracks (a colour per id, its id and its last positions), optionally beside
+"""An mp4 of the ground plane: the BEV occupancy heatmap per frame (world x right, y up, as the
+figures of :mod:`pvhdet.viz.bev`) with the detections (white rings) and confirmed tracks (a colour per id, its id and its last positions), optionally beside
 the camera views with the same points projected onto their ground. Drawn with OpenCV, written
 frame by frame (nothing kept in memory)."""
 
@@ -47,12 +47,14 @@ class BevVideo:
         self.trails: dict[int, deque] = {}
 
     def _map_px(self, xy: np.ndarray) -> np.ndarray:
-        """World metres N x 2 -> integer pixels N x 2 of the map image."""
-        return np.rint((self.bev.cell_from_world(xy) + 0.5) * self.scale - 0.5).astype(np.int32).reshape(-1, 2)
+        """World metres N x 2 -> integer pixels N x 2 of the map image (world y up, as the figures)."""
+        uv = (self.bev.cell_from_world(xy) + 0.5) * self.scale - 0.5
+        uv[:, 1] = self.map_size[0] - 1 - uv[:, 1]
+        return np.rint(uv).astype(np.int32).reshape(-1, 2)
 
     def _map(self, heat: np.ndarray, detections: np.ndarray, tracks: dict[int, tuple[float, float]]) -> np.ndarray:
         image = cv2.applyColorMap(np.uint8(np.clip(heat, 0, 1) * 255), cv2.COLORMAP_VIRIDIS)
-        image = cv2.resize(image, (self.map_size[1], self.map_size[0]), interpolation=cv2.INTER_NEAREST)
+        image = np.ascontiguousarray(cv2.resize(image, (self.map_size[1], self.map_size[0]), interpolation=cv2.INTER_NEAREST)[::-1])
         radius = max(3, int(round(0.3 / self.bev.cell * self.scale)))  # a 30 cm ring
         for u, v in self._map_px(detections):
             cv2.circle(image, (int(u), int(v)), radius, (255, 255, 255), 1, cv2.LINE_AA)

@@ -9,6 +9,7 @@ from matplotlib.figure import Figure
 
 from pvhdet.geometry import VoxelGrid
 from pvhdet.viz.bev import show_map
+from pvhdet.viz.save import save_figure
 
 
 def occupancy_figure(volume: np.ndarray, voxels: VoxelGrid, path: Path, gt_xy: np.ndarray | None = None, max_points: int = 20000) -> Path:
@@ -36,7 +37,4 @@ def occupancy_figure(volume: np.ndarray, voxels: VoxelGrid, path: Path, gt_xy: n
     ax3.set_ylabel("y (m)")
     ax3.set_zlabel("z (m)")
     ax3.set_title("occupied voxels", fontsize=9)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    return path
+    return save_figure(fig, path, dpi=100)

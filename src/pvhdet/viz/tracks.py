@@ -10,6 +10,7 @@ from matplotlib import colormaps
 from matplotlib.figure import Figure
 
 from pvhdet.geometry import WorldGrid
+from pvhdet.viz.save import save_figure
 
 
 def _draw(ax, paths: dict[int, np.ndarray], bev: WorldGrid, title: str) -> None:
@@ -47,9 +48,4 @@ def trajectories_figure(
     fig = Figure(figsize=(3.2 * len(panels), 3.0 * max(aspect, 0.5) + 0.6))
     for ax, (name, paths) in zip(fig.subplots(1, len(panels), squeeze=False)[0], panels):
         _draw(ax, paths, bev, name)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path, title)

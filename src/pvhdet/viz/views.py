@@ -9,6 +9,7 @@ import torch
 from matplotlib.figure import Figure
 
 from pvhdet.geometry import project_points
+from pvhdet.viz.save import save_figure
 
 
 def project_ground(xy: np.ndarray, K: torch.Tensor, cam_T_world: torch.Tensor, depth_sign: float, size: tuple[int, int]) -> np.ndarray:
@@ -43,7 +44,4 @@ def views_figure(sample: dict[str, torch.Tensor], detections: np.ndarray, path: 
         ax.set_title(f"view {v + 1}", fontsize=8)
         if silhouettes and "silhouettes" in sample:
             axes.flat[V + v + (cols - V % cols) % cols].imshow(sample["silhouettes"][v, 0].numpy(), cmap="gray", vmin=0, vmax=1)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path)
