@@ -16,9 +16,10 @@ the bilinear fractions) by autograd. Tested against torchvision's kernel in floa
 from __future__ import annotations
 
 import torch
-import torch.nn.functional as F
 from torch import Tensor
 from torchvision.ops import deform_conv2d
+
+from pvhdet.models.bags import weighted_bag_sum
 
 
 def bilinear_corners(offset: Tensor, kernel: tuple[int, int]) -> tuple[Tensor, Tensor]:
@@ -62,7 +63,7 @@ def deform_conv2d_sampled(x: Tensor, offset: Tensor, weight: Tensor) -> Tensor:
     K = kh * kw
     projected = x.permute(0, 2, 3, 1).reshape(B * H * W, C) @ weight.permute(1, 2, 3, 0).reshape(C, K * Co)  # BHW x K*Co
     rows, weights = bilinear_corners(offset, (kh, kw))
-    out = F.embedding_bag(rows, projected.view(B * H * W * K, Co), per_sample_weights=weights.to(projected.dtype), mode="sum")
+    out = weighted_bag_sum(projected.view(B * H * W * K, Co), rows, weights)
     return out.view(B, H, W, Co).permute(0, 3, 1, 2)  # BHW x Co viewed as B x Co x H x W
 
 

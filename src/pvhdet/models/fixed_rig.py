@@ -42,9 +42,8 @@ class FixedRigDetector(nn.Module):
         batch = {"images": torch.zeros(1, self.views, 3, *image_size), "K": K[None], "cam_T_world": cam_T_world[None],
                  "depth_sign": depth_sign[None], "content": content[None]}  # fmt: skip
         plan = net.plan(batch, feat_size)
-        for name in PLAN_TENSORS:  # indices as int64: ONNX's decomposition of embedding_bag mixes them with int64 offsets
-            tensor = getattr(plan, name)
-            self.register_buffer(f"plan_{name}", tensor if tensor.is_floating_point() else tensor.long())
+        for name in PLAN_TENSORS:
+            self.register_buffer(f"plan_{name}", getattr(plan, name))
         self.plan_shape = {"batch": plan.batch, "views": plan.views, "volume": plan.volume, "feat_size": plan.feat_size}
 
     @property

@@ -24,6 +24,7 @@ import torch
 import torch.nn.functional as F
 
 from pvhdet.geometry import project_points
+from pvhdet.models.bags import weighted_bag_sum
 
 
 @dataclass(frozen=True)
@@ -55,9 +56,13 @@ class SamplingPlan:
 
         mean=True: mean over valid views per voxel -> (B*N) x C (one fused embedding_bag).
         mean=False: one sample per valid pair -> E x C.
+        (While exported: :func:`.bags.weighted_bag_sum` per pair, then one ``index_add``.)
         """
         if not mean:
-            return F.embedding_bag(self.corner, table, per_sample_weights=self.weight.to(table.dtype), mode="sum")
+            return weighted_bag_sum(table, self.corner, self.weight)
+        if torch.compiler.is_exporting():
+            pairs = weighted_bag_sum(table, self.corner, self.mean_weight)  # E x C
+            return table.new_zeros(self.count.numel(), table.shape[1]).index_add(0, self.voxel.long(), pairs)
         weights = self.mean_weight.reshape(-1).to(table.dtype)
         return F.embedding_bag(self.corner.reshape(-1), table, self.bag_offset, mode="sum", per_sample_weights=weights)
 
