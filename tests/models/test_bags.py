@@ -15,7 +15,11 @@ class BagSum(nn.Module):
 
 def test_eager_and_exported_forms_give_the_hand_computed_sum():
     g = torch.Generator().manual_seed(0)
-    table, index, weight = torch.randn(10, 3, generator=g), torch.randint(0, 10, (6, 4), generator=g, dtype=torch.int32), torch.rand(6, 4, generator=g)
+    table, index, weight = (
+        torch.randn(10, 3, generator=g),
+        torch.randint(0, 10, (6, 4), generator=g, dtype=torch.int32),
+        torch.rand(6, 4, generator=g),
+    )
     by_hand = torch.stack([sum(weight[n, k] * table[index[n, k]] for k in range(4)) for n in range(6)])
     program = torch.export.export(BagSum(), (table, index, weight))
     assert not any("embedding_bag" in str(node.target) for node in program.graph.nodes)  # the exported form
