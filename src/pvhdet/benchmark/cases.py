@@ -23,7 +23,7 @@ from pvhdet.geometry import VoxelGrid
 from pvhdet.models.fixed_rig import FixedRigDetector, export_model, load_exported
 from pvhdet.models.losses import DetectionLoss
 from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull
-from pvhdet.models.plan import build_plan
+from pvhdet.models.plan import build_plan, full_content
 from pvhdet.models.reference import naive_lift
 from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, image_size_for, load_rig
 
@@ -109,8 +109,7 @@ def detector_fn(name: str, scale: str, nz: int, device: str) -> Callable[[], obj
 def exported_fn(net, x) -> Callable[[], object]:
     """The detector fixed to the rig, exported to ONNX (as ``pvhdet export`` does, outside the
     timing) and run by onnxruntime on the CPU, fp32."""
-    H, W = x.image
-    content = torch.tensor([-0.5, -0.5, W - 0.5, H - 0.5]).expand(x.K.shape[1], 4)
+    content = full_content(1, x.K.shape[1], x.image)[0].float()
     detector = FixedRigDetector(net.cpu(), x.K[0].cpu(), x.cam_T_world[0].cpu(), x.depth_sign[0].cpu(), content, x.image)
     path = Path(tempfile.mkdtemp(prefix="pvhdet_bench_")) / "detector.onnx"
     run = load_exported(export_model(detector, path, "onnx"), threads=torch.get_num_threads())
