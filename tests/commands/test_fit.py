@@ -4,10 +4,15 @@ from __future__ import annotations
 
 import json
 
+from pvhdet import hardware
+
 
 def test_smoke_fit_writes_results(smoke_run):
     metrics = json.loads((smoke_run / "metrics.json").read_text())
     assert set(metrics) >= {"moda", "modp", "precision", "recall"} and metrics["frames"] == 1
+    # what the test ran in, and why: the smoke experiment's trainer says 32-true explicitly
+    assert metrics["run"]["precision"] == "32-true" and "trainer.precision=32-true" in metrics["run"]["precision_reason"]
+    assert hardware.cpu_model() in metrics["run"]["machine"] and hardware.cpu_capability() in metrics["run"]["machine"]
     assert (smoke_run / "checkpoints" / "last.ckpt").is_file()
     assert list((smoke_run / "figures").glob("*.png"))
     frames = {int(line.split()[0]) for line in (smoke_run / "gt.txt").read_text().splitlines()}

@@ -1,27 +1,12 @@
-"""The machine a benchmark ran on, and its measured peak rates: dense matmul throughput per dtype
-and memory bandwidth (the denominators of the stages' floors)."""
+"""The measured peak rates of the machine a benchmark runs on: dense matmul throughput per dtype
+and memory bandwidth (the denominators of the stages' floors). What the machine is:
+:func:`pvhdet.hardware.describe`."""
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import platform
 import time
 
 import torch
-
-
-def describe(device: str) -> dict:
-    info = {
-        "host": platform.node(),
-        "cpu": platform.processor() or platform.machine(),
-        "cores": mp.cpu_count(),
-        "torch": torch.__version__,
-        "threads": torch.get_num_threads(),
-        "device": device,
-    }
-    if device.startswith("cuda"):
-        info["gpu"] = torch.cuda.get_device_name(device)
-    return info
 
 
 def _sync(device: str) -> None:
@@ -41,12 +26,14 @@ def _best_time(fn, device: str, repeats: int = 5) -> float:
     return best
 
 
-def measured_rates(device: str = "cpu") -> dict[str, float]:
+def measured_rates(device: str = "cpu", bf16: bool = True) -> dict[str, float]:
     """``matmul_<dtype>_gflops``: a square matmul's rate (n = 2048 on a CPU, 8192 on a GPU), for
-    float32 and bfloat16; ``memory_gbps``: bytes read + written per second by a 256 MB copy."""
+    float32 and (``bf16=True``) bfloat16; ``memory_gbps``: bytes read + written per second by a
+    256 MB copy. Leave bf16 out where it is emulated: one such matmul takes half a minute."""
     n = 8192 if device.startswith("cuda") else 2048
     rates = {}
-    for name, dtype in (("fp32", torch.float32), ("bf16", torch.bfloat16)):
+    dtypes = (("fp32", torch.float32), ("bf16", torch.bfloat16)) if bf16 else (("fp32", torch.float32),)
+    for name, dtype in dtypes:
         a = torch.randn(n, n, device=device, dtype=dtype)
         b = torch.randn(n, n, device=device, dtype=dtype)
         rates[f"matmul_{name}_gflops"] = 2 * n**3 / _best_time(lambda a=a, b=b: a @ b, device) / 1e9

@@ -3,7 +3,10 @@ a training step) and rendering, and the detector's stages against their floors; 
 stdout and JSON (``out=...``, default ``benchmarks/results/<host>.json``).
 
 ``device=cuda`` runs the GPU set (paper-scale inference and a training step in bf16 and fp32);
-``cases=[...]``, ``scales=[...]``, ``nz=[...]``, ``stages=[...]`` choose what runs.
+``cases=[...]``, ``scales=[...]``, ``nz=[...]``, ``stages=[...]`` choose what runs. Where bf16 is
+emulated (a CPU without AMX or AVX512-BF16) the bf16 cases and stage rows are left out, with a
+message. The JSON's ``machine`` names the CPU model, its capability (AVX2, AVX512, AMX, ...), its
+cores and whether bf16 is native.
 """
 
 from __future__ import annotations
@@ -17,10 +20,11 @@ import torch
 from omegaconf import DictConfig
 
 from pvhdet.benchmark.cases import lift_agreement
-from pvhdet.benchmark.machine import describe, measured_rates
+from pvhdet.benchmark.machine import measured_rates
 from pvhdet.benchmark.runner import ratios, run_case
 from pvhdet.benchmark.stages import stage_breakdown
 from pvhdet.errors import ConfigError
+from pvhdet.hardware import bf16_native, describe, machine_line
 
 CPU_CASES = [
     "lift_naive", "lift_plan", "lift_ours", "lift_ours_cached", "occupancy_vh", "occupancy_pvh",
@@ -39,6 +43,12 @@ def main(cfg: DictConfig) -> dict:
         raise ConfigError("bench device=cuda but no CUDA device is available")
     torch.set_num_threads(cfg.threads)
     cases = choose(cfg.cases, CPU_CASES, GPU_CASES, device)
+    stage_precisions = list(cfg.stage_precisions)
+    native = bf16_native(device)
+    if not native and (any("_bf16" in c for c in cases) or "bf16" in stage_precisions):
+        print(f"bf16 is emulated on {machine_line(device)} (about 100x slower than fp32): the bf16 cases and stage rows are left out")
+        cases = [c for c in cases if "_bf16" not in c]
+        stage_precisions = [p for p in stage_precisions if p != "bf16"]
     if importlib.util.find_spec("onnxruntime") is None and any(c.endswith("_onnx") for c in cases):
         print("onnxruntime is not installed (pip install -e '.[export]'): the _onnx cases are left out")
         cases = [c for c in cases if not c.endswith("_onnx")]
@@ -63,13 +73,14 @@ def main(cfg: DictConfig) -> dict:
         if "max_abs_difference" in q:
             agree = f"   vs exact (float64): ours {q['max_abs_difference']:.1e}, naive fp32 {q['naive_fp32_max_abs_difference']:.1e}"
         print(f"{q['scale']:>6} Z={q['nz']} {q['meaning']:<52} time {q['time_ratio']:6.2f}   memory {q['memory_ratio']:6.3f}{agree}")
-    rates = measured_rates(device)
+    rates = measured_rates(device, bf16=native)
+    bf16_rate = f"{rates['matmul_bf16_gflops']:.0f} GFLOP/s bf16" if native else "bf16 emulated (not measured)"
     print(
-        f"\nmachine: {rates['matmul_fp32_gflops']:.0f} GFLOP/s fp32 matmul, {rates['matmul_bf16_gflops']:.0f} GFLOP/s bf16, {rates['memory_gbps']:.1f} GB/s memory"
+        f"\nmachine: {machine_line(device)}: {rates['matmul_fp32_gflops']:.0f} GFLOP/s fp32 matmul, {bf16_rate}, {rates['memory_gbps']:.1f} GB/s memory"
     )
     stages = []
     for scale in cfg.stages:
-        for precision in cfg.stage_precisions:
+        for precision in stage_precisions:
             stages += stage_breakdown(scale, cfg.nz[0], precision, device, rates, cfg.repeats)
             print(f"\nstages: {scale} scale, Z={cfg.nz[0]}, {precision} (floor = max(FLOPs / matmul rate, bytes / bandwidth))")
             print(f"{'stage':<11} {'time ms':>9} {'GFLOP':>8} {'GB':>7} {'floor ms':>9} {'bound':>8} {'x floor':>8}")

@@ -24,6 +24,7 @@ from pvhdet.data.datamodule import MultiviewDataModule
 from pvhdet.data.dataset import network_view, stack_views
 from pvhdet.errors import CheckpointError, ConfigError, PvhdetError, one_line
 from pvhdet.geometry import Camera
+from pvhdet.hardware import AUTO, choose_precision, log_choice
 from pvhdet.lit.module import PVHLitModule
 from pvhdet.models.fixed_rig import FixedRigDetector
 
@@ -75,7 +76,9 @@ def monitors_validation(callback: DictConfig) -> bool:
 
 
 def build_trainer(cfg: DictConfig, validation: bool = True) -> L.Trainer:
-    """The Trainer of ``cfg.trainer`` with the configured callbacks and loggers. Without a
+    """The Trainer of ``cfg.trainer`` with the configured callbacks and loggers, in the precision
+    :func:`pvhdet.hardware.choose_precision` picks for ``trainer.precision`` (``auto``: bf16-mixed
+    where the hardware has native bf16, else 32-true; logged). Without a
     validation split (``validation=False``) the callbacks that monitor a validation metric (the
     best-``val/moda`` checkpoint) are left out: ``last.ckpt`` is then the run's result."""
     if cfg.trainer.get("accelerator") == "gpu" and not torch.cuda.is_available():
@@ -88,7 +91,9 @@ def build_trainer(cfg: DictConfig, validation: bool = True) -> L.Trainer:
         configs = {name: c for name, c in configs.items() if name not in dropped}
     callbacks = [hydra.utils.instantiate(c) for c in configs.values()]
     loggers = [hydra.utils.instantiate(c) for c in (cfg.get("logger") or {}).values() if c is not None]
-    return hydra.utils.instantiate(cfg.trainer, callbacks=callbacks, logger=loggers or False)
+    choice = choose_precision(cfg.trainer.get("precision", AUTO), cfg.trainer.get("accelerator", AUTO))
+    log_choice(choice)
+    return hydra.utils.instantiate(cfg.trainer, callbacks=callbacks, logger=loggers or False, precision=choice.precision)
 
 
 def resolve_ckpt(cfg: DictConfig, required: bool) -> str | None:
@@ -110,7 +115,8 @@ def resolve_ckpt(cfg: DictConfig, required: bool) -> str | None:
     return str(ckpt)
 
 
-def read_metrics(out: Path) -> dict[str, float]:
+def read_metrics(out: Path) -> dict:
+    """A run folder's ``metrics.json`` (scores, counts, and ``run``: precision and machine); {} if absent."""
     path = out / "metrics.json"
     return json.loads(path.read_text()) if path.is_file() else {}
 

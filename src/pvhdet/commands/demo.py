@@ -29,6 +29,7 @@ from pvhdet.commands.fit import train_and_test
 from pvhdet.commands.track import annotated_tracks
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.geometry import WorldGrid
+from pvhdet.hardware import describe, machine_line
 from pvhdet.metrics import read_frames
 from pvhdet.tracking import TrackPoint, frame_tracks, mot_metrics, read_detections, write_tracks_csv
 from pvhdet.viz.tracks import trajectories, trajectories_figure
@@ -118,6 +119,7 @@ def trajectories_of(index: DatasetIndex, frames: list[int], tracks: dict[str, li
 
 
 def main(cfg: DictConfig) -> dict:
+    started = time.perf_counter()
     out = Path(cfg.paths.output_dir)
     run_cfgs = {name: run_config(cfg, name, out) for name in cfg.models}
     dm = build_datamodule(run_cfgs[next(iter(run_cfgs))])  # renders the synthetic data, once
@@ -129,12 +131,12 @@ def main(cfg: DictConfig) -> dict:
         took = train_side_by_side(cfg, run_cfgs, out, steps)
         for name, run_cfg in run_cfgs.items():
             metrics = read_metrics(Path(run_cfg.paths.output_dir))
-            results[name] = {**{c: float(metrics[c]) for c in COLUMNS[:4]}, "train_s": took[name]}
+            results[name] = {**{c: float(metrics[c]) for c in COLUMNS[:4]}, "train_s": took[name], "run": metrics["run"]}
     else:
         for name, run_cfg in run_cfgs.items():
             start = time.perf_counter()
             metrics = train_and_test(run_cfg)
-            results[name] = {**{c: float(metrics[c]) for c in COLUMNS[:4]}, "train_s": time.perf_counter() - start}
+            results[name] = {**{c: float(metrics[c]) for c in COLUMNS[:4]}, "train_s": time.perf_counter() - start, "run": metrics["run"]}
     for name, run_cfg in run_cfgs.items():
         tracks[name], mot = track_test_split(cfg, Path(run_cfg.paths.output_dir), index)
         results[name].update(mota=100 * mot["MOTA"], idf1=100 * mot["IDF1"], tracking=mot)
@@ -147,11 +149,13 @@ def main(cfg: DictConfig) -> dict:
     for row in rows:
         table.add_row(*row)
     Console().print(table)
-    note = f"One seed (seed={cfg.seed}). {cfg.seed_note}"
+    ran = {f"{r['run']['precision']} ({r['run']['precision_reason']})" for r in results.values()}
+    note = f"One seed (seed={cfg.seed}), on {machine_line()}, in {'; '.join(sorted(ran))}. {cfg.seed_note}"
     Console().print(note)
     (out / "results.md").write_text(markdown_table(rows) + "\n\n" + note + "\n")
-    (out / "results.json").write_text(json.dumps({"profile": cfg.profile.name, "results": results}, indent=2))
     figures = [*draw_figures(cfg, run_cfgs, out), out / "figures" / "test_trajectories.png"]
+    summary = {"profile": cfg.profile.name, "machine": describe("cpu"), "wall_s": round(time.perf_counter() - started, 1), "results": results}
+    (out / "results.json").write_text(json.dumps(summary, indent=2))
     Console().print(f"results and {len(figures)} figures in {out}")
     return results
 

@@ -23,9 +23,9 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, open_dict
 
 from pvhdet.atomic import exclusive_lock
-from pvhdet.benchmark.machine import describe
 from pvhdet.commands.build import build_datamodule, build_module, build_trainer, output_dir, read_metrics, resolve_ckpt
 from pvhdet.errors import ConfigError
+from pvhdet.hardware import describe
 
 log = logging.getLogger(__name__)
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import lightning as L
 import numpy as np
 
+from pvhdet.hardware import AUTO, choose_precision, machine_line
 from pvhdet.metrics import write_frames, write_reference
 from pvhdet.tracking.files import write_detections
 from pvhdet.viz.inspect import sample_figures
@@ -26,11 +27,14 @@ class TestResultFiles(L.Callback):
       detections=...`` tracks);
     - ``per_frame.csv``: each frame's TP, FP, FN, ground truth, MODP sum and predictions (what
       paired, per-frame statistics such as ``pvhdet collect``'s bootstrap intervals need);
-    - ``metrics.json``: the scores, the number of frames and the checkpoint file that was tested.
+    - ``metrics.json``: the scores, the number of frames, the checkpoint file that was tested, and
+      under ``run`` the numeric precision the test ran in, why (``requested_precision`` is the
+      config's ``trainer.precision``; see :func:`pvhdet.hardware.choose_precision`) and the machine.
     """
 
-    def __init__(self, dirpath: str | Path) -> None:
+    def __init__(self, dirpath: str | Path, requested_precision: str = AUTO) -> None:
         self.dirpath = Path(dirpath)
+        self.requested_precision = str(requested_precision)
 
     def on_test_end(self, trainer: L.Trainer, pl_module) -> None:
         results = pl_module.test_results
@@ -48,7 +52,15 @@ class TestResultFiles(L.Callback):
         )
         write_detections(out, results.frames, [p.double().numpy() for p in results.predictions], [c.numpy() for c in results.confidences], grid)
         checkpoint = Path(trainer.ckpt_path).name if trainer.ckpt_path else None
-        (out / "metrics.json").write_text(json.dumps({**results.metrics, "frames": len(results.frames), "checkpoint": checkpoint}, indent=2))
+        device = trainer.strategy.root_device.type
+        run = {
+            "precision": str(trainer.precision),
+            "precision_reason": choose_precision(self.requested_precision, device).reason,
+            "machine": machine_line(device),
+        }
+        (out / "metrics.json").write_text(
+            json.dumps({**results.metrics, "frames": len(results.frames), "checkpoint": checkpoint, "run": run}, indent=2)
+        )
         log.info("test results written to %s", out)
 
 

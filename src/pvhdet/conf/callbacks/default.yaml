@@ -28,6 +28,7 @@ on_exception:
 test_results:      # test.txt, gt.txt, frames.txt, metrics.json after every test
   _target_: pvhdet.lit.callbacks.TestResultFiles
   dirpath: ${paths.output_dir}
+  requested_precision: ${trainer.precision}   # metrics.json records what ran and why
 progress:
   _target_: lightning.pytorch.callbacks.RichProgressBar
 lr_monitor:

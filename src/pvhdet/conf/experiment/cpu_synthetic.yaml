@@ -1,6 +1,6 @@
 # @package _global_
 # The CPU configuration: synthetic Wildtrack rig (7 real cameras, real annotated positions),
-# 144 x 256 input, 20 cm BEV cells, 64-channel model, bf16. Silhouettes: the rendered masks with
+# 144 x 256 input, 20 cm BEV cells, 64-channel model, bf16 where the CPU has it natively. Silhouettes: the rendered masks with
 # Mask R-CNN-like errors (misses, boundary noise, false blobs), so the PVH is not given perfect
 # masks. 2 epochs over the 324 training frames: about 4 min an epoch on 2 cores (`pvhdet demo`
 # trains its two models side by side, one core each).
@@ -18,4 +18,4 @@ decoder: {out_channels: 64}
 model: {bev_channels: 64}
 trainer:
   max_epochs: 2
-  precision: bf16-mixed
+  precision: auto         # bf16-mixed where the hardware has native bf16 (pvhdet.hardware), else 32-true

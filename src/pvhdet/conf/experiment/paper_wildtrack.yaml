@@ -32,4 +32,4 @@ trainer:
   max_epochs: 30
   accumulate_grad_batches: 8
   gradient_clip_val: 0.5
-  precision: bf16-mixed
+  precision: auto         # bf16-mixed where the hardware has native bf16 (pvhdet.hardware), else 32-true

@@ -7,7 +7,7 @@ devices: 1
 num_nodes: 1
 max_epochs: 10
 max_steps: -1             # > 0: stop after this many optimiser steps (whichever comes first)
-precision: 32-true       # bf16-mixed is about 2x faster on CPUs with AMX
+precision: 32-true       # the same numbers on every CPU; `auto` = bf16-mixed where the CPU has native bf16 (AMX, AVX512-BF16)
 accumulate_grad_batches: 1
 gradient_clip_val: 10.0
 log_every_n_steps: 10
