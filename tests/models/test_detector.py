@@ -80,12 +80,19 @@ def test_occupancy_requires_silhouettes():
         module(tiny_batch(with_sil=False))
 
 
-@pytest.mark.parametrize("occupancy,fusion", [("none", "none"), ("visual_hull", "concat"), ("pvh", "mult_concat")])
+@pytest.mark.parametrize("occupancy,fusion", [("none", "none"), ("visual_hull", "concat"), ("pvh", "mult_concat"), ("pvh_min2", "mult_add")])
 def test_builder_without_hydra_gives_the_configured_detector(occupancy, fusion):
     """build_detector(*, ...) and the Hydra configs build the same detector: same parameters and
-    shapes, and with the same weights the same outputs."""
+    shapes, the same part options (pvh_min2's min_views included), and with the same weights the
+    same outputs."""
     hydra_built = module_for([f"occupancy={occupancy}", f"fusion={fusion}"]).net
-    built = build_detector(bev=TINY_BEV, feature_channels=8, decoder_channels=8, bev_channels=8, occupancy=occupancy, fusion=fusion)
+    built = build_detector(
+        grid=TINY_BEV, encoder={"out_channels": 8}, decoder={"out_channels": 8}, bev_channels=8, occupancy=occupancy, fusion=fusion
+    )
+    assert vars(built.occupancy).keys() == vars(hydra_built.occupancy).keys()
+    assert {k: v for k, v in vars(built.occupancy).items() if not k.startswith("_")} == {
+        k: v for k, v in vars(hydra_built.occupancy).items() if not k.startswith("_")
+    }
     shapes = {k: v.shape for k, v in hydra_built.state_dict().items()}
     assert shapes == {k: v.shape for k, v in built.state_dict().items()}
     built.load_state_dict(hydra_built.state_dict())
@@ -93,8 +100,8 @@ def test_builder_without_hydra_gives_the_configured_detector(occupancy, fusion):
     hydra_built.eval(), built.eval()
     with torch.no_grad():
         torch.testing.assert_close(built(batch)["center"], hydra_built(batch)["center"])
-    with pytest.raises(ValueError, match="unknown fusion"):
-        build_detector(bev=TINY_BEV, fusion="add")
+    with pytest.raises(ValueError, match="unknown fusion 'add'"):
+        build_detector(grid=TINY_BEV, fusion="add")
 
 
 def test_wrong_part_combinations_are_refused_where_the_parts_are_wired():
@@ -106,6 +113,7 @@ def test_wrong_part_combinations_are_refused_where_the_parts_are_wired():
             fusion=NoFusion,
             decoder=partial(ResNetBEVDecoder, out_channels=8),
             bev_channels=8,
+            image_heads=True,
         )
         return {**kwargs, **changes}
 

@@ -80,8 +80,17 @@ def make_inputs(scale: str, device: str = "cpu") -> Inputs:
     )
 
 
-def make_detector(scale: str, nz: int, occupancy: str = "pvh", fusion: str = "mult_concat", **options) -> MultiviewDetector:
-    """The detector at ``scale``: ResNet-18 encoder and decoder, ``options`` as :func:`build_detector`'s."""
+def make_detector(
+    scale: str, nz: int, occupancy: str = "pvh", fusion: str = "mult_concat", cache_plans: bool = True, checkpoint_encoder: bool = False
+) -> MultiviewDetector:
+    """The detector at ``scale``: ResNet-18 encoder and decoder of the scale's width, ``nz`` levels."""
     c = SCALES[scale].channels
-    bev = WILDTRACK.grid.with_cell(SCALES[scale].bev_cell)
-    return build_detector(bev=bev, feature_channels=c, bev_channels=c, decoder_channels=c, nz=nz, occupancy=occupancy, fusion=fusion, **options)
+    return build_detector(
+        grid=WILDTRACK.grid.with_cell(SCALES[scale].bev_cell),
+        encoder={"out_channels": c, "checkpoint": checkpoint_encoder},
+        lifter={"nz": nz, "cache_plans": cache_plans},
+        occupancy=occupancy,
+        fusion=fusion,
+        decoder={"out_channels": c},
+        bev_channels=c,
+    )

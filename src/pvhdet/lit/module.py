@@ -1,6 +1,7 @@
 """LightningModule: the training and evaluation logic around :class:`MultiviewDetector`.
 
-The detector is built from the Hydra configs of its parts (``net``), the optimiser and scheduler
+The detector is built from the Hydra configs of its parts (``net``) by
+:func:`pvhdet.models.build_detector`, the one construction path; the optimiser and scheduler
 from ``_partial_`` configs; all are stored as hyper-parameters so
 ``PVHLitModule.load_from_checkpoint(path)`` needs nothing else. Logs ``train/*`` and ``val/*``
 losses and ``val/moda``, ``val/modp``, ``val/precision``, ``val/recall`` (the MODA metric drives
@@ -26,25 +27,11 @@ from omegaconf import DictConfig, OmegaConf
 from pvhdet.errors import ConfigError
 from pvhdet.geometry import WorldGrid
 from pvhdet.metrics import MODA
-from pvhdet.models import MultiviewDetector
+from pvhdet.models import build_detector
 from pvhdet.models.decode import decode_bev
 from pvhdet.models.losses import DetectionLoss
 
 log = logging.getLogger(__name__)
-
-
-def detector_from_configs(net: dict, bev: WorldGrid) -> MultiviewDetector:
-    """The detector from its parts' Hydra configs (fusion and decoder are ``_partial_``: the
-    detector sizes them); the lifter gets the BEV grid."""
-    return MultiviewDetector(
-        encoder=hydra.utils.instantiate(net["encoder"]),
-        lifter=hydra.utils.instantiate(net["lifter"], _partial_=True)(bev=bev),  # bev stays a WorldGrid
-        occupancy=hydra.utils.instantiate(net["occupancy"]),
-        fusion=hydra.utils.instantiate(net["fusion"]),
-        decoder=hydra.utils.instantiate(net["decoder"]),
-        bev_channels=net.get("bev_channels", 128),
-        image_heads=net.get("image_heads", True),
-    )
 
 
 @dataclass(frozen=True)
@@ -95,7 +82,7 @@ class PVHLitModule(L.LightningModule):
         super().__init__()
         self.save_hyperparameters({k: _plain(v) for k, v in locals().items() if k not in ("self", "__class__")})
         self.bev, self.position_grid = (_grid(self.hparams[k]) for k in ("bev", "position_grid"))
-        self.net = detector_from_configs(self.hparams.net, self.bev)
+        self.net = build_detector(grid=self.bev, **self.hparams.net)
         self.criterion = DetectionLoss(**(self.hparams.loss or {}))
         self.decode_cfg = dict(self.hparams.decode or {})
         self.val_moda = MODA(threshold_m=threshold_m)

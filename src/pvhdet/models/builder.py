@@ -1,67 +1,106 @@
-"""Build a detector without Hydra: ``build_detector(*, bev, ...)``, keyword-only like torchvision's
-model builders, parts chosen by the names of their config options."""
+"""The one way to build a detector: :func:`build_detector`, from the configs of its parts.
+
+A part is given as the name of a packaged config option (``occupancy="pvh_min2"``: the file
+``conf/occupancy/pvh_min2.yaml`` with its ``defaults:``), as a dict of overrides of the default
+option (``encoder={"out_channels": 64}``), or as a whole config with its ``_target_`` (what Hydra
+composes, and what a checkpoint stores). Every option the Hydra groups offer is therefore reachable
+from Python and the other way round, and the defaults are stated once, in those YAML files (the
+detector's own, ``bev_channels`` and ``image_heads``, in ``conf/model/default.yaml``; the default
+option of each group in ``conf/config.yaml``). The
+LightningModule builds its detector through this function too.
+
+    from pvhdet.models import build_detector
+    net = build_detector(grid=dm.bev_grid, occupancy="pvh_min2", encoder={"out_channels": 64})
+"""
 
 from __future__ import annotations
 
-from functools import partial
+from importlib import resources
+from typing import Any
+
+import hydra
+import yaml
 
 from pvhdet.geometry import WorldGrid
-from pvhdet.models.decoder import ResNetBEVDecoder
 from pvhdet.models.detector import MultiviewDetector
-from pvhdet.models.encoder import RESNET_DEPTHS, ResNetEncoder
-from pvhdet.models.fusion import ConcatFusion, MultAddFusion, MultConcatFusion, MultFusion, NoFusion
-from pvhdet.models.lifter import FeaturePullingLifter, GroundHomographyLifter
-from pvhdet.models.occupancy import NoOccupancy, ProbabilisticVisualHull, VisualHull
 
-OCCUPANCIES = {"none": NoOccupancy, "visual_hull": VisualHull, "pvh": ProbabilisticVisualHull}
-FUSIONS = {"none": NoFusion, "concat": ConcatFusion, "mult": MultFusion, "mult_add": MultAddFusion, "mult_concat": MultConcatFusion}
-LIFTERS = ("feature_pulling", "ground_homography")
+PARTS = ("encoder", "lifter", "occupancy", "fusion", "decoder")  # the config groups of the parts
+DETECTOR_OPTIONS = ("bev_channels", "image_heads")  # the detector's own options, in conf/model/default.yaml
+
+PartSpec = str | dict[str, Any] | None
 
 
-def _choose(kind: str, name: str, options) -> None:
-    if name not in options:
-        raise ValueError(f"unknown {kind} {name!r}; expected one of {', '.join(map(str, options))}")
+def _conf_file(*path: str) -> dict:
+    return yaml.safe_load(resources.files("pvhdet.conf").joinpath(*path).read_text()) or {}
+
+
+def packaged_options(group: str) -> list[str]:
+    """The option names of a packaged part group (the YAML files of ``conf/<group>/``)."""
+    return sorted(p.name.removesuffix(".yaml") for p in resources.files("pvhdet.conf").joinpath(group).iterdir() if p.name.endswith(".yaml"))
+
+
+def option_config(group: str, name: str) -> dict:
+    """The packaged option ``conf/<group>/<name>.yaml`` with its ``defaults:`` merged as Hydra
+    merges these flat part configs: each listed option in order, the file itself at ``_self_``
+    (at the end where the list does not name it)."""
+    if name not in packaged_options(group):
+        raise ValueError(f"unknown {group} {name!r}; expected one of {', '.join(packaged_options(group))}")
+    raw = _conf_file(group, f"{name}.yaml")
+    entries = raw.pop("defaults", [])
+    merged: dict = {}
+    for entry in entries if "_self_" in entries else [*entries, "_self_"]:
+        merged.update(raw if entry == "_self_" else option_config(group, entry))
+    return merged
+
+
+def default_options() -> dict[str, str]:
+    """The option of every part group that ``conf/config.yaml``'s defaults list chooses."""
+    chosen = {k: v for entry in _conf_file("config.yaml")["defaults"] if isinstance(entry, dict) for k, v in entry.items()}
+    return {group: chosen[group] for group in PARTS}
+
+
+def part_config(group: str, spec: PartSpec) -> dict:
+    """A part's whole config from its spec: an option name, overrides of the default option, or a
+    config with ``_target_`` (returned as it is); None is the default option."""
+    if spec is None:
+        return option_config(group, default_options()[group])
+    if isinstance(spec, str):
+        return option_config(group, spec)
+    if "_target_" in spec:
+        return dict(spec)
+    return {**option_config(group, default_options()[group]), **spec}
+
+
+def detector_defaults() -> dict:
+    """``bev_channels`` and ``image_heads`` as ``conf/model/default.yaml`` states them."""
+    model = _conf_file("model", "default.yaml")
+    return {k: model[k] for k in DETECTOR_OPTIONS}
 
 
 def build_detector(
     *,
-    bev: WorldGrid,
-    encoder_depth: int = 18,
-    pretrained: str = "none",
-    feature_channels: int = 128,
-    frozen_bn: bool = False,
-    checkpoint_encoder: bool = False,
-    lifter: str = "feature_pulling",
-    z_range: tuple[float, float] = (0.0, 2.0),
-    nz: int = 4,
-    cache_plans: bool = True,
-    occupancy: str = "pvh",
-    mask_threshold: float = 0.5,
-    blur_sigma: float = 1.0,
-    fusion: str = "mult_concat",
-    bev_channels: int = 128,
-    decoder_channels: int = 128,
-    decoder_pretrained: str = "none",
-    image_heads: bool = True,
+    grid: WorldGrid,
+    encoder: PartSpec = None,
+    lifter: PartSpec = None,
+    occupancy: PartSpec = None,
+    fusion: PartSpec = None,
+    decoder: PartSpec = None,
+    bev_channels: int | None = None,
+    image_heads: bool | None = None,
 ) -> MultiviewDetector:
-    """The detector on the BEV grid ``bev`` (the data's, e.g. ``DataModule.bev_grid``).
-
-    Defaults are the paper's model (ResNet-18 encoder and decoder, 3D feature pulling over
-    ``nz`` levels of ``z_range`` metres, PVH fused by multiply-and-concatenate) without pretrained
-    weights (``pretrained="imagenet"`` or a path, see :func:`~pvhdet.models.encoder.torchvision_resnet`).
-    ``occupancy``: none | visual_hull | pvh; ``fusion``: none | concat | mult | mult_add | mult_concat;
-    ``lifter``: feature_pulling | ground_homography (one level at z = 0)."""
-    _choose("encoder depth", encoder_depth, RESNET_DEPTHS)
-    _choose("lifter", lifter, LIFTERS)
-    _choose("occupancy", occupancy, OCCUPANCIES)
-    _choose("fusion", fusion, FUSIONS)
-    hull = {} if occupancy == "none" else {"blur_sigma": blur_sigma, "mask_threshold": mask_threshold}
+    """The detector on the BEV grid ``grid`` (the data's, e.g. ``DataModule.bev_grid``), its parts
+    from their specs (see the module docstring); the defaults are the paper's model without
+    pretrained weights. The fusion and decoder configs are ``_partial_``: the detector sizes them
+    from the channels the other parts declare; the lifter gets ``grid``."""
+    specs = {"encoder": encoder, "lifter": lifter, "occupancy": occupancy, "fusion": fusion, "decoder": decoder}
+    configs = {group: part_config(group, spec) for group, spec in specs.items()}
+    defaults = detector_defaults()
     return MultiviewDetector(
-        encoder=ResNetEncoder(encoder_depth, pretrained, feature_channels, frozen_bn, checkpoint_encoder),
-        lifter=FeaturePullingLifter(bev, z_range, nz, cache_plans) if lifter == "feature_pulling" else GroundHomographyLifter(bev, cache_plans),
-        occupancy=OCCUPANCIES[occupancy](**hull),
-        fusion=FUSIONS[fusion],
-        decoder=partial(ResNetBEVDecoder, out_channels=decoder_channels, pretrained=decoder_pretrained),
-        bev_channels=bev_channels,
-        image_heads=image_heads,
+        encoder=hydra.utils.instantiate(configs["encoder"]),
+        lifter=hydra.utils.instantiate(configs["lifter"], _partial_=True)(bev=grid),  # grid stays a WorldGrid
+        occupancy=hydra.utils.instantiate(configs["occupancy"]),
+        fusion=hydra.utils.instantiate(configs["fusion"]),
+        decoder=hydra.utils.instantiate(configs["decoder"]),
+        bev_channels=defaults["bev_channels"] if bev_channels is None else bev_channels,
+        image_heads=defaults["image_heads"] if image_heads is None else image_heads,
     )

@@ -35,7 +35,8 @@ class MultiviewDetector(nn.Module):
     B x 1 x Z x Y x X (when an occupancy volume is built).
 
     ``fusion`` and ``decoder`` are factories: ``fusion(feature_channels=, occupancy_channels=)``
-    and ``decoder(in_channels=)`` (Hydra ``_partial_`` configs, or classes)."""
+    and ``decoder(in_channels=)`` (Hydra ``_partial_`` configs, or classes). Build it with
+    :func:`pvhdet.models.build_detector` (its defaults are the packaged configs')."""
 
     def __init__(
         self,
@@ -44,8 +45,9 @@ class MultiviewDetector(nn.Module):
         occupancy: Occupancy,
         fusion: Callable[..., Fusion],
         decoder: Callable[..., Decoder],
-        bev_channels: int = 128,
-        image_heads: bool = True,
+        *,
+        bev_channels: int,
+        image_heads: bool,
     ) -> None:
         super().__init__()
         _check_role(encoder, Encoder, "encoder")
