@@ -38,7 +38,7 @@ def compose_cfg(overrides: list[str]):
 
 
 def module_for(overrides: list[str]):
-    """A tiny PVHLitModule (8 channels) on ``TINY_BEV`` built the way ``pvhdet fit`` builds it."""
+    """A tiny DetectorLitModule (8 channels) on ``TINY_BEV`` built the way ``pvhdet fit`` builds it."""
     cfg = compose_cfg(["encoder.out_channels=8", "decoder.out_channels=8", "model.bev_channels=8", *overrides])
     from pvhdet.commands.build import build_module
 

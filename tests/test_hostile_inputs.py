@@ -49,7 +49,7 @@ from pvhdet.data.check import check_dataset
 from pvhdet.data.formats import MULTIVIEWX, WILDTRACK, Layout, load_index, resolve_layout
 from pvhdet.data.masks import read_mask, write_mask_atomic
 from pvhdet.errors import DatasetError
-from pvhdet.metrics.reference import read_reference
+from pvhdet.metrics.result_files import read_reference
 from pvhdet.simulator import SyntheticDataset
 from tests.helpers import TINY_BEV, module_for, run_cli
 
@@ -644,7 +644,7 @@ def corrupt_bytes(data: bytes, draw) -> bytes:
 def test_corrupted_checkpoint_is_reported_with_its_file(tmp_path, checkpoint_file, data):
     from pvhdet.commands.build import load_checkpoint
     from pvhdet.errors import CheckpointError
-    from pvhdet.lit.module import PVHLitModule
+    from pvhdet.lit.module import DetectorLitModule
 
     target = tmp_path / "model.ckpt"
     target.write_bytes(corrupt_bytes(checkpoint_file.read_bytes(), data.draw))
@@ -656,7 +656,7 @@ def test_corrupted_checkpoint_is_reported_with_its_file(tmp_path, checkpoint_fil
         event("CheckpointError")
         return
     event("harmless")  # e.g. a flipped byte inside a weight tensor: loads, with other weights
-    assert isinstance(module, PVHLitModule) and module.bev == TINY_BEV
+    assert isinstance(module, DetectorLitModule) and module.bev_grid == TINY_BEV
 
 
 def test_unmodified_checkpoint_loads_with_its_weights(checkpoint_file):
@@ -758,7 +758,7 @@ def test_people_outside_the_grid_are_counted_and_reported(tmp_path, caplog):
         dm.prepare_data()
         caplog.clear()
         with caplog.at_level("WARNING", logger="pvhdet.data.datamodule"):
-            dm.setup("fit")
+            dm.load()
         return dm
 
     dm = setup(0.4)  # 30 cells: the whole area

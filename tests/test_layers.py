@@ -15,7 +15,7 @@ LAYERS = [
     {"data", "models", "metrics", "tracking"},
     {"simulator", "silhouettes", "viz"},
     {"lit"},
-    {"benchmark"},
+    {"perf"},
     {"commands"},
     {"cli"},
     {"__main__"},

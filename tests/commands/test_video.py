@@ -15,7 +15,7 @@ from scipy.optimize import linear_sum_assignment
 
 from pvhdet.data.dataset import MultiviewFrames, TargetSpec
 from pvhdet.data.formats import load_index, resolve_layout
-from pvhdet.lit.module import PVHLitModule
+from pvhdet.lit.module import DetectorLitModule
 from tests.helpers import LEARN
 from tests.helpers import run_cli as run
 
@@ -140,9 +140,9 @@ def test_export_matches_the_eager_checkpoint_on_a_real_sample(trained, tmp_path,
     ckpt, rig = trained
     run(["export", f"ckpt_path={ckpt}", f"format={fmt}", f"rig={rig}", f"hydra.run.dir={tmp_path}"])
     spec = json.loads(next(tmp_path.glob("*.json")).read_text())
-    module = PVHLitModule.load_from_checkpoint(ckpt, map_location="cpu").eval()
+    module = DetectorLitModule.load_from_checkpoint(ckpt, map_location="cpu").eval()
     index = load_index(rig, resolve_layout(rig, "auto"))
-    sample = MultiviewFrames(index, [5], tuple(module.hparams.data["input_size"]), TargetSpec(module.bev), silhouette_source="rendered")[0]
+    sample = MultiviewFrames(index, [5], tuple(module.hparams.data["input_size"]), TargetSpec(module.bev_grid), silhouette_source="rendered")[0]
     with torch.no_grad():
         eager = module.net({k: v[None] for k, v in sample.items()})["center"].numpy()
     images, silhouettes = sample["images"].numpy(), sample["silhouettes"].numpy()

@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import json
+
+import pytest
+
 from pvhdet.data.datamodule import MultiviewDataModule, split_frames
+from pvhdet.errors import ConfigError, DatasetError
 from pvhdet.simulator import SyntheticDataset
+from tests.helpers import module_for
 
 
 def test_split_is_ordered_and_disjoint():
@@ -25,8 +31,52 @@ def test_datamodule_renders_and_loads(tmp_path):
         synth=SyntheticDataset("ring", frames=10, image_scale=0.1, ring_cameras=3, workers=1, progress=False),
     )
     dm.prepare_data()
+    with pytest.raises(ConfigError, match=r"call serve\(net\)"):
+        dm.setup("fit")  # targets would be drawn at a guessed stride
+    assert dm.serve(module_for(["occupancy=pvh"]).net).silhouettes == "rendered"
     dm.setup("fit")
     batch = next(iter(dm.train_dataloader()))
     assert batch["images"].shape == (1, 3, 3, 64, 112) and batch["silhouettes"].shape == (1, 3, 1, 64, 112)
     assert batch["heatmap"].shape == (1, 1, 30, 30)
     assert len(dm.datasets["train"]) == 8 and len(dm.datasets["val"]) == 1 and len(dm.datasets["test"]) == 1
+
+
+def ring_datamodule(root) -> MultiviewDataModule:
+    dm = MultiviewDataModule(
+        root=str(root),
+        format="generic",
+        num_views=3,
+        input_size=(64, 112),
+        bev_cell=0.4,
+        silhouettes="rendered",
+        synth=SyntheticDataset("ring", frames=10, image_scale=0.1, ring_cameras=3, workers=1, progress=False),
+    )
+    dm.prepare_data()
+    return dm
+
+
+def test_serving_a_model_is_one_step_without_side_effects(tmp_path):
+    """A baseline is served no silhouettes (none are read) and targets at its encoder's stride; the
+    configured source stays as it was, so the same DataModule serves a PVH model next."""
+    dm = ring_datamodule(tmp_path / "ring")
+    baseline = module_for(["occupancy=none", "fusion=none"]).net
+    served = dm.serve(baseline)
+    assert served.silhouettes is None and served.image_stride == baseline.encoder.stride
+    dm.setup("fit")
+    assert "silhouettes" not in dm.datasets["train"][0]
+    assert dm.silhouettes == "rendered" and dm.serve(module_for(["occupancy=pvh"]).net).silhouettes == "rendered"
+    dm.setup("fit")
+    assert "silhouettes" in dm.datasets["train"][0]
+
+
+def test_a_soft_source_recorded_at_another_threshold_is_refused(tmp_path):
+    """Soft masks recorded for threshold 0.7 are refused by an occupancy that binarises at 0.5 (the
+    error names source.json); binary masks serve any threshold strictly between 0 and 1."""
+    dm = ring_datamodule(tmp_path / "ring")
+    manifest = tmp_path / "ring" / "silhouettes" / "rendered" / "source.json"
+    assert json.loads(manifest.read_text())["values"] == "binary"
+    dm.serve(module_for(["occupancy=pvh", "occupancy.mask_threshold=0.3"]).net)
+    manifest.write_text(json.dumps({**json.loads(manifest.read_text()), "values": "soft", "threshold": 0.7}))
+    with pytest.raises(DatasetError, match=r"source\.json: soft masks recorded for threshold 0\.7, but the occupancy binarises at 0\.5"):
+        dm.serve(module_for(["occupancy=pvh"]).net)
+    assert dm.serve(module_for(["occupancy=pvh", "occupancy.mask_threshold=0.7"]).net).silhouettes == "rendered"

@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
-from pvhdet.data.boxes import fill_boxes
+from pvhdet.data.box_pixels import fill_boxes
 from pvhdet.data.mask_errors import MaskErrorModel
 
 

@@ -9,8 +9,8 @@ import torch
 from pvhdet.data.augment import ViewTransform
 from pvhdet.geometry import Camera
 from pvhdet.models.lifter import FeaturePullingLifter, GroundHomographyLifter, build_plan
+from pvhdet.models.naive_lift import naive_lift
 from pvhdet.models.occupancy import VisualHull
-from pvhdet.models.reference import naive_lift
 from tests.models.scenes import BEV, SIZE, WIDE, rig
 
 

@@ -19,12 +19,12 @@ from pathlib import Path
 import torch
 from omegaconf import DictConfig
 
-from pvhdet.benchmark.cases import lift_agreement
-from pvhdet.benchmark.machine import measured_rates
-from pvhdet.benchmark.runner import ratios, run_case
-from pvhdet.benchmark.stages import stage_breakdown
 from pvhdet.errors import ConfigError
 from pvhdet.hardware import bf16_native, describe, machine_line
+from pvhdet.perf.cases import lift_agreement
+from pvhdet.perf.machine import measured_rates
+from pvhdet.perf.runner import ratios, run_case
+from pvhdet.perf.stages import stage_breakdown
 
 CPU_CASES = [
     "lift_naive", "lift_plan", "lift_ours", "lift_ours_cached", "occupancy_vh", "occupancy_pvh",

@@ -25,7 +25,7 @@ from pvhdet.data.dataset import network_view, stack_views
 from pvhdet.errors import CheckpointError, ConfigError, PvhdetError, one_line
 from pvhdet.geometry import Camera
 from pvhdet.hardware import AUTO, choose_precision, log_choice
-from pvhdet.lit.module import PVHLitModule
+from pvhdet.lit.module import DetectorLitModule
 from pvhdet.models.fixed_rig import FixedRigDetector
 
 log = logging.getLogger(__name__)
@@ -58,14 +58,14 @@ def build_datamodule(cfg: DictConfig) -> MultiviewDataModule:
     return dm
 
 
-def build_module(cfg: DictConfig, dm: MultiviewDataModule) -> PVHLitModule:
+def build_module(cfg: DictConfig, dm: MultiviewDataModule) -> DetectorLitModule:
     """The LightningModule for ``cfg`` on the grids of ``dm``; ``dm`` then serves what the built
     model needs (see :meth:`MultiviewDataModule.serve`)."""
     model = OmegaConf.to_container(cfg.model, resolve=True)
     net = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in ("encoder", "lifter", "occupancy", "fusion", "decoder")}
     net.update(bev_channels=model.pop("bev_channels"), image_heads=model.pop("image_heads"))
     data = {k: v for k, v in OmegaConf.to_container(cfg.data, resolve=True).items() if k != "_target_"}
-    module = PVHLitModule(net=net, bev=asdict(dm.bev_grid), position_grid=asdict(dm.position_grid), data=data, **model)
+    module = DetectorLitModule(net=net, bev=asdict(dm.bev_grid), position_grid=asdict(dm.position_grid), data=data, **model)
     dm.serve(module.net)
     return module
 
@@ -121,34 +121,34 @@ def read_metrics(out: Path) -> dict:
     return json.loads(path.read_text()) if path.is_file() else {}
 
 
-def load_checkpoint(path: str | Path) -> PVHLitModule:
-    """A PVHLitModule from ``path``; CheckpointError (naming the file) when it is corrupt or foreign.
+def load_checkpoint(path: str | Path) -> DetectorLitModule:
+    """A DetectorLitModule from ``path``; CheckpointError (naming the file) when it is corrupt or foreign.
 
     Corrupt bytes can make torch's (weights-only) unpickler and zip reader raise nearly anything
     (UnpicklingError, IndexError, AssertionError, RuntimeError, ...; the hostile-input suite found
     these), so every exception raised while reading the file is reported as the file's problem,
     with the original class and message."""
     try:
-        return PVHLitModule.load_from_checkpoint(path, map_location="cpu")
+        return DetectorLitModule.load_from_checkpoint(path, map_location="cpu")
     except PvhdetError:
         raise
     except Exception as exc:
         raise CheckpointError(path, f"not a readable pvhdet checkpoint ({exc.__class__.__name__}: {one_line(str(exc))[:300]})") from None
 
 
-def load_module(cfg: DictConfig) -> tuple[PVHLitModule, MultiviewDataModule, str]:
+def load_module(cfg: DictConfig) -> tuple[DetectorLitModule, MultiviewDataModule, str]:
     """The checkpoint's module, a DataModule from ``cfg.data`` checked against its grid, and the
     checkpoint's path."""
     ckpt = resolve_ckpt(cfg, required=True)
     module = load_checkpoint(ckpt)
     dm = build_datamodule(cfg)
-    if dm.bev_grid != module.bev:
-        raise ConfigError(f"the data's BEV grid {dm.bev_grid} differs from the checkpoint's {module.bev}")
+    if dm.bev_grid != module.bev_grid:
+        raise ConfigError(f"the data's BEV grid {dm.bev_grid} differs from the checkpoint's {module.bev_grid}")
     dm.serve(module.net)
     return module, dm, ckpt
 
 
-def rig_detector(module: PVHLitModule, cameras: list[Camera]) -> tuple[FixedRigDetector, dict[str, torch.Tensor]]:
+def rig_detector(module: DetectorLitModule, cameras: list[Camera]) -> tuple[FixedRigDetector, dict[str, torch.Tensor]]:
     """The checkpoint's network fixed to ``cameras`` (a rig's, at their calibration size) at its
     training input size, in eval mode, and the view entries of a batch of that rig (``K``,
     ``cam_T_world``, ``depth_sign``, ``content``: what its plan was built from)."""

@@ -124,8 +124,8 @@ def main(cfg: DictConfig) -> dict:
     run_cfgs = {name: run_config(cfg, name, out) for name in cfg.models}
     dm = build_datamodule(run_cfgs[next(iter(run_cfgs))])  # renders the synthetic data, once
     index = dm.load()
-    dm.setup("fit")
-    steps = len(dm.datasets["train"]) // run_cfgs[next(iter(run_cfgs))].data.batch_size * run_cfgs[next(iter(run_cfgs))].trainer.max_epochs
+    first = run_cfgs[next(iter(run_cfgs))]
+    steps = len(dm.splits()["train"]) // first.data.batch_size * first.trainer.max_epochs
     results, tracks = {}, {}
     if cfg.parallel:
         took = train_side_by_side(cfg, run_cfgs, out, steps)

@@ -58,7 +58,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
         "inputs": {"images": [detector.views, 3, *detector.image_size]}
         | ({"silhouettes": [detector.views, 1, *detector.image_size]} if detector.needs_silhouettes else {}),
         "silhouettes": data.get("silhouettes"),
-        "bev": asdict(module.bev),
+        "bev": asdict(module.bev_grid),
         "position_grid": asdict(module.position_grid),
         "decode": module.decode_cfg,
         "parity": parity,

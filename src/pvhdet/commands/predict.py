@@ -9,14 +9,14 @@ from omegaconf import DictConfig
 
 from pvhdet.commands.build import build_trainer, load_module, output_dir
 from pvhdet.data.datamodule import MultiviewDataModule
-from pvhdet.lit.module import PVHLitModule
+from pvhdet.lit.module import DetectorLitModule
 from pvhdet.metrics import write_frames, write_reference
 from pvhdet.tracking.files import write_detections
 
 log = logging.getLogger(__name__)
 
 
-def predict_frames(cfg: DictConfig) -> tuple[PVHLitModule, MultiviewDataModule, list[dict]]:
+def predict_frames(cfg: DictConfig) -> tuple[DetectorLitModule, MultiviewDataModule, list[dict]]:
     """The checkpoint's module, its data and, per frame of ``data.root`` in frame order,
     ``{"frame", "xy" N x 2 metres, "score" N, "gt" M x 2 metres}``."""
     module, dm, _ = load_module(cfg)

@@ -95,7 +95,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
     tracker = hydra.utils.instantiate(cfg.tracker)
     out = Path(cfg.out) if cfg.get("out") else output_dir(cfg)
     out.mkdir(parents=True, exist_ok=True)
-    bev_video = BevVideo(out / "bev.mp4", module.bev, rate, cameras if cfg.views else None) if cfg.bev_video else None
+    bev_video = BevVideo(out / "bev.mp4", module.bev_grid, rate, cameras if cfg.views else None) if cfg.bev_video else None
     torch.set_grad_enabled(False)
 
     frames, xys, scores, points = [], [], [], []

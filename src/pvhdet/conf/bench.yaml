@@ -9,7 +9,7 @@ nz: [4]
 repeats: 5
 threads: 2
 cases: auto           # auto: every CPU case, or the GPU set; also forward_pvh_compiled (compiles ~1 min),
-                      # forward_pvh_mult_add, train_pvh_bf16_ckpt (see pvhdet.benchmark.cases)
+                      # forward_pvh_mult_add, train_pvh_bf16_ckpt (see pvhdet.perf.cases)
 stages: [paper]       # per-stage breakdown with floors at these scales (the first nz)
 stage_precisions: [bf16, fp32]
 out: null

@@ -15,6 +15,7 @@ Splits (``split``):
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
@@ -25,6 +26,7 @@ from pvhdet.data.augment import Augmentation
 from pvhdet.data.dataset import MultiviewFrames, TargetSpec
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
 from pvhdet.data.mask_errors import MaskErrorModel
+from pvhdet.data.masks import check_threshold
 from pvhdet.data.sampling import EpochSampler, ResumableLoader
 from pvhdet.errors import ConfigError
 from pvhdet.geometry import WorldGrid
@@ -48,6 +50,16 @@ def split_frames(frames: list[int], train_fraction: float, val_fraction: float) 
     if val_fraction > 0 and n_val < 1:
         n_val = 1
     return trainval[: len(trainval) - n_val], trainval[len(trainval) - n_val :], test
+
+
+@dataclass(frozen=True)
+class ServedModel:
+    """What the data serves a built detector (:meth:`MultiviewDataModule.serve`): image targets drawn
+    at ``image_stride`` (its encoder's), and the silhouette source loaded (None: it builds no
+    occupancy volume, so none is read)."""
+
+    image_stride: int
+    silhouettes: str | None
 
 
 class DataSource(Protocol):
@@ -87,7 +99,6 @@ class MultiviewDataModule(L.LightningDataModule):
         max_objects: int = 128,
         seed: int = 0,
         synth: DataSource | None = None,
-        image_stride: int = 4,
     ) -> None:
         super().__init__()
         self.root = Path(root)
@@ -107,7 +118,7 @@ class MultiviewDataModule(L.LightningDataModule):
         self.bev_sigma_cells, self.image_sigma, self.max_objects = bev_sigma_cells, image_sigma, max_objects
         self.seed = seed
         self.synth = synth
-        self.image_stride = image_stride  # the encoder's: set by serve() once the model is built
+        self.served: ServedModel | None = None  # what the built model needs: serve(net), before setup()
         self.index: DatasetIndex | None = None
         self.datasets: dict[str, MultiviewFrames] = {}
 
@@ -144,13 +155,19 @@ class MultiviewDataModule(L.LightningDataModule):
         if self.synth is not None:
             self.synth.wait(self.root)
 
-    def serve(self, net) -> None:
-        """Serve what the built detector ``net`` needs: image targets at its image stride, and
-        silhouettes only when it builds an occupancy volume (a baseline loads none)."""
-        self.image_stride = net.image_stride
-        if self.silhouettes and not net.needs_silhouettes:
+    def serve(self, net) -> ServedModel:
+        """Wire the built detector ``net`` to this data, once, before :meth:`setup`: image targets
+        at its image stride, silhouettes only when it builds an occupancy volume (a baseline loads
+        none), and the stored silhouettes' recorded threshold checked against the one its
+        occupancy binarises them at (refused where they differ). The configured options are left
+        as they are; what is served is :attr:`served`."""
+        source = self.silhouettes if net.needs_silhouettes else None
+        if self.silhouettes and source is None:
             log.info("the model builds no occupancy volume: not loading silhouettes '%s'", self.silhouettes)
-            self.silhouettes = None
+        if source is not None:
+            check_threshold(self.root, source, net.mask_threshold)
+        self.served = ServedModel(image_stride=net.image_stride, silhouettes=source)
+        return self.served
 
     @property
     def has_validation(self) -> bool:
@@ -180,7 +197,9 @@ class MultiviewDataModule(L.LightningDataModule):
         index = self.load()
         if stage == "fit" and self.split == "all":
             raise ConfigError("data.split=all makes every frame a test frame; fit needs data.split=holdout")
-        spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, self.image_stride, self.image_sigma, self.max_objects)
+        if self.served is None:
+            raise ConfigError("MultiviewDataModule.setup() needs the model wired first: call serve(net) with the built detector")
+        spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, self.served.image_stride, self.image_sigma, self.max_objects)
         mask_errors = self.mask_error_model()
         augmentation = self.augmentation()
         splits = {"predict": self.frames()} if stage == "predict" else self.splits()
@@ -191,7 +210,7 @@ class MultiviewDataModule(L.LightningDataModule):
                 self.input_size,
                 spec,
                 augmentation=augmentation if name == "train" else None,
-                silhouette_source=self.silhouettes,
+                silhouette_source=self.served.silhouettes,
                 mask_errors=mask_errors,
                 seed=self.seed,
             )
@@ -219,7 +238,7 @@ class MultiviewDataModule(L.LightningDataModule):
         """The configured silhouette error model (a preset name or MaskErrorModel fields), or None.
 
         Preset pixel sizes are stated for 1080-row images and scaled to the stored mask height."""
-        if not self.mask_errors or self.silhouettes is None:
+        if not self.mask_errors or self.served is None or self.served.silhouettes is None:
             return None
         if isinstance(self.mask_errors, str):
             height = self.index.image_size[0] if self.index.image_size else self.index.layout.calibration_size[0]

@@ -28,7 +28,7 @@ import torch
 from torch.utils.data import Dataset
 
 from pvhdet.data.augment import NO_SHIFT, Augmentation, ViewTransform, identity_transform
-from pvhdet.data.boxes import scale_boxes
+from pvhdet.data.box_pixels import scale_boxes
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.data.masks import read_mask, silhouette_path
 from pvhdet.data.targets import encode_bev_targets, encode_image_targets

@@ -15,7 +15,7 @@ kinds of errors a person segmenter makes, in this order:
 4. **blur**: Gaussian of ``blur_sigma`` pixels (the soft edges of upsampled mask heads).
 
 Pixel quantities are in mask pixels; ``boxes`` are extents in mask pixels, as
-:func:`pvhdet.data.boxes.scale_boxes` makes them from the annotation boxes. With every
+:func:`pvhdet.data.box_pixels.scale_boxes` makes them from the annotation boxes. With every
 strength at zero the call returns ``mask`` itself, untouched.
 """
 
@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from pvhdet.data.boxes import box_slices
+from pvhdet.data.box_pixels import box_slices
 
 REFERENCE_HEIGHT = 1080  # image rows the preset pixel values are stated for (Wildtrack, MultiviewX)
 FP_ASPECT = 0.4  # width / height of a false-positive blob (person-like)

@@ -8,8 +8,10 @@ Masks are 8-bit single-channel PNGs at the stored image size, one per view and f
 
 A source stores what it produces: ``maskrcnn`` soft person probabilities (``round(255 p)``), the
 others binary 0 / 255 masks. ``source.json`` records which (``"values": "soft" | "binary"``), the
-threshold that turns them into silhouettes (``"threshold": 0.5``; the occupancy volume binarises
-with its ``mask_threshold``, 0.5 by default) and the source's options.
+threshold that turns them into silhouettes (``"threshold": 0.5``) and the source's options. The
+occupancy volume binarises at its ``mask_threshold``: :func:`check_threshold` refuses a soft
+source recorded at another threshold (a binary one gives the same silhouette at any threshold
+strictly between 0 and 1).
 
 Masks are written through :mod:`pvhdet.atomic` (a temporary file in the same folder renamed into
 place), so a mask file is either complete or absent. The producers are :mod:`pvhdet.silhouettes`
@@ -54,6 +56,35 @@ def write_manifest(root: Path | str, source: str, options: dict | None = None, t
     path = Path(root) / "silhouettes" / source / MANIFEST
     write_bytes_atomic(path, (json.dumps(spec, indent=1, sort_keys=True, default=str) + "\n").encode())
     return path
+
+
+def read_manifest(root: Path | str, source: str) -> dict | None:
+    """``silhouettes/<source>/source.json`` of ``root``, or None where the source has none (masks
+    written before manifests existed, or by hand)."""
+    path = Path(root) / "silhouettes" / source / MANIFEST
+    if not path.is_file():
+        return None
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise DatasetError(path, f"not valid JSON ({exc})") from None
+
+
+def check_threshold(root: Path | str, source: str, mask_threshold: float | None) -> None:
+    """Refuse silhouettes of ``source`` that the occupancy would binarise at another threshold than
+    the one the source records: a soft source's recorded threshold must equal ``mask_threshold``; a
+    binary source needs one strictly between 0 and 1. No manifest or no threshold: nothing to check."""
+    spec = read_manifest(root, source)
+    if spec is None or mask_threshold is None:
+        return
+    path = Path(root) / "silhouettes" / source / MANIFEST
+    if spec.get("values") == "soft" and abs(float(spec["threshold"]) - mask_threshold) > 1e-9:
+        raise DatasetError(
+            path,
+            f"soft masks recorded for threshold {spec['threshold']}, but the occupancy binarises at {mask_threshold}: set occupancy.mask_threshold={spec['threshold']}",
+        )
+    if spec.get("values") == "binary" and not 0.0 < mask_threshold < 1.0:
+        raise DatasetError(path, f"binary 0/255 masks need occupancy.mask_threshold strictly between 0 and 1, got {mask_threshold}")
 
 
 def write_mask_atomic(path: Path | str, mask: np.ndarray, durable: bool = True) -> None:

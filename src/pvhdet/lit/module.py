@@ -3,9 +3,9 @@
 The detector is built from the Hydra configs of its parts (``net``) by
 :func:`pvhdet.models.build_detector`, the one construction path; the optimiser and scheduler
 from ``_partial_`` configs; all are stored as hyper-parameters so
-``PVHLitModule.load_from_checkpoint(path)`` needs nothing else. Logs ``train/*`` and ``val/*``
+``DetectorLitModule.load_from_checkpoint(path)`` needs nothing else. Logs ``train/*`` and ``val/*``
 losses and ``val/moda``, ``val/modp``, ``val/precision``, ``val/recall`` (the MODA metric drives
-checkpointing). A test leaves its per-frame results in :attr:`PVHLitModule.test_results`; the
+checkpointing). A test leaves its per-frame results in :attr:`DetectorLitModule.test_results`; the
 result files are written from there by :class:`~pvhdet.lit.callbacks.TestResultFiles`.
 """
 
@@ -62,9 +62,11 @@ def _plain(cfg: Any) -> Any:
     return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg
 
 
-class PVHLitModule(L.LightningModule):
-    """Training/evaluation logic. ``bev`` and ``position_grid`` are WorldGrid field dicts; ``data``
-    (the DataModule arguments it was trained with) lets notebooks and ``predict`` rebuild inputs."""
+class DetectorLitModule(L.LightningModule):
+    """Training/evaluation logic of any detector the parts build (the baseline and the PVH models
+    alike). ``bev`` and ``position_grid`` are WorldGrid field dicts (kept as :attr:`bev_grid` and
+    :attr:`position_grid`); ``data`` (the DataModule arguments it was trained with) lets notebooks
+    and ``predict`` rebuild inputs."""
 
     def __init__(
         self,
@@ -81,8 +83,8 @@ class PVHLitModule(L.LightningModule):
     ) -> None:
         super().__init__()
         self.save_hyperparameters({k: _plain(v) for k, v in locals().items() if k not in ("self", "__class__")})
-        self.bev, self.position_grid = (_grid(self.hparams[k]) for k in ("bev", "position_grid"))
-        self.net = build_detector(grid=self.bev, **self.hparams.net)
+        self.bev_grid, self.position_grid = (_grid(self.hparams[k]) for k in ("bev", "position_grid"))
+        self.net = build_detector(grid=self.bev_grid, **self.hparams.net)
         self.criterion = DetectionLoss(**(self.hparams.loss or {}))
         self.decode_cfg = dict(self.hparams.decode or {})
         self.val_moda = MODA(threshold_m=threshold_m)
@@ -90,6 +92,12 @@ class PVHLitModule(L.LightningModule):
         self.test_results: TestResults | None = None  # the last test's, for the result-file callback
         self._test_rows: list[tuple[int, torch.Tensor, torch.Tensor, torch.Tensor]] = []  # frame, xy, score, gt
         self._forward = torch.compile(self.net) if compile else self.net
+
+    def on_load_checkpoint(self, checkpoint: dict[str, Any]) -> None:
+        """Checkpoints written before the Z compressor was renamed (``net.bev`` -> ``net.z_compressor``) load too."""
+        state = checkpoint["state_dict"]
+        for key in [k for k in state if k.startswith("net.bev.")]:
+            state["net.z_compressor." + key.removeprefix("net.bev.")] = state.pop(key)
 
     # --- core -----------------------------------------------------------------------------
     def forward(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
@@ -105,7 +113,7 @@ class PVHLitModule(L.LightningModule):
         if broken.any():
             which = frames[broken].tolist() if frames is not None else broken.nonzero()[:, 0].tolist()
             log.warning("frame(s) %s: the BEV heatmap has non-finite values (diverged model or broken inputs); those cells give no detections", which)
-        return decode_bev(center, outputs["offset"].float(), self.bev, **self.decode_cfg)
+        return decode_bev(center, outputs["offset"].float(), self.bev_grid, **self.decode_cfg)
 
     @staticmethod
     def ground_truth(batch: dict[str, torch.Tensor]) -> list[torch.Tensor]:

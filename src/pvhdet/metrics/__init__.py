@@ -2,7 +2,7 @@
 files, and statistics over runs (seed spread, paired bootstrap intervals)."""
 
 from pvhdet.metrics.moda import MODA, scores_of_rows
-from pvhdet.metrics.reference import evaluate_files, read_frames, read_reference, write_frames, write_reference
+from pvhdet.metrics.result_files import evaluate_files, read_frames, read_reference, write_frames, write_reference
 from pvhdet.metrics.statistics import mean_std, paired_difference, read_per_frame
 
 __all__ = [

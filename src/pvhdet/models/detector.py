@@ -61,8 +61,8 @@ class MultiviewDetector(nn.Module):
         self.lifter = lifter
         self.occupancy = occupancy if fusion.needs_occupancy else NoOccupancy()  # fusion=none ignores it
         self.fusion = fusion
-        self.bev = ZCompressor(fusion.out_channels, lifter.nz, bev_channels)
-        self.decoder = decoder(in_channels=self.bev.out_channels)
+        self.z_compressor = ZCompressor(fusion.out_channels, lifter.nz, bev_channels)
+        self.decoder = decoder(in_channels=self.z_compressor.out_channels)
         _check_role(self.decoder, Decoder, "decoder")
         self.heads = DetectionHeads(self.decoder.out_channels, encoder.out_channels if image_heads else None)
 
@@ -70,6 +70,11 @@ class MultiviewDetector(nn.Module):
     def needs_silhouettes(self) -> bool:
         """Whether batches must carry silhouettes (an occupancy volume is built and used)."""
         return self.occupancy.needs_silhouettes
+
+    @property
+    def mask_threshold(self) -> float | None:
+        """The threshold the occupancy binarises silhouettes at (None without an occupancy volume)."""
+        return self.occupancy.mask_threshold if self.needs_silhouettes else None
 
     @property
     def image_stride(self) -> int:
@@ -100,7 +105,7 @@ class MultiviewDetector(nn.Module):
         with record_function("occupancy"):
             occupancy = self.occupancy(silhouettes, plan)  # B x 1 x Z x Y x X | None
         with record_function("fusion_bev"):
-            bev = self.bev(self.fusion(volume, occupancy))  # B x Cb x Y x X
+            bev = self.z_compressor(self.fusion(volume, occupancy))  # B x Cb x Y x X
         with record_function("decoder"):
             decoded = self.decoder(bev)
         with record_function("heads"):

@@ -65,6 +65,9 @@ class Occupancy(nn.Module):
     out_channels: int = 1
     #: whether batches must carry silhouettes
     needs_silhouettes: bool = True
+    #: the threshold silhouettes are binarised at (None: not binarised); the data checks it
+    #: against the threshold the silhouette source recorded
+    mask_threshold: float | None = None
 
 
 class Fusion(nn.Module):

@@ -1,5 +1,5 @@
 """Source ``boxes``: filled annotation boxes as silhouettes, the oracle / upper bound on person
-coverage (see :mod:`pvhdet.data.boxes` for how boxes map to mask pixels)."""
+coverage (see :mod:`pvhdet.data.box_pixels` for how boxes map to mask pixels)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from collections.abc import Iterator, Sequence
 
 import numpy as np
 
-from pvhdet.data.boxes import fill_boxes, scale_boxes
+from pvhdet.data.box_pixels import fill_boxes, scale_boxes
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.data.masks import mask_size
 

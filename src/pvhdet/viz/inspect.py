@@ -15,7 +15,7 @@ from pvhdet.viz.views import views_figure
 
 @torch.no_grad()
 def predict_sample(module, sample: dict[str, torch.Tensor]) -> dict[str, np.ndarray]:
-    """One dataset sample through ``module`` (a PVHLitModule) in eval mode.
+    """One dataset sample through ``module`` (a DetectorLitModule) in eval mode.
 
     Returns ``heatmap`` (Y x X in [0, 1]), ``detections`` (N x 2 metres), ``scores`` (N), and
     ``occupancy`` (Z x Y x X) when the model builds one.
@@ -45,7 +45,7 @@ def sample_figures(modules: dict, sample: dict[str, torch.Tensor], out_dir: Path
     frame = int(sample["frame"])
     paths = [
         comparison_figure(
-            any_module.bev,
+            any_module.bev_grid,
             gt,
             [(n, p["heatmap"], p["detections"]) for n, p in preds.items()],
             out_dir / f"{tag}_bev_frame{frame}.png",

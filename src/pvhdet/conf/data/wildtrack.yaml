@@ -1,25 +1,7 @@
-# The real Wildtrack dataset, the base of every data config: `data.root=/path/to/Wildtrack`
-# (Image_subsets, annotations_positions, calibrations). Silhouettes from
-# `pvhdet silhouettes source=maskrcnn data=wildtrack data.root=...`.
-_target_: pvhdet.data.datamodule.MultiviewDataModule
-root: ???
-format: wildtrack          # wildtrack | multiviewx | generic (reads <root>/dataset.yaml)
-num_views: 7               # checked against the dataset's cameras
-input_size: [720, 1280]    # network input H x W (multiples of 16)
-bev_cell: 0.1              # BEV cell, metres
-split: holdout             # holdout: first train_fraction train, rest test | all: every frame is test
-train_fraction: 0.9
-val_fraction: 0.1          # of the training frames, held out to pick the best checkpoint (0: none)
-max_frames: null
-batch_size: 1
-num_workers: 2
-augment: true
-scale_range: [0.8, 1.2]    # per-view resize, then a random crop back to input_size
-world_shift_cells: 0.0     # one world shift per sample, uniform +- this many positionID cells
-silhouettes: maskrcnn      # silhouettes/<source>/ for the occupancy volume (null: none)
-mask_errors: null          # maskrcnn_like: degrade clean masks at load time (see README)
-bev_sigma_cells: 1.0       # BEV target Gaussian, cells
-image_sigma: 1.0           # image-view target Gaussians, feature pixels
-max_objects: 128
-seed: ${seed}
-synth: null                # synthetic data: the `pvhdet synth` options that render root
+# The real Wildtrack dataset: `data.root=/path/to/Wildtrack` (Image_subsets, annotations_positions,
+# calibrations). Silhouettes from `pvhdet silhouettes source=maskrcnn data=wildtrack data.root=...`.
+defaults:
+  - base
+  - _self_
+format: wildtrack
+num_views: 7

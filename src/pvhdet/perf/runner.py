@@ -14,7 +14,7 @@ from queue import Empty
 import numpy as np
 import torch
 
-from pvhdet.benchmark.cases import case_fn
+from pvhdet.perf.cases import case_fn
 
 RATIOS = [  # (case, reference, what the ratio means; lift ratios are reference / case)
     ("lift_ours", "lift_naive", "lift speed-up over the naive reference, plan built"),

@@ -18,13 +18,13 @@ from pathlib import Path
 
 import torch
 
-from pvhdet.benchmark.inputs import make_detector, make_inputs
 from pvhdet.geometry import VoxelGrid
 from pvhdet.models.fixed_rig import FixedRigDetector, export_model, load_exported
 from pvhdet.models.losses import DetectionLoss
+from pvhdet.models.naive_lift import naive_lift
 from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull
 from pvhdet.models.plan import build_plan, full_content
-from pvhdet.models.reference import naive_lift
+from pvhdet.perf.inputs import make_detector, make_inputs
 from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, image_size_for, load_rig
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pvhdet.data.boxes import fill_boxes, scale_boxes
+from pvhdet.data.box_pixels import fill_boxes, scale_boxes
 
 
 def test_scale_boxes_keeps_covered_area():

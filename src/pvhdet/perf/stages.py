@@ -20,8 +20,8 @@ import torch
 from torch.utils._python_dispatch import TorchDispatchMode
 from torch.utils.flop_counter import FlopCounterMode
 
-from pvhdet.benchmark.inputs import make_detector, make_inputs
 from pvhdet.models.decode import decode_bev
+from pvhdet.perf.inputs import make_detector, make_inputs
 
 STAGES = ("encoder", "plan", "lift", "occupancy", "fusion_bev", "decoder", "heads", "decoding")
 
@@ -55,7 +55,7 @@ def stage_callables(scale: str, nz: int, device: str) -> dict[str, Callable[[], 
         plan = net.lifter.plan(*plan_args)
         volume = net.lifter(feat, plan)
         occupancy = net.occupancy(x.silhouettes, plan)
-        bev = net.bev(net.fusion(volume, occupancy))
+        bev = net.z_compressor(net.fusion(volume, occupancy))
         decoded = net.decoder(bev)
         out = net.heads.forward_bev(decoded)
     return {
@@ -63,7 +63,7 @@ def stage_callables(scale: str, nz: int, device: str) -> dict[str, Callable[[], 
         "plan": lambda: net.lifter.plan(*plan_args),
         "lift": lambda: net.lifter(feat, plan),
         "occupancy": lambda: net.occupancy(x.silhouettes, plan),
-        "fusion_bev": lambda: net.bev(net.fusion(volume, occupancy)),
+        "fusion_bev": lambda: net.z_compressor(net.fusion(volume, occupancy)),
         "decoder": lambda: net.decoder(bev),
         "heads": lambda: (net.heads.forward_bev(decoded), net.heads.forward_image(feat)),
         "decoding": lambda: decode_bev(out["center"].float(), out["offset"].float(), x.bev),

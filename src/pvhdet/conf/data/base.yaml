@@ -1,0 +1,24 @@
+# The DataModule's options, the base every data config inherits (a dataset config names its
+# format, cameras and where it lives). Not a dataset itself: `format` and `root` are required.
+_target_: pvhdet.data.datamodule.MultiviewDataModule
+root: ???
+format: ???                # wildtrack | multiviewx | generic (reads <root>/dataset.yaml)
+num_views: null            # checked against the dataset's cameras (null: whatever it has)
+input_size: [720, 1280]    # network input H x W (multiples of 16)
+bev_cell: 0.1              # BEV cell, metres
+split: holdout             # holdout: first train_fraction train, rest test | all: every frame is test
+train_fraction: 0.9
+val_fraction: 0.1          # of the training frames, held out to pick the best checkpoint (0: none)
+max_frames: null
+batch_size: 1
+num_workers: 2
+augment: true
+scale_range: [0.8, 1.2]    # per-view resize, then a random crop back to input_size
+world_shift_cells: 0.0     # one world shift per sample, uniform +- this many positionID cells
+silhouettes: maskrcnn      # silhouettes/<source>/ for the occupancy volume (null: none)
+mask_errors: null          # maskrcnn_like: degrade clean masks at load time (see README)
+bev_sigma_cells: 1.0       # BEV target Gaussian, cells
+image_sigma: 1.0           # image-view target Gaussians, feature pixels
+max_objects: 128
+seed: ${seed}
+synth: null                # synthetic data: the `pvhdet synth` options that render root
