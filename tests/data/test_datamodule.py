@@ -37,7 +37,7 @@ def test_datamodule_renders_and_loads(tmp_path):
     dm.setup("fit")
     batch = next(iter(dm.train_dataloader()))
     assert batch["images"].shape == (1, 3, 3, 64, 112) and batch["silhouettes"].shape == (1, 3, 1, 64, 112)
-    assert batch["heatmap"].shape == (1, 1, 30, 30)
+    assert batch["target_center"].shape == (1, 1, 30, 30)
     assert len(dm.datasets["train"]) == 8 and len(dm.datasets["val"]) == 1 and len(dm.datasets["test"]) == 1
 
 

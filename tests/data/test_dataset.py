@@ -52,7 +52,7 @@ def test_augmented_views_stay_consistent_with_their_cameras(wild_synth):
         for v in range(index.num_views):
             uv, inside = feet_in_view(sample, v)
             sil = sample["silhouettes"][v, 0]
-            foot_map = sample["img_foot_heatmap"][v, 0]
+            foot_map = sample["target_img_foot"][v, 0]
             for (u, y), ok in zip(uv.numpy(), inside.numpy()):
                 if not ok:
                     continue
@@ -105,7 +105,7 @@ def test_bev_targets_match_positions(wild_synth):
     ann = index.annotation(5)
     n = int(sample["world_mask"].sum())
     assert n == len(ann)
-    peaks = set(map(tuple, torch.nonzero(sample["heatmap"][0] == 1.0).tolist()))
+    peaks = set(map(tuple, torch.nonzero(sample["target_center"][0] == 1.0).tolist()))
     cells = {(int(np.floor((y + 9.0) / 0.2)), int(np.floor((x + 3.0) / 0.2))) for x, y in ann.xy}
     assert peaks == cells
     assert sample["images"].shape == (7, 3, 144, 256) and sample["images"].dtype == torch.float32

@@ -50,14 +50,14 @@ def test_encode_bev_peak_cell_and_offset_by_hand():
     # = floor(146.78) = 146, offset (0.34, 0.78). (10, 0) is off the 6 m wide grid; the NaN row too.
     xy = np.array([[1.234, 5.678], [10.0, 0.0], [np.nan, 1.0]])
     t = encode_bev_targets(xy, BEV, sigma_cells=1.0, max_objects=4)
-    assert t["heatmap"].shape == (1, 180, 60)
-    peak = int(t["heatmap"].flatten().argmax())
+    assert t["target_center"].shape == (1, 180, 60)
+    peak = int(t["target_center"].flatten().argmax())
     assert divmod(peak, 60) == (146, 42)
-    assert t["heatmap"][0, 146, 42].item() == 1.0
-    assert t["offset_mask"].tolist() == [True, False, False, False]
-    assert t["offset_index"][0].item() == 146 * 60 + 42
-    np.testing.assert_allclose(t["offset"][0].numpy(), [0.34, 0.78], atol=1e-5)
-    assert t["offset"].dtype == torch.float32 and t["offset_index"].dtype == torch.int64
+    assert t["target_center"][0, 146, 42].item() == 1.0
+    assert t["target_mask"].tolist() == [True, False, False, False]
+    assert t["target_index"][0].item() == 146 * 60 + 42
+    np.testing.assert_allclose(t["target_offset"][0].numpy(), [0.34, 0.78], atol=1e-5)
+    assert t["target_offset"].dtype == torch.float32 and t["target_index"].dtype == torch.int64
 
 
 def test_encode_bev_too_many_people_raises():
@@ -72,11 +72,11 @@ def test_image_targets_centre_and_foot_by_hand():
     # centre v = 60 -> 14.625 -> row 15; foot v = ymax = 100 -> 24.625 -> row 25; head v = ymin = 20 -> row 5.
     boxes = np.array([[10.0, 20.0, 30.0, 100.0], [np.nan] * 4, [500.0, 10.0, 520.0, 50.0]])
     t = encode_image_targets(boxes, image_size=(128, 64), stride=4, sigma=1.0)
-    centre, foot = t["img_center_heatmap"], t["img_foot_heatmap"]
+    centre, foot = t["target_img_center"], t["target_img_foot"]
     assert centre.shape == foot.shape == (1, 32, 16)
     assert divmod(int(centre.flatten().argmax()), 16) == (15, 5)
     assert divmod(int(foot.flatten().argmax()), 16) == (25, 5)
     assert foot[0, 25, 5].item() == 1.0 and foot[0, 5, 5].item() == 0.0  # the foot is not at ymin
     # the off-image box (x 500-520 on a 64 px wide image) drew nothing: one peak per map
     assert int((centre == 1.0).sum()) == 1 and int((foot == 1.0).sum()) == 1
-    assert encode_image_targets(boxes, (130, 66), 4, 1.0)["img_foot_heatmap"].shape == (1, 33, 17)
+    assert encode_image_targets(boxes, (130, 66), 4, 1.0)["target_img_foot"].shape == (1, 33, 17)

@@ -13,10 +13,10 @@ from tests.helpers import TARGET_BEV as BEV
 
 def perfect_head_outputs(targets: dict) -> tuple[torch.Tensor, torch.Tensor]:
     """Logits reproducing the target heatmap and an offset map holding the target offsets."""
-    logits = torch.logit(targets["heatmap"].clamp(1e-4, 1 - 1e-4))[None]  # 1 x 1 x Y x X
+    logits = torch.logit(targets["target_center"].clamp(1e-4, 1 - 1e-4))[None]  # 1 x 1 x Y x X
     offset = torch.zeros(1, 2, BEV.ny * BEV.nx)
-    mask = targets["offset_mask"]
-    offset[0][:, targets["offset_index"][mask]] = targets["offset"][mask].T
+    mask = targets["target_mask"]
+    offset[0][:, targets["target_index"][mask]] = targets["target_offset"][mask].T
     return logits, offset.view(1, 2, BEV.ny, BEV.nx)
 
 

@@ -28,14 +28,14 @@ def tiny_batch(V=3, B=1, size=(64, 96), with_sil=True):
         "K": torch.tensor(np.stack([c.K for c in cams]), dtype=torch.float32)[None].repeat(B, 1, 1, 1),
         "cam_T_world": torch.tensor(np.stack([c.cam_T_world for c in cams]), dtype=torch.float32)[None].repeat(B, 1, 1, 1),
         "depth_sign": torch.ones(B, V),
-        "heatmap": torch.zeros(B, 1, 20, 20),
-        "offset": torch.rand(B, 8, 2),
-        "offset_index": torch.randint(0, 400, (B, 8)),
-        "offset_mask": torch.ones(B, 8, dtype=torch.bool),
-        "img_center_heatmap": torch.zeros(B, V, 1, size[0] // 4, size[1] // 4),
-        "img_foot_heatmap": torch.zeros(B, V, 1, size[0] // 4, size[1] // 4),
+        "target_center": torch.zeros(B, 1, 20, 20),
+        "target_offset": torch.rand(B, 8, 2),
+        "target_index": torch.randint(0, 400, (B, 8)),
+        "target_mask": torch.ones(B, 8, dtype=torch.bool),
+        "target_img_center": torch.zeros(B, V, 1, size[0] // 4, size[1] // 4),
+        "target_img_foot": torch.zeros(B, V, 1, size[0] // 4, size[1] // 4),
     }
-    batch["heatmap"][:, 0, 10, 10] = 1.0
+    batch["target_center"][:, 0, 10, 10] = 1.0
     if with_sil:
         batch["silhouettes"] = (torch.rand(B, V, 1, *size) > 0.3).float()
     return batch

@@ -85,18 +85,18 @@ def test_detection_loss_weights_terms_and_flattens_views():
         "img_foot": torch.randn(b * v, 1, h, w),
     }
     batch = {
-        "heatmap": torch.from_numpy(heatmap),
-        "offset": torch.rand(b, 4, 2),
-        "offset_index": torch.randint(0, y * x, (b, 4)),
-        "offset_mask": torch.tensor([[True, True, False, False], [True, False, False, False]]),
-        "img_center_heatmap": torch.from_numpy(img_target),
+        "target_center": torch.from_numpy(heatmap),
+        "target_offset": torch.rand(b, 4, 2),
+        "target_index": torch.randint(0, y * x, (b, 4)),
+        "target_mask": torch.tensor([[True, True, False, False], [True, False, False, False]]),
+        "target_img_center": torch.from_numpy(img_target),
     }
     terms = DetectionLoss(w_center=2.0, w_offset=0.5, w_img_center=3.0, w_img_foot=7.0)(outputs, batch)
     assert set(terms) == {"center", "offset", "img_center", "loss"}  # no foot target -> no foot term
     assert terms["center"].item() == pytest.approx(numpy_focal(outputs["center"].numpy(), heatmap), rel=1e-5)
     img_expected = numpy_focal(outputs["img_center"].numpy(), img_target.reshape(b * v, 1, h, w))
     assert terms["img_center"].item() == pytest.approx(img_expected, rel=1e-5)
-    expected = offset_l1(outputs["offset"], batch["offset"], batch["offset_index"], batch["offset_mask"])
+    expected = offset_l1(outputs["offset"], batch["target_offset"], batch["target_index"], batch["target_mask"])
     assert terms["offset"].item() == pytest.approx(expected.item())
     weighted = 2.0 * terms["center"] + 0.5 * terms["offset"] + 3.0 * terms["img_center"]
     assert terms["loss"].item() == pytest.approx(weighted.item(), rel=1e-6)
@@ -112,11 +112,11 @@ def test_detection_loss_with_learned_uncertainty_and_per_view_image_terms():
     outputs = {"center": torch.randn(b, 1, y, x), "offset": torch.randn(b, 2, y, x), "img_center": torch.randn(b * v, 1, h, w)}
     batch = {
         "images": torch.zeros(b, v, 3, 16, 16),
-        "heatmap": heatmap,
-        "offset": torch.rand(b, 2, 2),
-        "offset_index": torch.tensor([[12, 3]]),
-        "offset_mask": torch.tensor([[True, True]]),
-        "img_center_heatmap": img,
+        "target_center": heatmap,
+        "target_offset": torch.rand(b, 2, 2),
+        "target_index": torch.tensor([[12, 3]]),
+        "target_mask": torch.tensor([[True, True]]),
+        "target_img_center": img,
     }
     loss = DetectionLoss(w_center=10.0, w_offset=10.0, learned_uncertainty=True, image_per_view=True)
     assert sorted(n for n, _ in loss.named_parameters()) == ["log_variance.center", "log_variance.offset"]
@@ -136,12 +136,12 @@ def test_detection_loss_with_learned_uncertainty_and_per_view_image_terms():
 
 def test_detection_loss_without_image_outputs_has_bev_terms_only():
     batch = {
-        "heatmap": torch.zeros(1, 1, 4, 4),
-        "offset": torch.zeros(1, 2, 2),
-        "offset_index": torch.zeros(1, 2, dtype=torch.long),
-        "offset_mask": torch.zeros(1, 2, dtype=torch.bool),
-        "img_center_heatmap": torch.zeros(1, 2, 1, 4, 4),
-        "img_foot_heatmap": torch.zeros(1, 2, 1, 4, 4),
+        "target_center": torch.zeros(1, 1, 4, 4),
+        "target_offset": torch.zeros(1, 2, 2),
+        "target_index": torch.zeros(1, 2, dtype=torch.long),
+        "target_mask": torch.zeros(1, 2, dtype=torch.bool),
+        "target_img_center": torch.zeros(1, 2, 1, 4, 4),
+        "target_img_foot": torch.zeros(1, 2, 1, 4, 4),
     }
     outputs = {"center": torch.zeros(1, 1, 4, 4, requires_grad=True), "offset": torch.zeros(1, 2, 4, 4)}
     terms = DetectionLoss()(outputs, batch)

@@ -1,21 +1,5 @@
-"""The per-frame multi-view sample: images, cameras, silhouettes and targets as one dict.
-
-Shapes for V views and network input H x W (``M = max_objects``, BEV grid Y x X, stride s)::
-
-    images              V x 3 x H x W   float32 in [0, 1]
-    K                   V x 3 x 3       intrinsics of the network input (after augmentation)
-    cam_T_world         V x 3 x 4       extrinsics, metres (of the shifted world when augmenting)
-    depth_sign          V               +1 / -1 (see geometry.camera)
-    content             V x 4           (u0, v0, u1, v1) pixel edges of the real image content in
-                                        each view (zero padding of a smaller resize excluded)
-    silhouettes         V x 1 x H x W   in [0, 1], only when a silhouette source is configured
-    heatmap             1 x Y x X       BEV centre heatmap (Gaussians)
-    offset, offset_index, offset_mask   M x 2, M, M   sub-cell offsets of the BEV centres
-    img_center_heatmap  V x 1 x H/s x W/s   box-centre heatmaps
-    img_foot_heatmap    V x 1 x H/s x W/s   foot (bottom-centre) heatmaps
-    world_xy, world_mask                M x 2, M      ground-truth positions, metres
-    frame               ()              frame number
-"""
+"""The per-frame multi-view sample: images, cameras, silhouettes and targets as one record, a
+:class:`pvhdet.records.Batch` without its leading batch dimension (keys and shapes there)."""
 
 from __future__ import annotations
 
@@ -34,6 +18,7 @@ from pvhdet.data.masks import read_mask, silhouette_path
 from pvhdet.data.targets import encode_bev_targets, encode_image_targets
 from pvhdet.errors import DatasetError
 from pvhdet.geometry import Camera, WorldGrid
+from pvhdet.records import Batch
 
 
 @dataclass(frozen=True)
@@ -115,7 +100,7 @@ class MultiviewFrames(Dataset):
     def __len__(self) -> int:
         return len(self.frames)
 
-    def __getitem__(self, key: int | tuple[int, int]) -> dict[str, torch.Tensor]:
+    def __getitem__(self, key: int | tuple[int, int]) -> Batch:
         """Sample ``key`` = index, or ``(index, epoch)`` as :class:`~pvhdet.data.sampling.EpochSampler`
         yields: the augmentation and mask-error randomness is a function of (seed, epoch, frame)
         alone, so a resumed or repeated run draws the same samples."""
@@ -139,14 +124,14 @@ class MultiviewFrames(Dataset):
             views.append(network_view(image, shift.apply_camera(index.cameras[v]), tf))
             boxes = tf.apply_boxes(ann.boxes[:, v], calib_size)  # N x 4 network pixels, NaN = not visible
             img_t = encode_image_targets(boxes, self.input_size, spec.image_stride, spec.image_sigma)
-            centers.append(img_t["img_center_heatmap"])
-            feet.append(img_t["img_foot_heatmap"])
+            centers.append(img_t["target_img_center"])
+            feet.append(img_t["target_img_foot"])
             if self.silhouette_source is not None:
                 sils.append(self._silhouette(v, frame, image.shape[:2], tf, ann.boxes[:, v], rng))
         sample = {
             **stack_views(views),
-            "img_center_heatmap": torch.stack(centers),
-            "img_foot_heatmap": torch.stack(feet),
+            "target_img_center": torch.stack(centers),
+            "target_img_foot": torch.stack(feet),
             "frame": torch.tensor(frame, dtype=torch.int64),
         }
         if sils:

@@ -48,10 +48,10 @@ def encode_bev_targets(xy: np.ndarray, bev: WorldGrid, sigma_cells: float, max_o
     """Encode the people at world ``xy`` (N x 2 metres) as BEV targets on ``bev``.
 
     Returns (M = ``max_objects``, Y x X = ``bev.shape``):
-      - ``heatmap``       1 x Y x X float32, Gaussians (``sigma_cells`` in cells) at the centre cells;
-      - ``offset``        M x 2 float32, (dx, dy) = c - floor(c) in [0, 1) for the first entries;
-      - ``offset_index``  M int64, ``iy * X + ix`` of the centre cell (0 where unused);
-      - ``offset_mask``   M bool, True for the entries that hold a person.
+      - ``target_center``  1 x Y x X float32, Gaussians (``sigma_cells`` in cells) at the centre cells;
+      - ``target_offset``  M x 2 float32, (dx, dy) = c - floor(c) in [0, 1) for the first entries;
+      - ``target_index``   M int64, ``iy * X + ix`` of the centre cell (0 where unused);
+      - ``target_mask``    M bool, True for the entries that hold a person.
     People whose centre cell ``floor(c)`` is off the grid (and rows containing NaN) are skipped.
     Raises ValueError when more than ``max_objects`` people remain.
     """
@@ -75,7 +75,7 @@ def encode_bev_targets(xy: np.ndarray, bev: WorldGrid, sigma_cells: float, max_o
     offset_index[:n] = torch.from_numpy(centre[:, 1] * bev.nx + centre[:, 0])
     offset_mask = torch.zeros(max_objects, dtype=torch.bool)
     offset_mask[:n] = True
-    return {"heatmap": heatmap[None], "offset": offset, "offset_index": offset_index, "offset_mask": offset_mask}
+    return {"target_center": heatmap[None], "target_offset": offset, "target_index": offset_index, "target_mask": offset_mask}
 
 
 def feature_pixel(uv: np.ndarray, stride: int) -> np.ndarray:
@@ -92,7 +92,7 @@ def encode_image_targets(boxes: np.ndarray, image_size: tuple[int, int], stride:
     """Encode one view's person boxes as image-view heatmaps on the stride-``stride`` feature map.
 
     ``boxes`` is N x 4 (xmin, ymin, xmax, ymax) in input-image pixels of an image of ``image_size``
-    (H, W). Returns ``img_center_heatmap`` and ``img_foot_heatmap``, each 1 x ceil(H/stride) x
+    (H, W). Returns ``target_img_center`` and ``target_img_foot``, each 1 x ceil(H/stride) x
     ceil(W/stride) float32 (the output size of a ResNet stem at that stride), with a Gaussian of
     ``sigma`` feature pixels (fixed, not scaled with the box size) at the box centre
     ((xmin+xmax)/2, (ymin+ymax)/2) and at the foot ((xmin+xmax)/2, ymax) respectively, placed at
@@ -109,8 +109,8 @@ def encode_image_targets(boxes: np.ndarray, image_size: tuple[int, int], stride:
     boxes = boxes[~np.isnan(boxes).any(axis=1)]
     u = (boxes[:, 0] + boxes[:, 2]) / 2.0
     points = {
-        "img_center_heatmap": np.stack([u, (boxes[:, 1] + boxes[:, 3]) / 2.0], axis=-1),  # N x 2
-        "img_foot_heatmap": np.stack([u, boxes[:, 3]], axis=-1),  # N x 2
+        "target_img_center": np.stack([u, (boxes[:, 1] + boxes[:, 3]) / 2.0], axis=-1),  # N x 2
+        "target_img_foot": np.stack([u, boxes[:, 3]], axis=-1),  # N x 2
     }
     out = {}
     for name, uv in points.items():

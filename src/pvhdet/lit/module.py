@@ -30,6 +30,7 @@ from pvhdet.metrics import MODA
 from pvhdet.models import build_detector
 from pvhdet.models.decode import decode_bev
 from pvhdet.models.losses import DetectionLoss
+from pvhdet.records import Batch, DetectorOutputs
 
 log = logging.getLogger(__name__)
 
@@ -100,10 +101,10 @@ class DetectorLitModule(L.LightningModule):
             state["net.z_compressor." + key.removeprefix("net.bev.")] = state.pop(key)
 
     # --- core -----------------------------------------------------------------------------
-    def forward(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    def forward(self, batch: Batch) -> DetectorOutputs:
         return self._forward(batch)
 
-    def detections(self, outputs: dict[str, torch.Tensor], frames: torch.Tensor | None = None) -> list[dict[str, torch.Tensor]]:
+    def detections(self, outputs: DetectorOutputs, frames: torch.Tensor | None = None) -> list[dict[str, torch.Tensor]]:
         """Per-sample world-metre detections ``{"xy": N x 2, "score": N}`` of a forward's outputs.
 
         Non-finite heatmap cells never become detections (see ``decode_bev``); the frames that
@@ -116,10 +117,10 @@ class DetectorLitModule(L.LightningModule):
         return decode_bev(center, outputs["offset"].float(), self.bev_grid, **self.decode_cfg)
 
     @staticmethod
-    def ground_truth(batch: dict[str, torch.Tensor]) -> list[torch.Tensor]:
+    def ground_truth(batch: Batch) -> list[torch.Tensor]:
         return [xy[m] for xy, m in zip(batch["world_xy"], batch["world_mask"])]
 
-    def _step(self, batch: dict[str, torch.Tensor], stage: str) -> tuple[dict, dict]:
+    def _step(self, batch: Batch, stage: str) -> tuple[dict, dict]:
         outputs = self(batch)
         losses = self.criterion(outputs, batch)
         bs = batch["images"].shape[0]
@@ -129,13 +130,13 @@ class DetectorLitModule(L.LightningModule):
         self.log(f"{stage}/loss", losses["loss"], on_step=stage == "train", on_epoch=True, batch_size=bs, prog_bar=True, sync_dist=True)
         return outputs, losses
 
-    def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> torch.Tensor:
+    def training_step(self, batch: Batch, batch_idx: int) -> torch.Tensor:
         _outputs, losses = self._step(batch, "train")
         if not torch.isfinite(losses["loss"]):
             raise FloatingPointError(f"non-finite training loss {losses['loss'].item()} at step {self.global_step}")
         return losses["loss"]
 
-    def validation_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
+    def validation_step(self, batch: Batch, batch_idx: int) -> None:
         outputs, _ = self._step(batch, "val")
         self.val_moda.update([d["xy"] for d in self.detections(outputs, batch["frame"])], self.ground_truth(batch), batch["frame"])
 
@@ -145,7 +146,7 @@ class DetectorLitModule(L.LightningModule):
         self.log_dict({f"val/{k}": scores[k] for k in ("moda", "modp", "precision", "recall")}, prog_bar=True, sync_dist=True)
         self.val_moda.reset()
 
-    def test_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
+    def test_step(self, batch: Batch, batch_idx: int) -> None:
         outputs, _ = self._step(batch, "test")
         dets = self.detections(outputs, batch["frame"])
         gts = self.ground_truth(batch)
@@ -171,7 +172,7 @@ class DetectorLitModule(L.LightningModule):
             rows = [r for part in gathered for r in part]
         return sorted({r[0]: r for r in rows}.values(), key=lambda r: r[0])
 
-    def predict_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> list[dict]:
+    def predict_step(self, batch: Batch, batch_idx: int) -> list[dict]:
         dets = self.detections(self(batch), batch["frame"])
         gts = self.ground_truth(batch)
         return [{"frame": int(f), "xy": d["xy"].cpu(), "score": d["score"].cpu(), "gt": g.cpu()} for f, d, g in zip(batch["frame"], dets, gts)]

@@ -5,7 +5,7 @@ from what the previous one declares: the fusion from the encoder's and the occup
 the Z compressor from the fusion's channels and the lifter's levels, the decoder from the Z
 compressor, the heads from the decoder and the encoder. A wrong combination (a fusion that needs
 an occupancy volume without one, a part of the wrong role) is refused here with a clear error.
-Batch keys and shapes are those of :mod:`pvhdet.data.dataset`.
+Batch and output keys and shapes: :mod:`pvhdet.records`.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from pvhdet.models.heads import DetectionHeads
 from pvhdet.models.occupancy import NoOccupancy
 from pvhdet.models.parts import Decoder, Encoder, Fusion, Lifter, Occupancy
 from pvhdet.models.plan import SamplingPlan
+from pvhdet.records import Batch, DetectorOutputs
 
 
 def _check_role(part: object, role: type, name: str) -> None:
@@ -30,9 +31,8 @@ def _check_role(part: object, role: type, name: str) -> None:
 
 
 class MultiviewDetector(nn.Module):
-    """``forward(batch) -> dict``: ``center`` B x 1 x Y x X logits, ``offset`` B x 2 x Y x X,
-    ``img_center``/``img_foot`` B*V x 1 x h x w logits (with image heads) and ``occupancy``
-    B x 1 x Z x Y x X (when an occupancy volume is built).
+    """``forward(batch: Batch) -> DetectorOutputs`` (:mod:`pvhdet.records`: ``center``,
+    ``offset``, the image heads' ``img_center``/``img_foot`` and the ``occupancy`` volume).
 
     ``fusion`` and ``decoder`` are factories: ``fusion(feature_channels=, occupancy_channels=)``
     and ``decoder(in_channels=)`` (Hydra ``_partial_`` configs, or classes). Build it with
@@ -81,7 +81,7 @@ class MultiviewDetector(nn.Module):
         """Stride of the image heads' maps (the encoder's): their targets are drawn at it."""
         return self.encoder.stride
 
-    def forward(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    def forward(self, batch: Batch) -> DetectorOutputs:
         images = batch["images"]  # B x V x 3 x H x W
         if self.needs_silhouettes and "silhouettes" not in batch:
             raise ValueError("occupancy needs silhouettes but the batch has none; set data.silhouettes=<source>")
@@ -92,12 +92,12 @@ class MultiviewDetector(nn.Module):
             plan = self.plan(batch, tuple(feat.shape[-2:]))
         return self.forward_planned(feat, batch.get("silhouettes"), plan)
 
-    def plan(self, batch: dict[str, torch.Tensor], feat_size: tuple[int, int]) -> SamplingPlan:
+    def plan(self, batch: Batch, feat_size: tuple[int, int]) -> SamplingPlan:
         """The lifter's sampling plan of the batch's cameras for features of ``feat_size``."""
         pix_T_world = stack_projections(batch["K"], batch["cam_T_world"])  # B x V x 3 x 4
         return self.lifter.plan(pix_T_world, batch["depth_sign"], tuple(batch["images"].shape[-2:]), feat_size, batch.get("content"))
 
-    def forward_planned(self, feat: torch.Tensor, silhouettes: torch.Tensor | None, plan: SamplingPlan) -> dict[str, torch.Tensor]:
+    def forward_planned(self, feat: torch.Tensor, silhouettes: torch.Tensor | None, plan: SamplingPlan) -> DetectorOutputs:
         """Everything after the encoder: ``feat`` B*V x C x h x w, ``silhouettes`` B x V x 1 x H x W
         (or None without an occupancy volume) and the batch's plan -> the outputs of :meth:`forward`."""
         with record_function("lift"):

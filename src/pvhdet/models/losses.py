@@ -8,6 +8,8 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
+from pvhdet.records import Batch, DetectorOutputs
+
 FOCAL_ALPHA = 2
 FOCAL_BETA = 4
 PROB_EPS = 1e-4  # probabilities are clamped to [eps, 1 - eps], as CenterNet does
@@ -60,11 +62,11 @@ class DetectionLoss(nn.Module):
     """Weighted sum of the BEV centre focal loss, the offset L1 and, when present, the image
     centre and foot focal losses.
 
-    outputs: ``center`` B x 1 x Y x X, ``offset`` B x 2 x Y x X, optionally ``img_center``,
-    ``img_foot`` BV x 1 x h x w. batch: ``heatmap`` B x 1 x Y x X, ``offset`` B x M x 2,
-    ``offset_index`` B x M, ``offset_mask`` B x M, optionally ``img_center_heatmap``,
-    ``img_foot_heatmap`` B x V x 1 x h x w. An image term is computed only when both its output
-    and its target are present. Returns the terms under their output names plus ``loss``.
+    ``outputs`` (:class:`~pvhdet.records.DetectorOutputs`) and the targets of ``batch``
+    (:class:`~pvhdet.records.Batch`): the term of output ``<name>`` compares it with
+    ``target_<name>`` (the offset with ``target_offset`` at ``target_index`` where
+    ``target_mask``). An image term is computed only when both its output and its target are
+    present. Returns the terms under their output names plus ``loss``.
 
     ``learned_uncertainty``: the BEV terms are weighted ``w exp(-s) L + s`` with one learnable
     ``s`` per term (starting at 0), TrackTacular's form (``world_track.py``: centre and offset x10,
@@ -73,7 +75,7 @@ class DetectionLoss(nn.Module):
     cameras does not outweigh the BEV terms.
     """
 
-    IMAGE_TERMS = (("img_center", "img_center_heatmap"), ("img_foot", "img_foot_heatmap"))
+    IMAGE_TERMS = ("img_center", "img_foot")
     BEV_TERMS = ("center", "offset")
 
     def __init__(
@@ -90,15 +92,15 @@ class DetectionLoss(nn.Module):
         self.image_per_view = image_per_view
         self.log_variance = nn.ParameterDict({name: nn.Parameter(torch.zeros(())) for name in self.BEV_TERMS} if learned_uncertainty else {})
 
-    def forward(self, outputs: dict[str, Tensor], batch: dict[str, Tensor]) -> dict[str, Tensor]:
+    def forward(self, outputs: DetectorOutputs, batch: Batch) -> dict[str, Tensor]:
         terms = {
-            "center": focal_loss(outputs["center"], batch["heatmap"]),
-            "offset": offset_l1(outputs["offset"], batch["offset"], batch["offset_index"], batch["offset_mask"]),
+            "center": focal_loss(outputs["center"], batch["target_center"]),
+            "offset": offset_l1(outputs["offset"], batch["target_offset"], batch["target_index"], batch["target_mask"]),
         }
         views = batch["images"].shape[1] if self.image_per_view else 1
-        for name, target_key in self.IMAGE_TERMS:
-            if name in outputs and target_key in batch:
-                terms[name] = focal_loss(outputs[name], batch[target_key].flatten(0, 1)) / views  # BV x 1 x h x w
+        for name in self.IMAGE_TERMS:
+            if name in outputs and f"target_{name}" in batch:
+                terms[name] = focal_loss(outputs[name], batch[f"target_{name}"].flatten(0, 1)) / views  # BV x 1 x h x w
         total = outputs["center"].new_zeros((), dtype=torch.float32)
         for name, value in terms.items():
             if name in self.log_variance:

@@ -50,12 +50,12 @@ class Inputs:
             (Y, X), V, (H, W) = self.bev.shape, self.images.shape[1], self.image
             dev = self.images.device
             out.update(
-                heatmap=torch.zeros(1, 1, Y, X, device=dev),
-                offset=torch.zeros(1, 64, 2, device=dev),
-                offset_index=torch.zeros(1, 64, dtype=torch.long, device=dev),
-                offset_mask=torch.zeros(1, 64, dtype=torch.bool, device=dev),
-                img_center_heatmap=torch.zeros(1, V, 1, H // 4, W // 4, device=dev),
-                img_foot_heatmap=torch.zeros(1, V, 1, H // 4, W // 4, device=dev),
+                target_center=torch.zeros(1, 1, Y, X, device=dev),
+                target_offset=torch.zeros(1, 64, 2, device=dev),
+                target_index=torch.zeros(1, 64, dtype=torch.long, device=dev),
+                target_mask=torch.zeros(1, 64, dtype=torch.bool, device=dev),
+                target_img_center=torch.zeros(1, V, 1, H // 4, W // 4, device=dev),
+                target_img_foot=torch.zeros(1, V, 1, H // 4, W // 4, device=dev),
             )
         return out
 

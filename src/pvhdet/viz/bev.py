@@ -22,7 +22,7 @@ def ground_truth_map(xy: np.ndarray, bev: WorldGrid, sigma_cells: float = 1.0) -
     """The training target heatmap (Y x X) of world positions ``xy`` (N x 2 metres)."""
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     inside = bev.contains(xy)
-    return encode_bev_targets(xy[inside], bev, sigma_cells, max(1, int(inside.sum())))["heatmap"][0].numpy()
+    return encode_bev_targets(xy[inside], bev, sigma_cells, max(1, int(inside.sum())))["target_center"][0].numpy()
 
 
 def localisation_map(xy: np.ndarray, bev: WorldGrid) -> np.ndarray:
