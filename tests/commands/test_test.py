@@ -23,7 +23,7 @@ def test_reloaded_checkpoint_gives_the_same_metrics(smoke_run, data_dir, tmp_pat
 def test_checkpoint_on_another_bev_grid_is_refused(smoke_run, data_dir, tmp_path):
     best = next((smoke_run / "checkpoints").glob("epoch*.ckpt"))
     proc = run(
-        ["test", "experiment=smoke", f"paths.data_dir={data_dir}", f"ckpt_path={best}", "data.bev_cell=0.2", f"hydra.run.dir={tmp_path}"], check=False
+        ["test", "experiment=smoke", f"paths.data_dir={data_dir}", f"ckpt_path={best}", "grid.cell=0.2", f"hydra.run.dir={tmp_path}"], check=False
     )
     assert proc.returncode == 2 and "differs from the checkpoint's" in proc.stderr, proc.stderr[-2000:]
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import torch
 
-from pvhdet.geometry import Camera
-from pvhdet.models import MultiviewDetector, build_detector
+from pvhdet.geometry import Camera, VoxelGrid
+from pvhdet.models import MultiviewDetector, build_detector, voxel_grid
 from pvhdet.models.decoder import ResNetBEVDecoder
 from pvhdet.models.encoder import ResNetEncoder
 from pvhdet.models.fusion import MultConcatFusion, MultFusion, NoFusion
@@ -87,7 +87,7 @@ def test_builder_without_hydra_gives_the_configured_detector(occupancy, fusion):
     same outputs."""
     hydra_built = module_for([f"occupancy={occupancy}", f"fusion={fusion}"]).net
     built = build_detector(
-        grid=TINY_BEV, encoder={"out_channels": 8}, decoder={"out_channels": 8}, bev_channels=8, occupancy=occupancy, fusion=fusion
+        grid=voxel_grid(TINY_BEV), encoder={"out_channels": 8}, decoder={"out_channels": 8}, bev_channels=8, occupancy=occupancy, fusion=fusion
     )
     assert vars(built.occupancy).keys() == vars(hydra_built.occupancy).keys()
     assert {k: v for k, v in vars(built.occupancy).items() if not k.startswith("_")} == {
@@ -101,14 +101,14 @@ def test_builder_without_hydra_gives_the_configured_detector(occupancy, fusion):
     with torch.no_grad():
         torch.testing.assert_close(built(batch)["center"], hydra_built(batch)["center"])
     with pytest.raises(ValueError, match="unknown fusion 'add'"):
-        build_detector(grid=TINY_BEV, fusion="add")
+        build_detector(grid=voxel_grid(TINY_BEV), fusion="add")
 
 
 def test_wrong_part_combinations_are_refused_where_the_parts_are_wired():
     def parts(**changes):
         kwargs = dict(
             encoder=ResNetEncoder(18, "none", 8),
-            lifter=FeaturePullingLifter(TINY_BEV, nz=2),
+            lifter=FeaturePullingLifter(VoxelGrid(TINY_BEV, (0.0, 2.0), 2)),
             occupancy=NoOccupancy(),
             fusion=NoFusion,
             decoder=partial(ResNetBEVDecoder, out_channels=8),

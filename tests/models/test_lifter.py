@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from pvhdet.data.augment import ViewTransform
-from pvhdet.geometry import Camera
+from pvhdet.geometry import Camera, VoxelGrid
 from pvhdet.models.lifter import FeaturePullingLifter, GroundHomographyLifter, build_plan
 from pvhdet.models.naive_lift import naive_lift
 from pvhdet.models.occupancy import VisualHull
@@ -20,7 +20,7 @@ def test_lifter_matches_naive_reference(signs):
     _, P, sign = rig(signs)
     P = torch.cat([P, P.flip(1)], 0)  # B=2 with different view orders
     sign = torch.cat([sign, sign.flip(1)], 0)
-    lifter = FeaturePullingLifter(WIDE, z_range=(0.0, 2.0), nz=3)
+    lifter = FeaturePullingLifter(VoxelGrid(WIDE, (0.0, 2.0), 3))
     feat = torch.randn(2 * 3, 5, SIZE[0] // 4, SIZE[1] // 4)
     plan = lifter.plan(P, sign, SIZE, feat.shape[-2:])
     ours = lifter(feat, plan)
@@ -32,7 +32,7 @@ def test_lifter_matches_naive_reference(signs):
 
 def test_lifter_gradient_matches_reference():
     _, P, sign = rig()
-    lifter = FeaturePullingLifter(WIDE, nz=2)
+    lifter = FeaturePullingLifter(VoxelGrid(WIDE, (0.0, 2.0), 2))
     feat = torch.randn(3, 4, 16, 24, requires_grad=True)
     lifter(feat, lifter.plan(P, sign, SIZE, (16, 24))).square().sum().backward()
     feat2 = feat.detach().clone().requires_grad_(True)
@@ -42,7 +42,7 @@ def test_lifter_gradient_matches_reference():
 
 def test_ground_homography_is_z0_warp():
     _cams, P, sign = rig()
-    lifter = GroundHomographyLifter(WIDE)
+    lifter = GroundHomographyLifter(VoxelGrid(WIDE, (0.0, 2.0), 4))
     assert lifter.nz == 1 and float(lifter.voxels.centres()[..., 2].abs().max()) == 0.0
     feat = torch.randn(3, 2, 16, 24)
     out = lifter(feat, lifter.plan(P, sign, SIZE, (16, 24)))
@@ -52,7 +52,7 @@ def test_ground_homography_is_z0_warp():
 
 def test_plan_cache_reused_only_for_same_cameras():
     _, P, sign = rig()
-    lifter = FeaturePullingLifter(BEV, nz=2)
+    lifter = FeaturePullingLifter(VoxelGrid(BEV, (0.0, 2.0), 2))
     a = lifter.plan(P, sign, SIZE, (16, 24))
     assert lifter.plan(P.clone(), sign, SIZE, (16, 24)) is a
     assert lifter.plan(P * 1.01, sign, SIZE, (16, 24)) is not a
@@ -78,7 +78,7 @@ def test_a_camera_that_sees_nothing_is_reported_and_the_others_still_lift():
     away = Camera.look_at("away", (10.0, 0.0, 2.5), (20.0, 0.0, 0.8), 60.0, SIZE)  # the grid is behind it
     P4 = torch.cat([P, torch.tensor(away.pix_T_world, dtype=torch.float32)[None, None]], 1)
     sign4 = torch.cat([sign, torch.ones(1, 1)], 1)
-    lifter = FeaturePullingLifter(BEV, nz=2, cache_plans=False)
+    lifter = FeaturePullingLifter(VoxelGrid(BEV, (0.0, 2.0), 2), cache_plans=False)
     feat = torch.randn(4, 3, 16, 24)
     with pytest.warns(UserWarning, match=r"view\(s\) \[3\] see none of the 800 voxels"):
         four = lifter(feat, lifter.plan(P4, sign4, SIZE, (16, 24)))
@@ -100,7 +100,7 @@ def test_zero_padding_is_not_a_valid_view():
     P = torch.tensor(np.stack([c.pix_T_world for c in cams]), dtype=torch.float32)[None]
     sign = torch.ones(1, 3)
     content = torch.tensor([[tf.content_box(), *[(-0.5, -0.5, SIZE[1] - 0.5, SIZE[0] - 0.5)] * 2]])
-    lifter = FeaturePullingLifter(WIDE, nz=3, cache_plans=False)
+    lifter = FeaturePullingLifter(VoxelGrid(WIDE, (0.0, 2.0), 3), cache_plans=False)
     padded = lifter.plan(P, sign, SIZE, (16, 24), content)
     whole = lifter.plan(P, sign, SIZE, (16, 24))  # the old rule: the whole 64 x 96 canvas
     others = lifter.plan(P[:, 1:], sign[:, 1:], SIZE, (16, 24))  # view 0 left out

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from pvhdet.geometry import VoxelGrid
 from pvhdet.models.lifter import FeaturePullingLifter
 from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull, per_view_samples
 from tests.models.scenes import BEV, SIZE, WIDE, rig
@@ -29,7 +30,7 @@ def cylinder_silhouettes(cams, centre_xy, radius, height, upsample=4):
 
 def test_visual_hull_and_pvh_on_cylinder():
     cams, P, sign = rig()
-    lifter = FeaturePullingLifter(BEV, z_range=(0.0, 2.0), nz=4)
+    lifter = FeaturePullingLifter(VoxelGrid(BEV, (0.0, 2.0), 4))
     plan = lifter.plan(P, sign, SIZE, (16, 24))
     sil = cylinder_silhouettes(cams, (0.3, -0.1), 0.35, 1.8)
     vh = VisualHull(blur_sigma=0.0)(sil, plan)[0, 0]
@@ -45,7 +46,7 @@ def test_visual_hull_and_pvh_on_cylinder():
 
 def test_pvh_is_product_of_per_view_samples_and_unseen_is_zero():
     _cams, P, sign = rig()
-    lifter = FeaturePullingLifter(WIDE, nz=3)
+    lifter = FeaturePullingLifter(VoxelGrid(WIDE, (0.0, 2.0), 3))
     plan = lifter.plan(P, sign, SIZE, (16, 24))
     sil = torch.rand(1, 3, 1, *SIZE) * 0.9 + 0.05  # everywhere > 0: hull == seen
     pvh = ProbabilisticVisualHull(blur_sigma=0.0)(sil, plan).reshape(-1)
@@ -65,7 +66,7 @@ def test_faint_soft_halo_does_not_widen_the_hull():
     """Soft masks (Mask R-CNN probabilities) are binarised before the blur: a box-shaped 0.1 halo
     around the person leaves the visual hull as it is; counting every non-zero pixel would not."""
     cams, P, sign = rig()
-    lifter = FeaturePullingLifter(BEV, z_range=(0.0, 2.0), nz=4)
+    lifter = FeaturePullingLifter(VoxelGrid(BEV, (0.0, 2.0), 4))
     plan = lifter.plan(P, sign, SIZE, (16, 24))
     clean = cylinder_silhouettes(cams, (0.3, -0.1), 0.35, 1.8)
     halo = clean.clone()
@@ -83,7 +84,7 @@ def test_min_views_drops_voxels_only_one_camera_sees():
     """With every silhouette full, the hull is every seen voxel; min_views=2 keeps only those at
     least two cameras see (the phantom cones of a single view are gone), and PVH follows it."""
     _, P, sign = rig()
-    plan = FeaturePullingLifter(WIDE, nz=3).plan(P, sign, SIZE, (16, 24))
+    plan = FeaturePullingLifter(VoxelGrid(WIDE, (0.0, 2.0), 3)).plan(P, sign, SIZE, (16, 24))
     sil = torch.ones(1, 3, 1, *SIZE)
     count = plan.count.reshape(-1)
     assert (count == 1).any() and (count >= 2).any()

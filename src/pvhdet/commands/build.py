@@ -23,7 +23,7 @@ from pvhdet.data.augment import identity_transform
 from pvhdet.data.datamodule import MultiviewDataModule
 from pvhdet.data.dataset import network_view, stack_views
 from pvhdet.errors import CheckpointError, ConfigError, PvhdetError, one_line
-from pvhdet.geometry import Camera
+from pvhdet.geometry import Camera, VoxelGrid
 from pvhdet.hardware import AUTO, choose_precision, log_choice
 from pvhdet.lit.module import DetectorLitModule
 from pvhdet.models.fixed_rig import FixedRigDetector
@@ -65,7 +65,8 @@ def build_module(cfg: DictConfig, dm: MultiviewDataModule) -> DetectorLitModule:
     net = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in ("encoder", "lifter", "occupancy", "fusion", "decoder")}
     net.update(bev_channels=model.pop("bev_channels"), image_heads=model.pop("image_heads"))
     data = {k: v for k, v in OmegaConf.to_container(cfg.data, resolve=True).items() if k != "_target_"}
-    module = DetectorLitModule(net=net, bev=asdict(dm.bev_grid), position_grid=asdict(dm.position_grid), data=data, **model)
+    grid = VoxelGrid(dm.bev_grid, tuple(cfg.grid.z_range), cfg.grid.nz)  # the data's BEV grid, the grid config's levels
+    module = DetectorLitModule(net=net, grid=grid.fields(), position_grid=asdict(dm.position_grid), data=data, **model)
     dm.serve(module.net)
     return module
 

@@ -59,6 +59,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
         | ({"silhouettes": [detector.views, 1, *detector.image_size]} if detector.needs_silhouettes else {}),
         "silhouettes": data.get("silhouettes"),
         "bev": asdict(module.bev_grid),
+        "grid": module.grid.fields(),
         "position_grid": asdict(module.position_grid),
         "decode": module.decode_cfg,
         "parity": parity,

@@ -4,6 +4,7 @@
 defaults:
   - _self_
   - paths: default
+  - grid: default
   - data: synthetic_wildtrack
   - encoder: resnet18
   - lifter: feature_pulling

@@ -3,6 +3,7 @@
 defaults:
   - _self_
   - paths: default
+  - grid: default
   - data: wildtrack
   - hydra: default
 task_name: silhouettes

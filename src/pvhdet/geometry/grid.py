@@ -78,11 +78,31 @@ class WorldGrid:
 
 @dataclass(frozen=True)
 class VoxelGrid:
-    """Voxels over a BEV grid: ``Z`` levels evenly spanning ``z_range`` metres."""
+    """Voxels over a BEV grid: ``nz`` levels evenly spanning ``z_range`` metres. A run's one grid
+    definition: the data draws targets on ``bev``, the lifter samples the voxel centres and the
+    occupancy volume shares its plan, the decoder predicts on ``bev``; checkpoints store its
+    :meth:`fields`."""
 
     bev: WorldGrid
-    z_range: tuple[float, float] = (0.0, 2.0)
-    nz: int = 4
+    z_range: tuple[float, float]
+    nz: int
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "z_range", (float(self.z_range[0]), float(self.z_range[1])))
+        object.__setattr__(self, "nz", int(self.nz))
+
+    def fields(self) -> dict:
+        """Plain fields (what a checkpoint's hyper-parameters hold); :meth:`from_fields` inverts it."""
+        return {
+            "bev": {"origin": list(self.bev.origin), "cell": self.bev.cell, "nx": self.bev.nx, "ny": self.bev.ny},
+            "z_range": list(self.z_range),
+            "nz": self.nz,
+        }
+
+    @classmethod
+    def from_fields(cls, fields: dict) -> VoxelGrid:
+        bev = fields["bev"]
+        return cls(WorldGrid(tuple(bev["origin"]), bev["cell"], bev["nx"], bev["ny"]), tuple(fields["z_range"]), fields["nz"])
 
     @property
     def shape(self) -> tuple[int, int, int]:

@@ -25,7 +25,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from pvhdet.errors import ConfigError
-from pvhdet.geometry import WorldGrid
+from pvhdet.geometry import VoxelGrid, WorldGrid
 from pvhdet.metrics import MODA
 from pvhdet.models import build_detector
 from pvhdet.models.decode import decode_bev
@@ -65,14 +65,15 @@ def _plain(cfg: Any) -> Any:
 
 class DetectorLitModule(L.LightningModule):
     """Training/evaluation logic of any detector the parts build (the baseline and the PVH models
-    alike). ``bev`` and ``position_grid`` are WorldGrid field dicts (kept as :attr:`bev_grid` and
-    :attr:`position_grid`); ``data`` (the DataModule arguments it was trained with) lets notebooks
+    alike). ``grid`` holds the fields of the run's :class:`~pvhdet.geometry.VoxelGrid` (kept as
+    :attr:`grid`, its BEV grid as :attr:`bev_grid`), ``position_grid`` the WorldGrid fields of the
+    annotations' positionID grid; ``data`` (the DataModule arguments it was trained with) lets notebooks
     and ``predict`` rebuild inputs."""
 
     def __init__(
         self,
         net: dict,
-        bev: dict,
+        grid: dict,
         position_grid: dict,
         optimizer: dict,
         scheduler: dict,
@@ -84,8 +85,9 @@ class DetectorLitModule(L.LightningModule):
     ) -> None:
         super().__init__()
         self.save_hyperparameters({k: _plain(v) for k, v in locals().items() if k not in ("self", "__class__")})
-        self.bev_grid, self.position_grid = (_grid(self.hparams[k]) for k in ("bev", "position_grid"))
-        self.net = build_detector(grid=self.bev_grid, **self.hparams.net)
+        self.grid = VoxelGrid.from_fields(self.hparams.grid)
+        self.bev_grid, self.position_grid = self.grid.bev, _grid(self.hparams.position_grid)
+        self.net = build_detector(grid=self.grid, **self.hparams.net)
         self.criterion = DetectionLoss(**(self.hparams.loss or {}))
         self.decode_cfg = dict(self.hparams.decode or {})
         self.val_moda = MODA(threshold_m=threshold_m)

@@ -10,7 +10,7 @@ option of each group in ``conf/config.yaml``). The
 LightningModule builds its detector through this function too.
 
     from pvhdet.models import build_detector
-    net = build_detector(grid=dm.bev_grid, occupancy="pvh_min2", encoder={"out_channels": 64})
+    net = build_detector(grid=voxel_grid(dm.bev_grid, nz=4), occupancy="pvh_min2", encoder={"out_channels": 64})
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from typing import Any
 import hydra
 import yaml
 
-from pvhdet.geometry import WorldGrid
+from pvhdet.geometry import VoxelGrid, WorldGrid
 from pvhdet.models.detector import MultiviewDetector
 
 PARTS = ("encoder", "lifter", "occupancy", "fusion", "decoder")  # the config groups of the parts
@@ -77,9 +77,15 @@ def detector_defaults() -> dict:
     return {k: model[k] for k in DETECTOR_OPTIONS}
 
 
+def voxel_grid(bev: WorldGrid, z_range: tuple[float, float] | None = None, nz: int | None = None) -> VoxelGrid:
+    """The voxel grid over ``bev`` with ``z_range``/``nz`` or, where not given, ``conf/grid/default.yaml``'s."""
+    grid = _conf_file("grid", "default.yaml")
+    return VoxelGrid(bev, tuple(grid["z_range"]) if z_range is None else z_range, grid["nz"] if nz is None else nz)
+
+
 def build_detector(
     *,
-    grid: WorldGrid,
+    grid: VoxelGrid,
     encoder: PartSpec = None,
     lifter: PartSpec = None,
     occupancy: PartSpec = None,
@@ -88,16 +94,19 @@ def build_detector(
     bev_channels: int | None = None,
     image_heads: bool | None = None,
 ) -> MultiviewDetector:
-    """The detector on the BEV grid ``grid`` (the data's, e.g. ``DataModule.bev_grid``), its parts
+    """The detector on the voxel grid ``grid`` (over the data's BEV grid, e.g.
+    ``voxel_grid(dm.bev_grid, nz=2)``), its parts
     from their specs (see the module docstring); the defaults are the paper's model without
     pretrained weights. The fusion and decoder configs are ``_partial_``: the detector sizes them
     from the channels the other parts declare; the lifter gets ``grid``."""
+    if not isinstance(grid, VoxelGrid):
+        raise TypeError(f"grid must be a pvhdet.geometry.VoxelGrid (voxel_grid(bev) builds one over a BEV grid), got {type(grid).__name__}")
     specs = {"encoder": encoder, "lifter": lifter, "occupancy": occupancy, "fusion": fusion, "decoder": decoder}
     configs = {group: part_config(group, spec) for group, spec in specs.items()}
     defaults = detector_defaults()
     return MultiviewDetector(
         encoder=hydra.utils.instantiate(configs["encoder"]),
-        lifter=hydra.utils.instantiate(configs["lifter"], _partial_=True)(bev=grid),  # grid stays a WorldGrid
+        lifter=hydra.utils.instantiate(configs["lifter"], _partial_=True)(grid=grid),  # grid stays a VoxelGrid
         occupancy=hydra.utils.instantiate(configs["occupancy"]),
         fusion=hydra.utils.instantiate(configs["fusion"]),
         decoder=hydra.utils.instantiate(configs["decoder"]),

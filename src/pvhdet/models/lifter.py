@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import torch
 
-from pvhdet.geometry import VoxelGrid, WorldGrid
+from pvhdet.geometry import VoxelGrid
 from pvhdet.models.parts import Lifter
 from pvhdet.models.plan import SamplingPlan, build_plan, full_content
 
@@ -18,14 +18,14 @@ from pvhdet.models.plan import SamplingPlan, build_plan, full_content
 class FeaturePullingLifter(Lifter):
     """3D feature pulling over a Z x Y x X voxel grid (the paper's lifter).
 
-    Built with the BEV grid known at run time; ``z_range``/``nz`` place the voxel levels.
-    ``plan(...)`` -> SamplingPlan; ``forward(feat, plan)``: feat B*V x C x h x w ->
+    Built with the voxel grid (the run's one grid definition: the data's BEV grid and the
+    ``grid`` config's ``z_range``/``nz``). ``plan(...)`` -> SamplingPlan; ``forward(feat, plan)``: feat B*V x C x h x w ->
     B x C x Z x Y x X (a channels-last view), mean over valid views.
     """
 
-    def __init__(self, bev: WorldGrid, z_range: tuple[float, float] = (0.0, 2.0), nz: int = 4, cache_plans: bool = True) -> None:
+    def __init__(self, grid: VoxelGrid, cache_plans: bool = True) -> None:
         super().__init__()
-        self.voxels = VoxelGrid(bev, (float(z_range[0]), float(z_range[1])), int(nz))
+        self.voxels = grid
         self.register_buffer("voxel_xyz", self.voxels.centres().reshape(-1, 3), persistent=False)  # N x 3
         self.cache_plans = cache_plans
         self._cache: tuple[tuple, SamplingPlan] | None = None
@@ -67,8 +67,9 @@ class GroundHomographyLifter(FeaturePullingLifter):
     """MVDet-style baseline: each view warped to the ground plane z=0 (one level), mean over valid views.
 
     Sampling the features at the projections of the BEV cell centres on z=0 is exactly the
-    inverse-homography warp MVDet applies; output B x C x 1 x Y x X.
+    inverse-homography warp MVDet applies; output B x C x 1 x Y x X. Of ``grid`` it uses the BEV
+    grid only.
     """
 
-    def __init__(self, bev: WorldGrid, cache_plans: bool = True) -> None:
-        super().__init__(bev, z_range=(0.0, 0.0), nz=1, cache_plans=cache_plans)
+    def __init__(self, grid: VoxelGrid, cache_plans: bool = True) -> None:
+        super().__init__(VoxelGrid(grid.bev, (0.0, 0.0), 1), cache_plans=cache_plans)

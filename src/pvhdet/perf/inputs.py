@@ -14,7 +14,7 @@ import torch
 
 from pvhdet.data.formats import WILDTRACK, read_camera
 from pvhdet.geometry import WorldGrid
-from pvhdet.models import MultiviewDetector, build_detector
+from pvhdet.models import MultiviewDetector, build_detector, voxel_grid
 from pvhdet.simulator.rigs import resource_path
 
 
@@ -86,9 +86,9 @@ def make_detector(
     """The detector at ``scale``: ResNet-18 encoder and decoder of the scale's width, ``nz`` levels."""
     c = SCALES[scale].channels
     return build_detector(
-        grid=WILDTRACK.grid.with_cell(SCALES[scale].bev_cell),
+        grid=voxel_grid(WILDTRACK.grid.with_cell(SCALES[scale].bev_cell), nz=nz),
         encoder={"out_channels": c, "checkpoint": checkpoint_encoder},
-        lifter={"nz": nz, "cache_plans": cache_plans},
+        lifter={"cache_plans": cache_plans},
         occupancy=occupancy,
         fusion=fusion,
         decoder={"out_channels": c},

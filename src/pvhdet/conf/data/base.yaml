@@ -5,7 +5,7 @@ root: ???
 format: ???                # wildtrack | multiviewx | generic (reads <root>/dataset.yaml)
 num_views: null            # checked against the dataset's cameras (null: whatever it has)
 input_size: [720, 1280]    # network input H x W (multiples of 16)
-bev_cell: 0.1              # BEV cell, metres
+bev_cell: ${grid.cell}     # the grid config's (conf/grid): set grid.cell, not this
 split: holdout             # holdout: first train_fraction train, rest test | all: every frame is test
 train_fraction: 0.9
 val_fraction: 0.1          # of the training frames, held out to pick the best checkpoint (0: none)

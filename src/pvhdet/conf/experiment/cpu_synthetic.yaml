@@ -9,11 +9,10 @@ defaults:
 
 data:
   input_size: [144, 256]
-  bev_cell: 0.2
   num_workers: 1
   mask_errors: maskrcnn_like
 encoder: {out_channels: 64}
-lifter: {nz: 4}
+grid: {cell: 0.2, nz: 4}
 decoder: {out_channels: 64}
 model: {bev_channels: 64}
 trainer:

@@ -7,6 +7,6 @@ defaults:
   - paper_wildtrack
   - override /data: multiviewx
 
-lifter: {nz: 2}
+grid: {nz: 2}
 trainer:
   max_epochs: 50

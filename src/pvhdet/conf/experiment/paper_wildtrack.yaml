@@ -15,14 +15,13 @@ data:
   input_size: [720, 1280]
   scale_range: [0.8, 1.2]
   world_shift_cells: 0.25
-  bev_cell: 0.1
   bev_sigma_cells: 1.5
   train_fraction: 0.9
   val_fraction: 0.0
   batch_size: 2
   num_workers: 8
 encoder: {pretrained: imagenet, out_channels: 128, frozen_bn: true}
-lifter: {z_range: [0.0, 2.0], nz: 4}
+grid: {cell: 0.1, z_range: [0.0, 2.0], nz: 4}
 decoder: {pretrained: imagenet, out_channels: 128}
 model:
   bev_channels: 128

@@ -8,11 +8,10 @@ data:
   root: ${paths.data_dir}/smoke_ring
   num_views: 3
   input_size: [64, 112]
-  bev_cell: 0.4
   num_workers: 0
   synth: {rig: ring, frames: 10, image_scale: 0.1, seed: 0, ring_cameras: 3, workers: 1, progress: false}
 encoder: {out_channels: 16}
-lifter: {nz: 2}
+grid: {cell: 0.4, nz: 2}
 decoder: {out_channels: 16}
 model: {bev_channels: 16}
 trainer:

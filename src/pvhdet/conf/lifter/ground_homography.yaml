@@ -1,4 +1,4 @@
 # MVDet-style baseline: every view warped onto the ground plane z=0, mean over valid views.
 _target_: pvhdet.models.lifter.GroundHomographyLifter
-# bev (the BEV grid) is passed at build time from the data
+# grid is passed at build time; of it, only its BEV grid is used (one level at z = 0)
 cache_plans: true
