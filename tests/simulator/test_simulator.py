@@ -14,9 +14,9 @@ import pytest
 
 from pvhdet.data.formats import MULTIVIEWX, WILDTRACK, DatasetIndex, Layout, load_index, resolve_layout
 from pvhdet.errors import DatasetError
+from pvhdet.resources import resource_path
 from pvhdet.simulator import synthesize
 from pvhdet.simulator.people import Obstacle, simulate_walkers
-from pvhdet.simulator.rigs import resource_path
 
 SCALE = 0.1
 RING = dict(frames=3, image_scale=SCALE, num_people=6, ring_cameras=3, workers=1, progress=False)

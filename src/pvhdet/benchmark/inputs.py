@@ -15,7 +15,7 @@ import torch
 from pvhdet.data.formats import WILDTRACK, read_camera
 from pvhdet.geometry import WorldGrid
 from pvhdet.models import MultiviewDetector, build_detector
-from pvhdet.simulator.rigs import resource_path
+from pvhdet.resources import resource_path
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,10 @@
-"""``pvhdet synth``: render a synthetic dataset (resumable; refuses to replace a different one)."""
+"""``pvhdet synth``: render a synthetic dataset (resumable; refuses to replace a different one).
+
+``rig`` is a packaged rig (wildtrack, multiviewx, ring), ``random`` (a rig drawn from ``seed``)
+or a rig folder (``dataset.yaml`` + ``calibrations/``, as ``pvhdet video`` reads it). Without
+``out`` the dataset goes to ``<paths.data_dir>/synthetic_<rig>`` (a folder: its name; random:
+``synthetic_random_<seed>``).
+"""
 
 from __future__ import annotations
 
@@ -6,13 +12,22 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
+from pvhdet.simulator.rigs import RIGS
 from pvhdet.simulator.writer import synthesize
 
 
+def default_out(data_dir: str | Path, rig: str, seed: int) -> Path:
+    """Where ``rig``'s synthetic dataset goes when ``out`` is not given."""
+    rig = str(rig)
+    name = f"random_{seed}" if rig == "random" else rig if rig in RIGS else Path(rig).expanduser().resolve().name
+    return Path(data_dir) / f"synthetic_{name}"
+
+
 def main(cfg: DictConfig) -> str:
+    out = Path(cfg.out) if cfg.get("out") else default_out(cfg.paths.data_dir, cfg.rig, cfg.seed)
     out = synthesize(
-        rig=cfg.rig,
-        out=Path(cfg.out),
+        rig=str(cfg.rig),
+        out=out,
         frames=cfg.frames,
         image_scale=cfg.image_scale,
         seed=cfg.seed,

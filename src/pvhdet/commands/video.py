@@ -5,7 +5,9 @@ The rig is a ``dataset.yaml`` + ``calibrations/`` folder (no annotations, no ima
 :func:`pvhdet.data.formats.read_rig`); ``videos`` gives one video file or image folder per camera
 (:func:`pvhdet.data.video.camera_sources`). Frames are streamed in lockstep
 (:class:`pvhdet.data.video.SynchronizedStreams`: a dropped or missing frame is reported and
-skipped for every camera, never shifted). Per frame: each view is resized to the checkpoint's
+skipped for every camera, never shifted). Per frame: cameras with lens distortion are undistorted
+first (:class:`pvhdet.data.undistort.Undistorter`, OpenCV remap maps built once per camera;
+the calibration's K holds for the undistorted image), then each view is resized to the checkpoint's
 input size, the PVH's silhouettes come from one online background subtractor per camera
 (:class:`pvhdet.silhouettes.background.OnlineBackgroundSubtractor`, run at most
 ``background.max_width`` pixels wide; or masks stored in the rig folder: ``silhouettes=<source>``), the model runs with its sampling plan fixed for the rig
@@ -36,6 +38,7 @@ from pvhdet.data.augment import identity_transform
 from pvhdet.data.dataset import network_view, stack_views
 from pvhdet.data.formats import Layout, check_image_size, read_rig
 from pvhdet.data.masks import read_mask, silhouette_path
+from pvhdet.data.undistort import Undistorter
 from pvhdet.data.video import SyncedFrame, SynchronizedStreams, camera_sources
 from pvhdet.errors import ConfigError
 from pvhdet.metrics import write_frames
@@ -54,10 +57,11 @@ def background_size(image_size: tuple[int, int], max_width: int) -> tuple[int, i
     return max(1, int(round(h * scale))), max(1, int(round(w * scale)))
 
 
-def silhouette_reader(cfg: DictConfig, layout: Layout) -> Callable[[SyncedFrame], list[np.ndarray]]:
-    """``frame -> [float32 H x W mask in [0, 1] per camera]``. ``silhouettes=background``: one
-    online subtractor per camera, fed every frame in order; any other value names masks stored in
-    the rig folder (``pvhdet silhouettes source=<name>`` run on it), read by frame number."""
+def silhouette_reader(cfg: DictConfig, layout: Layout, undistort: Undistorter) -> Callable[[SyncedFrame], list[np.ndarray]]:
+    """``frame -> [float32 H x W mask in [0, 1] per camera]`` for a frame of undistorted images.
+    ``silhouettes=background``: one online subtractor per camera, fed every (undistorted) frame in
+    order; any other value names masks stored in the rig folder (``pvhdet silhouettes
+    source=<name>`` run on its raw images), read by frame number and undistorted like the images."""
     if cfg.silhouettes == "background":
         options = {k: v for k, v in OmegaConf.to_container(cfg.background).items() if k != "max_width"}
         subtractors = [OnlineBackgroundSubtractor(**options) for _ in range(layout.num_views)]
@@ -74,7 +78,7 @@ def silhouette_reader(cfg: DictConfig, layout: Layout) -> Callable[[SyncedFrame]
 
     def stored(synced: SyncedFrame) -> list[np.ndarray]:
         paths = [silhouette_path(root, layout, cfg.silhouettes, v, synced.index) for v in range(layout.num_views)]
-        return [read_mask(p, image.shape[:2]) for p, image in zip(paths, synced.images)]
+        return [undistort.mask(v, read_mask(p, image.shape[:2])) for v, (p, image) in enumerate(zip(paths, synced.images))]
 
     return stored
 
@@ -89,9 +93,11 @@ def main(cfg: DictConfig) -> dict[str, float]:
     rate = cfg.get("frame_rate") or streams.fps or layout.frame_rate
     if not rate:
         raise ConfigError("the frame rate is unknown (image folders): give frame_rate=<frames per second> or frame_rate in dataset.yaml")
+    undistort = Undistorter(cameras)
+    cameras = [c.undistorted() for c in cameras]  # the cameras of the undistorted images
     detector, _ = rig_detector(module, cameras)
     tf = identity_transform(detector.image_size)
-    silhouette_masks = silhouette_reader(cfg, layout) if detector.needs_silhouettes else None
+    silhouette_masks = silhouette_reader(cfg, layout, undistort) if detector.needs_silhouettes else None
     tracker = hydra.utils.instantiate(cfg.tracker)
     out = Path(cfg.out) if cfg.get("out") else output_dir(cfg)
     out.mkdir(parents=True, exist_ok=True)
@@ -109,6 +115,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
             if not frames:  # the first frame fixes the image size of every camera
                 for source, image in zip(streams.sources, synced.images):
                     check_image_size(source, image.shape[:2], layout.calibration_size)
+            synced = SyncedFrame(synced.index, [undistort.image(v, image) for v, image in enumerate(synced.images)])
             batch = stack_views([network_view(image, cam, tf) for image, cam in zip(synced.images, cameras)])
             silhouettes = None
             if detector.needs_silhouettes:

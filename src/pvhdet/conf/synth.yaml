@@ -1,16 +1,16 @@
-# `pvhdet synth rig=<wildtrack|multiviewx|ring> out=<dir> frames=<n> image_scale=<s> seed=<k>`
+# `pvhdet synth rig=<wildtrack|multiviewx|ring|random|<rig folder>> out=<dir> frames=<n> image_scale=<s> seed=<k>`
 defaults:
   - _self_
   - paths: default
   - hydra: default
 task_name: synth
-rig: wildtrack
-out: ${paths.data_dir}/synthetic_${rig}
-frames: null          # default: the rig's (wildtrack 400, multiviewx 400, ring 60)
-image_scale: 0.25     # images at this scale of the calibration's 1080 x 1920
-seed: 0
-num_people: null      # multiviewx/ring walkers (default 40 / 10)
-ring_cameras: 4
+rig: wildtrack        # wildtrack | multiviewx | ring | random (drawn from seed) | a folder with dataset.yaml + calibrations/
+out: null             # default: ${paths.data_dir}/synthetic_<rig> (a folder: its name; random: random_<seed>)
+frames: null          # default: the rig's (wildtrack 400, multiviewx 400, ring, random and folders 60)
+image_scale: 0.25     # images at this scale of the rig's calibration size
+seed: 0               # the scene's (and rig=random's cameras')
+num_people: null      # simulated walkers (default multiviewx 40, the others 10; wildtrack: the real people)
+ring_cameras: 4       # camera count of rig=ring and rig=random
 workers: 2
 overwrite: false      # never replace a different dataset unless asked
 hydra:

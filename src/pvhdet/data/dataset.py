@@ -32,6 +32,7 @@ from pvhdet.data.boxes import scale_boxes
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.data.masks import read_mask, silhouette_path
 from pvhdet.data.targets import encode_bev_targets, encode_image_targets
+from pvhdet.data.undistort import Undistorter, undistort_boxes
 from pvhdet.errors import DatasetError
 from pvhdet.geometry import Camera, WorldGrid
 
@@ -79,6 +80,10 @@ class MultiviewFrames(Dataset):
 
     ``mask_errors`` (e.g. a :class:`~pvhdet.data.mask_errors.MaskErrorModel`) degrades each
     stored silhouette given the people's boxes in mask pixels before the view transform.
+
+    Cameras with lens distortion: their stored images, silhouettes and annotation boxes (all in
+    the raw images' pixels) are undistorted first (:mod:`pvhdet.data.undistort`, maps built once
+    per camera), so the sample's pinhole ``K`` holds for its images.
     """
 
     def __init__(
@@ -104,6 +109,7 @@ class MultiviewFrames(Dataset):
         self.silhouette_source = silhouette_source
         self.mask_errors = mask_errors
         self.seed = seed
+        self.undistort = Undistorter(index.cameras)
         if silhouette_source is not None:
             missing = silhouette_path(index.root, index.layout, silhouette_source, 0, self.frames[0])
             if not missing.is_file():
@@ -135,14 +141,17 @@ class MultiviewFrames(Dataset):
                 raise DatasetError(
                     path, f"image size {image.shape[1]}x{image.shape[0]} differs from the dataset's {index.image_size[1]}x{index.image_size[0]}"
                 )
+            image = self.undistort.image(v, image)
+            camera = index.cameras[v]
+            calib_boxes = undistort_boxes(camera, ann.boxes[:, v])  # N x 4 undistorted calibration pixels
             tf = self.augmentation.sample(self.input_size, rng) if self.augmentation else identity_transform(self.input_size)
-            views.append(network_view(image, shift.apply_camera(index.cameras[v]), tf))
-            boxes = tf.apply_boxes(ann.boxes[:, v], calib_size)  # N x 4 network pixels, NaN = not visible
+            views.append(network_view(image, shift.apply_camera(camera.undistorted()), tf))
+            boxes = tf.apply_boxes(calib_boxes, calib_size)  # N x 4 network pixels, NaN = not visible
             img_t = encode_image_targets(boxes, self.input_size, spec.image_stride, spec.image_sigma)
             centers.append(img_t["img_center_heatmap"])
             feet.append(img_t["img_foot_heatmap"])
             if self.silhouette_source is not None:
-                sils.append(self._silhouette(v, frame, image.shape[:2], tf, ann.boxes[:, v], rng))
+                sils.append(self._silhouette(v, frame, image.shape[:2], tf, calib_boxes, rng))
         sample = {
             **stack_views(views),
             "img_center_heatmap": torch.stack(centers),
@@ -168,6 +177,7 @@ class MultiviewFrames(Dataset):
         """The view's mask (H x W float in [0, 1]) with the mask-error model applied, then transformed."""
         index = self.index
         mask = read_mask(silhouette_path(index.root, index.layout, self.silhouette_source, view, frame), stored_size)
+        mask = self.undistort.mask(view, mask)
         if self.mask_errors is not None:
             mask = self.mask_errors(mask, scale_boxes(calib_boxes, index.layout.calibration_size, stored_size), rng)
         return tf.apply_image(mask.astype(np.float32), interpolation=cv2.INTER_AREA)

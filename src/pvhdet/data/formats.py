@@ -8,12 +8,13 @@ rather than hides, the frames that cannot be paired::
 
     <root>/Image_subsets/C1..CV/<frame>.png|jpg
     <root>/annotations_positions/<frame>.json
-    <root>/calibrations/<intrinsic_dir>/intr_<cam>.xml     camera_matrix (opencv-matrix)
+    <root>/calibrations/<intrinsic_dir>/intr_<cam>.xml     camera_matrix, distortion_coefficients (opencv-matrix)
     <root>/calibrations/extrinsic/extr_<cam>.xml           rvec, tvec (plain text or opencv-matrix)
     <root>/dataset.yaml                                    optional, see Layout.from_yaml
 
-Cameras are returned in metres at the calibration's image size; annotation boxes stay in
-calibration pixels with NaN where a person is not visible (the files use -1).
+Cameras are returned in metres at the calibration's image size, with the distortion coefficients
+of the images on disk (zeros when the file has none); annotation boxes stay in calibration pixels
+of those (raw) images with NaN where a person is not visible (the files use -1).
 """
 
 from __future__ import annotations
@@ -31,9 +32,11 @@ from PIL import Image
 
 from pvhdet.errors import DatasetError
 from pvhdet.geometry import Camera, WorldGrid
+from pvhdet.geometry.camera import DISTORTION_SIZES
 
 IMAGE_EXTENSIONS = (".png", ".jpg", ".jpeg", ".bmp")
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+DISTORTION_KEYS = ("distortion_coefficients", "dist_coeffs", "distortion")  # first found is read
 
 
 @dataclass(frozen=True)
@@ -220,8 +223,8 @@ def _parse_xml(path: Path) -> ET.Element:
         raise DatasetError(path, f"malformed XML ({exc})") from None
 
 
-def _check_matrix_header(path: Path, node: ET.Element, size: int) -> None:
-    """An ``opencv-matrix`` node must declare ``size`` elements before OpenCV reads it.
+def _check_matrix_header(path: Path, node: ET.Element, sizes: tuple[int, ...]) -> None:
+    """An ``opencv-matrix`` node must declare one of ``sizes`` elements before OpenCV reads it.
 
     OpenCV trusts ``rows`` / ``cols``: negative ones corrupt its heap and abort the process.
     """
@@ -233,22 +236,27 @@ def _check_matrix_header(path: Path, node: ET.Element, size: int) -> None:
     if not (re.fullmatch(r"[0-9]{1,6}", rows) and re.fullmatch(r"[0-9]{1,6}", cols) and match):
         raise DatasetError(path, f"<{node.tag}> has a malformed header: rows={rows!r}, cols={cols!r}, dt={dt!r}")
     count = int(rows) * int(cols) * int(match.group(1) or 1)
-    if count != size:
-        raise DatasetError(path, f"<{node.tag}> is declared {rows} x {cols} ({dt}), {count} numbers, expected {size}")
+    if count not in sizes:
+        raise DatasetError(path, f"<{node.tag}> is declared {rows} x {cols} ({dt}), {count} numbers, expected {_one_of(sizes)}")
 
 
-def read_xml_array(path: Path, key: str, size: int) -> np.ndarray:
-    """Read node ``key`` of an OpenCV storage file as ``size`` finite float64 numbers.
+def _one_of(sizes: tuple[int, ...]) -> str:
+    return str(sizes[0]) if len(sizes) == 1 else f"one of {', '.join(map(str, sizes))}"
+
+
+def read_xml_array(path: Path, key: str, size: int | tuple[int, ...]) -> np.ndarray:
+    """Read node ``key`` of an OpenCV storage file as ``size`` (or one of the sizes) finite float64 numbers.
 
     Handles both plain-text nodes (Wildtrack extrinsics) and ``opencv-matrix`` nodes, including
     base64-encoded ones (read through ``cv2.FileStorage``).
     """
     path = Path(path)
+    sizes = (size,) if isinstance(size, int) else tuple(size)
     node = _parse_xml(path).find(key)
     if node is None:
         raise DatasetError(path, f"no <{key}> node")
     if node.get("type_id") == "opencv-matrix":
-        _check_matrix_header(path, node, size)
+        _check_matrix_header(path, node, sizes)
         storage = cv2.FileStorage()  # open() raises cv2.error; the constructor turns it into SystemError
         try:
             storage.open(str(path), cv2.FILE_STORAGE_READ)
@@ -265,15 +273,26 @@ def read_xml_array(path: Path, key: str, size: int) -> np.ndarray:
             values = np.array([float(v) for v in (node.text or "").split()], dtype=np.float64)
         except ValueError as exc:
             raise DatasetError(path, f"<{key}> holds a non-number ({exc})") from None
-    if values.size != size:
-        raise DatasetError(path, f"<{key}> has {values.size} numbers, expected {size}")
+    if values.size not in sizes:
+        raise DatasetError(path, f"<{key}> has {values.size} numbers, expected {_one_of(sizes)}")
     if not np.isfinite(values).all():
         raise DatasetError(path, f"<{key}> contains NaN or infinite values: {values.tolist()}")
     return values
 
 
+def read_distortion(path: Path) -> np.ndarray:
+    """The lens distortion coefficients of an intrinsic file: its ``distortion_coefficients`` node
+    (OpenCV's 4, 5, 8, 12 or 14 numbers; ``dist_coeffs`` / ``distortion`` are accepted too), zeros
+    when it has none."""
+    root = _parse_xml(Path(path))
+    key = next((k for k in DISTORTION_KEYS if root.find(k) is not None), None)
+    return np.zeros(5) if key is None else read_xml_array(path, key, DISTORTION_SIZES)
+
+
 def read_camera(root: Path, layout: Layout, view: int) -> Camera:
-    """Camera ``view`` of the dataset at ``root``: K, R (Rodrigues), t in metres, calibration size."""
+    """Camera ``view`` of the dataset at ``root``: K, distortion, R (Rodrigues), t in metres, at
+    the calibration size. The distortion describes the raw images on disk; readers undistort
+    them (:mod:`pvhdet.data.undistort`)."""
     name = layout.camera_names[view]
     calib = Path(root) / "calibrations"
     intr = calib / layout.intrinsic_dir / f"intr_{name}.xml"
@@ -281,22 +300,23 @@ def read_camera(root: Path, layout: Layout, view: int) -> Camera:
     K = read_xml_array(intr, "camera_matrix", 9).reshape(3, 3)
     if K[0, 0] <= 0 or K[1, 1] <= 0 or abs(K[2, 2] - 1.0) > 1e-6:
         raise DatasetError(intr, f"camera_matrix is not a pinhole intrinsic matrix: {K.tolist()}")
+    dist = read_distortion(intr)
     rvec = read_xml_array(extr, "rvec", 3)
     tvec = read_xml_array(extr, "tvec", 3) * layout.metres_per_unit
     R, _ = cv2.Rodrigues(rvec)
     if not np.isfinite(R).all():  # |rvec| beyond ~1e154 overflows inside Rodrigues
         raise DatasetError(extr, f"rvec {rvec.tolist()} is not a usable rotation vector (rotation matrix is not finite)")
-    return Camera(name=name, K=K, R=R, t=tvec, image_size=layout.calibration_size, depth_sign=layout.depth_sign or 1)
+    return Camera(name=name, K=K, R=R, t=tvec, image_size=layout.calibration_size, depth_sign=layout.depth_sign or 1, dist=dist)
 
 
 def write_camera(root: Path, layout: Layout, camera: Camera) -> None:
-    """Write one camera's intrinsic and extrinsic XML in ``layout``'s format (t in its unit)."""
+    """Write one camera's intrinsic (K, distortion) and extrinsic XML in ``layout``'s format (t in its unit)."""
     calib = Path(root) / "calibrations"
     (calib / layout.intrinsic_dir).mkdir(parents=True, exist_ok=True)
     (calib / "extrinsic").mkdir(parents=True, exist_ok=True)
     intr = cv2.FileStorage(str(calib / layout.intrinsic_dir / f"intr_{camera.name}.xml"), cv2.FILE_STORAGE_WRITE)
     intr.write("camera_matrix", camera.K)
-    intr.write("distortion_coefficients", np.zeros((1, 5)))
+    intr.write("distortion_coefficients", camera.dist.reshape(-1, 1))
     intr.release()
     rvec = cv2.Rodrigues(camera.R)[0].reshape(3, 1)
     tvec = camera.t.reshape(3, 1) / layout.metres_per_unit

@@ -8,11 +8,17 @@ to where the resized/cropped image shows it.
 
 ``depth_sign`` is +1 when visible points have positive camera z (Wildtrack) and -1 when the
 calibration puts them at negative z (MultiviewX); validity tests use ``depth_sign * z > 0``.
+
+Lens distortion: ``dist`` holds OpenCV's distortion coefficients ``(k1, k2, p1, p2[, k3[, k4, k5,
+k6[, s1..s4[, tx, ty]]]])`` of the raw images the camera takes. Everything here is the pinhole
+model: :meth:`Camera.project` is the projection into the *undistorted* image, the raw image
+remapped so that the same ``K`` holds without distortion (:mod:`pvhdet.data.undistort`). The
+coefficients act on normalized coordinates, so resizing and cropping keep them.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import torch
@@ -51,6 +57,9 @@ def project_points(pix_T_world: torch.Tensor, xyz: torch.Tensor, eps: float = 1e
     return uv, w
 
 
+DISTORTION_SIZES = (4, 5, 8, 12, 14)  # the coefficient counts OpenCV's distortion model takes
+
+
 @dataclass(frozen=True)
 class Camera:
     """One calibrated view. ``t`` is in metres; ``image_size`` is (H, W) of the images it describes."""
@@ -61,14 +70,27 @@ class Camera:
     t: np.ndarray  # 3, cam_t_world (metres)
     image_size: tuple[int, int]  # (H, W)
     depth_sign: int = 1
+    dist: np.ndarray = field(default_factory=lambda: np.zeros(5))  # OpenCV distortion coefficients (4, 5, 8, 12 or 14)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "K", np.asarray(self.K, dtype=np.float64).reshape(3, 3))
         object.__setattr__(self, "R", np.asarray(self.R, dtype=np.float64).reshape(3, 3))
         object.__setattr__(self, "t", np.asarray(self.t, dtype=np.float64).reshape(3))
         object.__setattr__(self, "image_size", (int(self.image_size[0]), int(self.image_size[1])))
+        object.__setattr__(self, "dist", np.asarray(self.dist, dtype=np.float64).reshape(-1))
+        if self.dist.size not in DISTORTION_SIZES:
+            raise ValueError(f"camera {self.name}: {self.dist.size} distortion coefficients, OpenCV takes {DISTORTION_SIZES}")
         if self.depth_sign not in (1, -1):
             raise ValueError(f"camera {self.name}: depth_sign must be +1 or -1, got {self.depth_sign}")
+
+    @property
+    def distorted(self) -> bool:
+        """Whether the raw images of this camera have lens distortion (a non-zero coefficient)."""
+        return bool(np.any(self.dist != 0))
+
+    def undistorted(self) -> Camera:
+        """The camera of the undistorted images: the same K, R, t, no distortion."""
+        return replace(self, dist=np.zeros(5))
 
     @property
     def cam_T_world(self) -> np.ndarray:
@@ -100,7 +122,8 @@ class Camera:
         return -self.R.T @ self.t
 
     def project(self, xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Project world points N x 3 -> (uv N x 2, visible-depth N); depth > 0 means in front."""
+        """Project world points N x 3 -> (uv N x 2, visible-depth N); depth > 0 means in front.
+        Pinhole: ``uv`` are pixels of the undistorted image (module docstring)."""
         uv, w = project_points(torch.from_numpy(self.pix_T_world), torch.from_numpy(np.asarray(xyz, np.float64)))
         return uv.numpy(), self.depth_sign * w.numpy()
 

@@ -19,7 +19,8 @@ import cv2
 import numpy as np
 
 from pvhdet.geometry import WorldGrid
-from pvhdet.simulator.rigs import FRAME_DT, resource_path
+from pvhdet.resources import resource_path
+from pvhdet.simulator.rigs import FRAME_DT
 
 SLOTS = ("skin", "hair", "shirt", "shirt2", "trousers", "shoes", "bag", "hat")
 FLAGS = ("stripes", "jacket", "backpack", "long_hair", "hat", "short_sleeves", "shorts", "skirt")

@@ -43,7 +43,7 @@ def build_scene(rig: Rig, num_frames: int, seed: int, num_people: int | None = N
     if num_frames < 1:
         raise ValueError(f"frames must be >= 1, got {num_frames}")
     grid = rig.layout.grid
-    if rig.name == "wildtrack":
+    if rig.default_people is None:  # the real annotated people (the packaged wildtrack rig)
         rows = wildtrack_rows()
         people = wildtrack_people(rows, grid, num_frames, seed)
         solids, _ = place_occluders(rig, grid.world_from_position_id(rows[:, 2]), seed)

@@ -4,7 +4,8 @@
 
     <out>/synth.json                                  generator parameters (written first)
     <out>/dataset.yaml                                the rig's Layout (Layout.to_yaml)
-    <out>/calibrations/...                            real rigs: the packaged XMLs, byte for byte
+    <out>/calibrations/...                            packaged rigs without distortion: their XMLs, byte for
+                                                      byte; other rigs: written (zero distortion, see rigs)
     <out>/Image_subsets/C<v>/<frame>.png              images at image_scale of the calibration size
     <out>/silhouettes/rendered/C<v>/<frame>.png       255 where a person is visible
     <out>/annotations_positions/<frame>.json          boxes in calibration pixels (written last)
@@ -37,9 +38,10 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from pvhdet.atomic import TMP_SUFFIX, atomic_path, exclusive_lock, remove_temporaries, write_bytes_atomic
 from pvhdet.data.formats import Layout, write_annotation, write_camera
 from pvhdet.data.masks import silhouette_path, write_manifest, write_mask_atomic
-from pvhdet.errors import DatasetError
+from pvhdet.errors import ConfigError, DatasetError
+from pvhdet.resources import resource_path
 from pvhdet.simulator.frames import FrameRenderer, RenderedFrame
-from pvhdet.simulator.rigs import RIGS, Rig, load_rig, resource_path
+from pvhdet.simulator.rigs import Rig, load_rig
 from pvhdet.simulator.scene import build_scene
 
 # The generator's name in synth.json, not a module path: it keeps the value it had when the
@@ -68,29 +70,29 @@ def synth_params(rig: Rig, frames: int | None, image_scale: float, seed: int, nu
     if frames is None:
         frames = rig.default_frames
     if int(frames) != frames or frames < 1:
-        raise ValueError(f"frames must be a positive integer, got {frames!r}")
+        raise ConfigError(f"frames must be a positive integer, got {frames!r}")
     if rig.max_frames is not None and frames > rig.max_frames:
-        raise ValueError(f"frames={frames}: the {rig.name} rig has {rig.max_frames} annotated frames")
+        raise ConfigError(f"frames={frames}: the {rig.name} rig has {rig.max_frames} annotated frames")
     if not (isinstance(image_scale, (int, float)) and 0 < image_scale <= 1):
-        raise ValueError(f"image_scale must be in (0, 1], got {image_scale!r}")
+        raise ConfigError(f"image_scale must be in (0, 1], got {image_scale!r}")
     if int(seed) != seed or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")
     if rig.default_people is None:
         if num_people is not None:
-            raise ValueError(f"num_people does not apply to the {rig.name} rig (its people are the real annotated ones)")
+            raise ConfigError(f"num_people does not apply to the {rig.name} rig (its people are the real annotated ones)")
     else:
         num_people = rig.default_people if num_people is None else num_people
         if int(num_people) != num_people or num_people < 1:
-            raise ValueError(f"num_people must be a positive integer, got {num_people!r}")
+            raise ConfigError(f"num_people must be a positive integer, got {num_people!r}")
     return {
         "generator": GENERATOR,
         "version": FORMAT_VERSION,
-        "rig": rig.name,
+        "rig": rig.key,
         "frames": int(frames),
         "image_scale": float(image_scale),
         "seed": int(seed),
         "num_people": None if num_people is None else int(num_people),
-        "ring_cameras": rig.layout.num_views if rig.name == "ring" else None,
+        "ring_cameras": rig.layout.num_views if rig.key == "ring" or rig.key.startswith("random:") else None,
         "image_size": list(image_size_for(rig.layout.calibration_size, image_scale)),
     }
 
@@ -180,9 +182,11 @@ def prepare_output(out: Path, params: dict, overwrite: bool) -> None:
 
 
 def write_static_files(out: Path, rig: Rig) -> None:
-    """Calibrations (packaged real ones copied byte for byte, else ``write_camera``) and ``dataset.yaml``."""
+    """Calibrations and ``dataset.yaml``. The images are pinhole renders, so the calibrations have
+    no distortion: packaged ones without distortion are copied byte for byte, every other rig's
+    cameras are written with ``write_camera`` without their distortion (same K, R, t)."""
     calib = out / "calibrations"
-    if rig.calibration_resource is not None:
+    if rig.calibration_resource is not None and not any(c.distorted for c in rig.cameras):
         src = resource_path(rig.calibration_resource, "calibrations")
         for f in sorted(src.rglob("*.xml")):
             write_bytes_atomic(calib / f.relative_to(src), f.read_bytes())
@@ -191,7 +195,7 @@ def write_static_files(out: Path, rig: Rig) -> None:
         if staging.exists():
             shutil.rmtree(staging)
         for cam in rig.cameras:
-            write_camera(staging, rig.layout, cam)
+            write_camera(staging, rig.layout, cam.undistorted())
         for f in sorted((staging / "calibrations").rglob("*.xml")):
             target = calib / f.relative_to(staging / "calibrations")
             target.parent.mkdir(parents=True, exist_ok=True)
@@ -257,9 +261,7 @@ PARAMETERS = ("rig", "frames", "image_scale", "seed", "num_people", "ring_camera
 def _rig_and_params(
     rig: str, frames: int | None = None, image_scale: float = 0.25, seed: int = 0, num_people: int | None = None, ring_cameras: int = 4
 ) -> tuple[Rig, dict]:
-    if rig not in RIGS:
-        raise ValueError(f"unknown rig {rig!r}; expected one of {', '.join(RIGS)}")
-    the_rig = load_rig(rig, ring_cameras)
+    the_rig = load_rig(rig, ring_cameras, seed)
     return the_rig, synth_params(the_rig, frames, image_scale, seed, num_people, ring_cameras)
 
 
@@ -275,18 +277,21 @@ def synthesize(
     overwrite: bool = False,
     progress: bool = True,
 ) -> Path:
-    """Render the synthetic dataset of ``rig`` ("wildtrack", "multiviewx" or "ring") into ``out``.
+    """Render the synthetic dataset of ``rig`` into ``out``: "wildtrack", "multiviewx", "ring",
+    "random" (a rig drawn from ``seed``) or the path of a rig folder (``dataset.yaml`` +
+    ``calibrations/``, rendered at its calibration size on its positionID grid; see :mod:`.rigs`).
 
-    ``frames``: number of frames (default: 400, ring 60; wildtrack takes its first annotated
-    frames 0, 5, ...). ``num_people``: simulated walkers (multiviewx 40, ring 10; not for
-    wildtrack). ``ring_cameras``: camera count of the ring rig. ``workers`` processes render
+    ``frames``: number of frames (default: 400, ring, random and folders 60; wildtrack takes its
+    first annotated frames 0, 5, ...). ``num_people``: simulated walkers (multiviewx 40, the
+    others 10; not for wildtrack). ``ring_cameras``: camera count of the ring and random rigs.
+    A bad rig folder raises DatasetError naming the file before anything is written. ``workers`` processes render
     frames in parallel (1: in this process). Resumes a partial dataset made with the same
     parameters; raises DatasetError if ``out`` holds anything else, unless ``overwrite`` (which
     then deletes the generator's folders there first; with the same parameters it resumes).
     A second process writing the same folder waits for the first (module docstring). Returns ``out``.
     """
     if int(workers) != workers or workers < 1:
-        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+        raise ConfigError(f"workers must be a positive integer, got {workers!r}")
     the_rig, params = _rig_and_params(rig, frames, image_scale, seed, num_people, ring_cameras)
     out = Path(out)
     with exclusive_lock(out.parent / f".{out.name}.lock"):  # a second writer waits, then finds the frames complete
