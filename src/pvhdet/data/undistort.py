@@ -45,16 +45,19 @@ def undistort_pixels(camera: Camera, uv: np.ndarray) -> np.ndarray:
 
 
 def undistort_boxes(camera: Camera, boxes: np.ndarray) -> np.ndarray:
-    """Boxes N x 4 ``(xmin, ymin, xmax, ymax)`` in raw pixels of ``camera`` -> the boxes around
-    their undistorted corners and edge midpoints, N x 4 (NaN = not visible stays NaN). The foot
-    (bottom centre) is kept on the undistorted box's bottom edge."""
+    """Boxes N x 4 ``(xmin, ymin, xmax, ymax)`` in raw pixels of ``camera`` -> boxes in the
+    undistorted image, N x 4 (NaN = not visible stays NaN). The foot (bottom centre, the point the
+    targets and data-check use) is undistorted exactly and stays the bottom centre; the box is
+    widened symmetrically about it and raised to cover the undistorted corners and edge midpoints."""
     if not camera.distorted or len(boxes) == 0:
         return boxes
     x0, y0, x1, y1 = np.asarray(boxes, np.float64).T
     xm, ym = (x0 + x1) / 2, (y0 + y1) / 2
-    pts = np.stack([(x0, y0), (x1, y0), (x0, y1), (x1, y1), (xm, y0), (xm, y1), (x0, ym), (x1, ym)], axis=1)  # 2 x 8 x N
-    und = undistort_pixels(camera, pts.transpose(2, 1, 0).reshape(-1, 2)).reshape(-1, 8, 2)  # N x 8 x 2
-    return np.stack([und[..., 0].min(1), und[..., 1].min(1), und[..., 0].max(1), und[..., 1].max(1)], axis=1)
+    pts = np.stack([(xm, y1), (x0, y0), (x1, y0), (x0, y1), (x1, y1), (xm, y0), (x0, ym), (x1, ym)], axis=1)  # 2 x 8 x N
+    und = undistort_pixels(camera, pts.transpose(2, 1, 0).reshape(-1, 2)).reshape(-1, 8, 2)  # N x 8 x 2, [:, 0] the foot
+    foot_u, foot_v = und[:, 0, 0], und[:, 0, 1]
+    half = np.abs(und[..., 0] - foot_u[:, None]).max(axis=1)
+    return np.stack([foot_u - half, und[..., 1].min(axis=1), foot_u + half, foot_v], axis=1)
 
 
 def max_displacement(camera: Camera, step: int = 16) -> float:
