@@ -42,6 +42,11 @@ def main(cfg: DictConfig) -> dict[str, float]:
     if not rig or not Path(rig).is_dir():
         raise ConfigError(f"the checkpoint's data folder {rig!r} is not here: give rig=<folder with dataset.yaml and calibrations/>")
     layout, cameras = read_rig(rig, cfg.rig_format if cfg.rig else data.get("format", "auto"))
+    raw_dist = [c.dist for c in cameras]
+    distorted = [c.name for c in cameras if c.distorted]
+    if distorted:  # the exported graph is pinhole: whoever feeds it undistorts (README "Export")
+        log.warning("cameras %s have lens distortion: feed the exported model undistorted images (K kept, coefficients in the .json)", distorted)
+    cameras = [c.undistorted() for c in cameras]
     detector, views = rig_detector(module, cameras)
     path = Path(cfg.out) if cfg.get("out") else output_dir(cfg) / f"pvhdet_{layout.name}{EXPORT_SUFFIX[cfg.format]}"
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -55,6 +60,9 @@ def main(cfg: DictConfig) -> dict[str, float]:
         "checkpoint": str(ckpt),
         "rig": str(rig),
         "cameras": list(layout.camera_names),
+        "undistort": {  # per camera: undistort its frames with these before the model (K kept); zeros: nothing to do
+            c.name: {"camera_matrix": c.K.tolist(), "distortion_coefficients": d.tolist()} for c, d in zip(cameras, raw_dist)
+        },
         "inputs": {"images": [detector.views, 3, *detector.image_size]}
         | ({"silhouettes": [detector.views, 1, *detector.image_size]} if detector.needs_silhouettes else {}),
         "silhouettes": data.get("silhouettes"),
