@@ -11,6 +11,9 @@ a time), and compares every mask with the rendered one (255 = visible person):
   (which an online method cannot segment: it has seen nothing else yet).
 - ``IoU per image``: the mean over all (camera, frame) images of the image's IoU (images where
   both masks are empty are left out).
+- ``online, empty-scene plate``: the online method started from an image of the empty scene per
+  camera (``pvhdet video background.plates=<folder>``): here the simulator's static layer of
+  each camera (the scene without people, as a photo of the empty square would be).
 - ``frames/s``: per camera on one core (the process is pinned to one CPU, ``cv2.setNumThreads(1)``):
   masks produced by the source per second, PNG reading included (offline: the warm-up pass
   too); for the online method also ``apply`` alone on frames already in memory.
@@ -37,7 +40,7 @@ from rich.table import Table
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
 from pvhdet.data.masks import mask_size, read_image, silhouette_path
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks
-from pvhdet.simulator import synthesize
+from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, load_rig, synthesize
 
 RESULTS = Path(__file__).parent / "results" / "background.json"
 DATA = Path(tempfile.gettempdir()) / "pvhdet-benchmark-background"  # default: DATA / wildtrack30-seed<seed>
@@ -92,6 +95,26 @@ def run_source(index: DatasetIndex, method: str) -> tuple[dict, float]:
     return masks, len(todo) / (time.perf_counter() - start)
 
 
+def empty_scene_plates(seed: int, size: tuple[int, int]) -> list[np.ndarray]:
+    """Per camera, the rendered scene without people (uint8 BGR at ``size``): the background plates."""
+    scene = build_scene(load_rig("wildtrack"), FRAMES, seed, None, ground_texel(IMAGE_SCALE))
+    return [static.image for static in FrameRenderer(scene, size).statics]
+
+
+def run_online_with_plates(index: DatasetIndex, plates: list[np.ndarray]) -> tuple[dict, float]:
+    """Masks {(view, frame): bool} of one online subtractor per camera fed its plate first, and
+    frames/s per camera (PNG reading included)."""
+    size = mask_size(index)
+    masks = {}
+    start = time.perf_counter()
+    for view, plate in enumerate(plates):
+        subtractor = OnlineBackgroundSubtractor()
+        subtractor.apply(plate)
+        for frame in index.frames:
+            masks[(view, frame)] = subtractor.apply(read_image(index.image_paths[frame][view], size)) > 0
+    return masks, len(masks) / (time.perf_counter() - start)
+
+
 def online_apply_rate(index: DatasetIndex, repeats: int = 3) -> float:
     """Frames/s per camera of ``OnlineBackgroundSubtractor.apply`` on frames in memory (best of ``repeats``)."""
     size = mask_size(index)
@@ -127,6 +150,8 @@ def main() -> None:
         masks, rate = run_source(index, method)
         rows[name] = {"method": method, **iou_scores(masks, truth, index.frames, views), "frames_per_s_source": rate}
     rows["online"]["frames_per_s_apply_in_memory"] = online_apply_rate(index)
+    masks, rate = run_online_with_plates(index, empty_scene_plates(args.seed, mask_size(index)))
+    rows["online, empty-scene plate"] = {"method": "online", **iou_scores(masks, truth, index.frames, views), "frames_per_s_source": rate}
 
     H, W = mask_size(index)
     table = Table(

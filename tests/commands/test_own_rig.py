@@ -1,6 +1,6 @@
 """The zero-label path, end to end, on a tiny rig: calibrate with OpenCV, write the rig folder,
 `pvhdet synth rig=<folder>`, `pvhdet fit experiment=own_rig`, `pvhdet video` on distorted frames
-(README "Your own cameras, no labels")."""
+with an empty-scene plate per camera (README "Your own cameras, no labels")."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ import yaml
 
 from pvhdet.data.undistort import undistort_pixels
 from pvhdet.geometry import Camera
+from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, load_rig
 from tests.helpers import run_cli as run
 
 CAL = (96, 160)  # (H, W) of the calibration images
@@ -100,9 +101,20 @@ def test_zero_label_path_end_to_end(tmp_path):
         for f in range(8):
             image = cv2.imread(str(synth / "Image_subsets" / f"C{v + 1}" / f"{f:08d}.png"))
             cv2.imwrite(str(videos / f"C{v + 1}" / f"{f:08d}.png"), distort(image, cam))
+    plates = tmp_path / "plates"  # a photo of the empty scene per camera (here: the synthetic scene without people)
+    plates.mkdir()
+    scene = build_scene(load_rig(str(rig)), 8, 0, 3, ground_texel(0.5))
+    for v, (cam, static) in enumerate(zip(cams, FrameRenderer(scene, (48, 80)).statics)):
+        cv2.imwrite(str(plates / f"C{v + 1}.png"), distort(static.image, cam))
     out = tmp_path / "video"
-    run(["video", f"ckpt_path={ckpt}", f"rig={rig}", f"videos={videos}", f"out={out}", f"hydra.run.dir={out}", "progress=false", "views=false"])
+    args = [f"ckpt_path={ckpt}", f"rig={rig}", f"videos={videos}", f"background.plates={plates}", "progress=false", "views=false"]
+    run(["video", *args, f"out={out}", f"hydra.run.dir={out}"])
     summary = json.loads((out / "video.json").read_text())
     assert summary["frames"] == 8 and summary["problems"] == []
     assert len(json.loads((out / "detections.json").read_text())) == 8
     assert (out / "tracks.csv").is_file() and (out / "bev.mp4").stat().st_size > 0
+    (plates / "C2.png").unlink()  # a missing plate: one line naming the folder and the camera, before any frame
+    proc = run(["video", *args, f"out={tmp_path / 'again'}", f"hydra.run.dir={tmp_path / 'again'}"], check=False)
+    lines = [line for line in proc.stderr.splitlines() if line.strip() and "Seed set" not in line]
+    assert proc.returncode == 2 and "no background plate for camera right" in lines[-1] and "Traceback" not in proc.stderr
+    assert not (tmp_path / "again" / "video.json").exists()

@@ -9,6 +9,7 @@ averaged over the cameras.
 from __future__ import annotations
 
 import shutil
+from dataclasses import replace
 
 import cv2
 import numpy as np
@@ -17,7 +18,7 @@ import pytest
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
 from pvhdet.data.masks import silhouette_path
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks
-from pvhdet.simulator import synthesize
+from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, load_rig, synthesize
 
 RING = dict(frames=12, seed=0, workers=1, progress=False)
 
@@ -148,3 +149,24 @@ def test_same_scene_at_two_sizes_gives_the_same_masks(ring, tmp_path):
     print(f"\nmasks at 320x180 vs 640x360 resized: IoU {scaled:.3f} with scaled pixel sizes, {unscaled:.3f} without")
     assert scaled > 0.8  # measured 0.832 (the rendered masks themselves agree to 0.951)
     assert scaled > unscaled + 0.04  # measured 0.750
+
+
+def test_an_empty_scene_plate_segments_the_people_of_the_first_frames(ring):
+    """Started from an image of the empty scene (here the simulator's static layer of each
+    camera, the scene without people), the subtractor segments the people present from the first
+    frame, which it otherwise takes for background."""
+    scene = build_scene(load_rig("ring", 4), len(ring.frames), RING["seed"], None, ground_texel(0.25))
+    plates = [static.image for static in FrameRenderer(scene, ring.image_size).statics]
+    started = {}
+    for view, video in enumerate(videos(ring)):
+        subtractor = OnlineBackgroundSubtractor()
+        subtractor.apply(plates[view])
+        for frame, image in zip(ring.frames, video):
+            started[(view, frame)] = subtractor.apply(image)
+    plain = online(ring)
+    first = ring.frames[:1]
+    with_plate, without = pooled_iou(ring, started), pooled_iou(ring, plain)
+    first_with = pooled_iou(replace(ring, frames=first), started)
+    print(f"\nring rig, 12 frames: pooled IoU {with_plate:.3f} from the empty-scene plate, {without:.3f} without; first frame {first_with:.3f}")
+    assert first_with > 0.5  # without a plate the first frame's mask is empty (IoU 0)
+    assert with_plate > without + 0.05

@@ -10,7 +10,8 @@ first (:class:`pvhdet.data.undistort.Undistorter`, OpenCV remap maps built once 
 the calibration's K holds for the undistorted image), then each view is resized to the checkpoint's
 input size, the PVH's silhouettes come from one online background subtractor per camera
 (:class:`pvhdet.silhouettes.background.OnlineBackgroundSubtractor`, run at most
-``background.max_width`` pixels wide; or masks stored in the rig folder: ``silhouettes=<source>``), the model runs with its sampling plan fixed for the rig
+``background.max_width`` pixels wide, started from an image of the empty scene per camera with
+``background.plates=<folder>``; or masks stored in the rig folder: ``silhouettes=<source>``), the model runs with its sampling plan fixed for the rig
 (:class:`pvhdet.models.fixed_rig.FixedRigDetector`), the heatmap is decoded and the tracker
 (``tracker`` group) steps online. Writes to the run folder (or ``out``): ``detections.json``,
 ``detections.csv``, ``frames.txt``, ``tracks.csv``, ``tracks.json``, ``bev.mp4`` (the occupancy
@@ -39,7 +40,7 @@ from pvhdet.data.dataset import network_view, stack_views
 from pvhdet.data.formats import Layout, check_image_size, read_rig
 from pvhdet.data.masks import read_mask, silhouette_path
 from pvhdet.data.undistort import Undistorter
-from pvhdet.data.video import SyncedFrame, SynchronizedStreams, camera_sources
+from pvhdet.data.video import SyncedFrame, SynchronizedStreams, camera_sources, read_plates
 from pvhdet.errors import ConfigError
 from pvhdet.metrics import write_frames
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor
@@ -60,16 +61,23 @@ def background_size(image_size: tuple[int, int], max_width: int) -> tuple[int, i
 def silhouette_reader(cfg: DictConfig, layout: Layout, undistort: Undistorter) -> Callable[[SyncedFrame], list[np.ndarray]]:
     """``frame -> [float32 H x W mask in [0, 1] per camera]`` for a frame of undistorted images.
     ``silhouettes=background``: one online subtractor per camera, fed every (undistorted) frame in
-    order; any other value names masks stored in the rig folder (``pvhdet silhouettes
+    order, after the camera's background plate (an image of the empty scene, ``background.plates``)
+    when there is one; any other value names masks stored in the rig folder (``pvhdet silhouettes
     source=<name>`` run on its raw images), read by frame number and undistorted like the images."""
     if cfg.silhouettes == "background":
-        options = {k: v for k, v in OmegaConf.to_container(cfg.background).items() if k != "max_width"}
+        options = {k: v for k, v in OmegaConf.to_container(cfg.background).items() if k not in ("max_width", "plates")}
         subtractors = [OnlineBackgroundSubtractor(**options) for _ in range(layout.num_views)]
+        plates = None
+        if cfg.background.get("plates"):  # read (and checked) now, before any frame
+            plates = read_plates(cfg.background.plates, layout.image_dirs, layout.camera_names, layout.calibration_size)
+            plates = [undistort.image(v, plate) for v, plate in enumerate(plates)]
 
         def subtract(synced: SyncedFrame) -> list[np.ndarray]:
             masks = []
-            for image, subtractor in zip(synced.images, subtractors):
+            for v, (image, subtractor) in enumerate(zip(synced.images, subtractors)):
                 h, w = background_size(image.shape[:2], cfg.background.max_width)
+                if plates is not None and subtractor.background is None:  # the empty scene is its first frame
+                    subtractor.apply(cv2.resize(plates[v], (w, h), interpolation=cv2.INTER_AREA))
                 masks.append(subtractor.apply(cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA)).astype(np.float32) / 255.0)
             return masks
 

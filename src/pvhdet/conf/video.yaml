@@ -16,6 +16,8 @@ max_frames: null      # stop after this many frames
 silhouettes: background  # the PVH's masks: background (online, below), or a source stored in the rig folder
 background:           # the online subtractor of the PVH's silhouettes (OnlineBackgroundSubtractor options)
   max_width: 480      # it runs at most this many pixels wide
+  plates: null        # a folder with one image of the empty scene per camera (C1.png or <camera>.png): the subtractor
+                      # starts from it, so people present from the first frame are segmented too (null: from frame 1)
 bev_video: true       # write bev.mp4
 views: true           # and tile the camera views beside the map
 progress: true

@@ -9,7 +9,8 @@ Frames are decoded one at a time (never all in memory) and kept in sync by frame
 - a camera that ends before the others is reported, and the streams stop there.
 
 Every problem is a warning naming the camera's file; :attr:`SynchronizedStreams.problems` keeps
-them (the caller reports how many frames were skipped).
+them (the caller reports how many frames were skipped). :func:`read_plates` reads an optional
+image of the empty scene per camera (the background subtractor's start).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from pvhdet.data.formats import IMAGE_EXTENSIONS
+from pvhdet.data.formats import IMAGE_EXTENSIONS, check_image_size
 from pvhdet.errors import DatasetError
 
 log = logging.getLogger(__name__)
@@ -158,3 +159,26 @@ def camera_sources(videos: str | Path | list, image_dirs: tuple[str, ...], camer
             raise DatasetError(folder, f"no video or image folder for camera {name}: expected {d}/, {d}.mp4 or {name}.mp4")
         sources.append(found[0])
     return sources
+
+
+def read_plates(
+    folder: str | Path, image_dirs: tuple[str, ...], camera_names: tuple[str, ...], calibration_size: tuple[int, int]
+) -> list[np.ndarray]:
+    """One *background plate* per camera, in rig order: a BGR uint8 image of the empty scene, named
+    like the camera's image folder (``C1.png``) or the camera (``CVLab1.jpg``) in ``folder``, at
+    any scale of ``calibration_size`` (raw pixels, like the videos). DatasetError naming the file
+    or folder when one is missing, unreadable or of another aspect ratio."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise DatasetError(folder, "background plates: not a folder (one image of the empty scene per camera: C1.png, ...)")
+    plates = []
+    for d, name in zip(image_dirs, camera_names):
+        found = [folder / f"{stem}{ext}" for stem in (d, name) for ext in IMAGE_EXTENSIONS if (folder / f"{stem}{ext}").is_file()]
+        if not found:
+            raise DatasetError(folder, f"no background plate for camera {name}: expected {d}.png or {name}.png (or .jpg)")
+        image = cv2.imread(str(found[0]), cv2.IMREAD_COLOR)
+        if image is None:
+            raise DatasetError(found[0], "not a readable image")
+        check_image_size(found[0], image.shape[:2], calibration_size)
+        plates.append(image)
+    return plates

@@ -126,7 +126,9 @@ class OnlineBackgroundSubtractor:
     for 1080-row images, scaled to the frames' height at the first frame.
 
     The first frame becomes the background and gets an empty mask. All frames must have the
-    first one's size.
+    first one's size. When an image of the empty scene exists (a *background plate*), feed it
+    first: the model then starts clean, and people present from the first frame are segmented
+    too (on the synthetic Wildtrack rig: pooled IoU 0.85 instead of 0.68, see the README).
     """
 
     def __init__(
