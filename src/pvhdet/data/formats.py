@@ -441,7 +441,7 @@ class DatasetIndex:
 
     root: Path
     layout: Layout
-    cameras: list[Camera]  # at layout.calibration_size, metres
+    cameras: list[Camera]  # at layout.calibration_size, metres, with the distortion of the stored images
     frames: list[int]  # usable frames, sorted
     annotation_paths: dict[int, Path]
     image_paths: dict[int, list[Path]] | None  # None when the dataset has no images
@@ -546,7 +546,8 @@ def load_index(root: Path | str, layout: Layout, num_views: int | None = None, c
 def read_rig(root: Path | str, fmt: str = "auto") -> tuple[Layout, list[Camera]]:
     """The layout and cameras of a calibrated rig at ``root`` (``dataset.yaml`` + ``calibrations/``,
     no annotations or images needed: a deployed rig). Its depth sign must be given (1 or -1):
-    without annotations there is nothing to infer it from."""
+    without annotations there is nothing to infer it from. The cameras carry the calibrations'
+    lens distortion (the caller undistorts the frames: :mod:`pvhdet.data.undistort`)."""
     root = Path(root)
     if not root.is_dir():
         raise DatasetError(root, "rig folder does not exist")
