@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pvhdet.data.formats import Layout, load_index, read_rig, write_camera
-from pvhdet.errors import DatasetError
+from pvhdet.errors import ConfigError, DatasetError
 from pvhdet.geometry import Camera, WorldGrid
 from pvhdet.simulator import load_rig, synthesize
 from pvhdet.simulator.rigs import RANDOM_DISTANCE, RANDOM_FOCAL, RANDOM_HEIGHT
@@ -80,6 +80,8 @@ def test_rig_random_renders(tmp_path):
 
 
 def test_bad_rig_folders_fail_before_rendering_naming_the_file(tmp_path):
+    with pytest.raises(ConfigError, match="no rig given"):
+        load_rig(None)  # experiment=own_rig without rig=
     with pytest.raises(DatasetError, match="nowhere.*neither a packaged rig"):
         load_rig(str(tmp_path / "nowhere"))
     rig_dir = tmp_path / "rig"

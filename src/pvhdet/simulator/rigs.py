@@ -144,9 +144,11 @@ def folder_rig(root: Path | str) -> Rig:
     )
 
 
-def load_rig(name: str, ring_cameras: int = 4, seed: int = 0) -> Rig:
+def load_rig(name: str | None, ring_cameras: int = 4, seed: int = 0) -> Rig:
     """The rig ``name``: one of :data:`RIGS`, or the path of a rig folder (:func:`folder_rig`).
     ``ring_cameras`` is the camera count of ``ring`` and ``random``; ``seed`` draws ``random``."""
+    if name is None or str(name).strip() == "":
+        raise ConfigError("no rig given: rig=<wildtrack|multiviewx|ring|random|a folder with dataset.yaml and calibrations/>")
     name = str(name)
     if name == "ring":
         return ring_rig(ring_cameras)

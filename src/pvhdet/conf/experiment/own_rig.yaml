@@ -10,7 +10,7 @@
 defaults:
   - override /data: generic
 
-rig: ???              # the rig folder
+rig: null             # the rig folder (required)
 data:
   root: ${paths.data_dir}/synthetic_own_rig
   input_size: [144, 256]
