@@ -38,7 +38,8 @@ from rich.console import Console
 from rich.table import Table
 
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
-from pvhdet.data.masks import mask_size, read_image, silhouette_path
+from pvhdet.data.images import read_image
+from pvhdet.data.masks import mask_size, silhouette_path
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks
 from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, load_rig, synthesize
 

@@ -69,3 +69,21 @@ def test_decoder_runs_under_bf16_autocast():
         with torch.autocast("cpu", dtype=torch.bfloat16):
             low = decoder(bev)
     assert relative_error(low, reference) < 0.05
+
+
+def test_frozen_batchnorm_decoder_trunk_is_fixed_and_its_fusion_still_trains():
+    """frozen_bn (TrackTacular's decoder): layer1-3 use batch-independent FrozenBatchNorm2d, so the
+    trunk gives the same output in train and eval mode; the stem's and fusion blocks' BatchNorms
+    still train."""
+    from torchvision.ops.misc import FrozenBatchNorm2d
+
+    dec = ResNetBEVDecoder(in_channels=8, out_channels=8, frozen_bn=True)
+    trunk = (dec.layer1, dec.layer2, dec.layer3)
+    assert sum(isinstance(m, FrozenBatchNorm2d) for layer in trunk for m in layer.modules()) == 2 * 2 * 3 + 2
+    assert not any(isinstance(m, torch.nn.BatchNorm2d) for layer in trunk for m in layer.modules())
+    assert isinstance(dec.stem[1], torch.nn.BatchNorm2d) and isinstance(dec.fuse0.bn, torch.nn.BatchNorm2d)
+    x = torch.rand(2, 64, 16, 16)
+    dec.train()
+    a = dec.layer3(dec.layer2(dec.layer1(x)))
+    dec.eval()
+    torch.testing.assert_close(a, dec.layer3(dec.layer2(dec.layer1(x))))

@@ -114,6 +114,8 @@ def test_wrong_part_combinations_are_refused_where_the_parts_are_wired():
             decoder=partial(ResNetBEVDecoder, out_channels=8),
             bev_channels=8,
             image_heads=True,
+            head_channels=8,
+            head_norm="none",
         )
         return {**kwargs, **changes}
 

@@ -56,6 +56,8 @@ def test_offset_l1_hand_case():
     # cell 4: pred (0.4, 1.0) vs (0.1, 0.5) -> 0.3 + 0.5; cell 0: pred (0.0, 0.6) vs (0.3, 1.0) -> 0.3 + 0.4
     expected = (0.3 + 0.5 + 0.3 + 0.4) / 4
     assert offset_l1(pred, target, index, mask).item() == pytest.approx(expected, rel=1e-6)
+    # TrackTacular's form adds the two components: (0.8 + 0.7) / 2 entries
+    assert offset_l1(pred, target, index, mask, axes="sum").item() == pytest.approx((0.3 + 0.5 + 0.3 + 0.4) / 2, rel=1e-6)
 
 
 def test_offset_l1_empty_mask_is_zero_and_differentiable():

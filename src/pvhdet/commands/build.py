@@ -26,6 +26,7 @@ from pvhdet.errors import CheckpointError, ConfigError, PvhdetError, one_line
 from pvhdet.geometry import Camera, VoxelGrid
 from pvhdet.hardware import AUTO, choose_precision, log_choice
 from pvhdet.lit.module import DetectorLitModule
+from pvhdet.models.builder import DETECTOR_OPTIONS
 from pvhdet.models.fixed_rig import FixedRigDetector
 
 log = logging.getLogger(__name__)
@@ -63,7 +64,7 @@ def build_module(cfg: DictConfig, dm: MultiviewDataModule) -> DetectorLitModule:
     model needs (see :meth:`MultiviewDataModule.serve`)."""
     model = OmegaConf.to_container(cfg.model, resolve=True)
     net = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in ("encoder", "lifter", "occupancy", "fusion", "decoder")}
-    net.update(bev_channels=model.pop("bev_channels"), image_heads=model.pop("image_heads"))
+    net.update({k: model.pop(k) for k in DETECTOR_OPTIONS})
     data = {k: v for k, v in OmegaConf.to_container(cfg.data, resolve=True).items() if k != "_target_"}
     grid = VoxelGrid(dm.bev_grid, tuple(cfg.grid.z_range), cfg.grid.nz)  # the data's BEV grid, the grid config's levels
     module = DetectorLitModule(net=net, grid=grid.fields(), position_grid=asdict(dm.position_grid), data=data, **model)

@@ -14,6 +14,7 @@ from torch.utils.data import Dataset
 from pvhdet.data.augment import NO_SHIFT, Augmentation, ViewTransform, identity_transform
 from pvhdet.data.box_pixels import scale_boxes
 from pvhdet.data.formats import DatasetIndex
+from pvhdet.data.images import read_image
 from pvhdet.data.masks import read_mask, silhouette_path
 from pvhdet.data.targets import encode_bev_targets, encode_image_targets
 from pvhdet.data.undistort import Undistorter, undistort_boxes
@@ -119,14 +120,7 @@ class MultiviewFrames(Dataset):
         shift = self.augmentation.sample_shift(rng) if self.augmentation else NO_SHIFT
         views, sils, centers, feet = [], [], [], []
         for v, path in enumerate(index.image_paths[frame]):
-            image = cv2.imread(str(path), cv2.IMREAD_COLOR)
-            if image is None:
-                raise DatasetError(path, "not a readable image")
-            if image.shape[:2] != index.image_size:
-                raise DatasetError(
-                    path, f"image size {image.shape[1]}x{image.shape[0]} differs from the dataset's {index.image_size[1]}x{index.image_size[0]}"
-                )
-            image = self.undistort.image(v, image)
+            image = self.undistort.image(v, read_image(path, index.image_size))
             camera = index.cameras[v]
             calib_boxes = undistort_boxes(camera, ann.boxes[:, v])  # N x 4 undistorted calibration pixels
             tf = self.augmentation.sample(self.input_size, rng) if self.augmentation else identity_transform(self.input_size)

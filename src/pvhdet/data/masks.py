@@ -116,13 +116,3 @@ def read_mask(path: Path | str, size: tuple[int, int]) -> np.ndarray:
     if array.shape != tuple(size):
         raise DatasetError(path, f"mask is {array.shape[1]}x{array.shape[0]}, expected {size[1]}x{size[0]} (W x H)")
     return array.astype(np.float32) / 255.0
-
-
-def read_image(path: Path | str, size: tuple[int, int]) -> np.ndarray:
-    """Read a camera image as uint8 H x W x 3 BGR; DatasetError if unreadable or not ``size``."""
-    image = cv2.imread(str(path), cv2.IMREAD_COLOR)
-    if image is None:
-        raise DatasetError(path, "not a readable image")
-    if image.shape[:2] != tuple(size):
-        raise DatasetError(path, f"image is {image.shape[1]}x{image.shape[0]}, expected {size[1]}x{size[0]} (W x H)")
-    return image

@@ -54,12 +54,14 @@ class ResNetBEVDecoder(Decoder):
     """BEV features B x in_channels x Y x X -> B x out_channels x Y x X, for any Y, X >= 8.
 
     ``pretrained`` ("none", "imagenet" or a path, see :func:`torchvision_resnet`) initialises
-    ResNet-18 layer1-3 only; the stem conv and the fusion blocks are always new.
+    ResNet-18 layer1-3 only; the stem conv and the fusion blocks are always new. ``frozen_bn``:
+    the BatchNorms of layer1-3 are frozen at their loaded values (TrackTacular freezes its
+    decoder trunk's); the stem's and the fusion blocks' still train.
     """
 
-    def __init__(self, in_channels: int, out_channels: int = 128, pretrained: str = "none") -> None:
+    def __init__(self, in_channels: int, out_channels: int = 128, pretrained: str = "none", frozen_bn: bool = False) -> None:
         super().__init__()
-        resnet = torchvision_resnet(18, pretrained, DECODER_PREFIXES)
+        resnet = torchvision_resnet(18, pretrained, DECODER_PREFIXES, frozen_bn)
         self.in_channels, self.out_channels = in_channels, out_channels
         self.stem = nn.Sequential(
             nn.Conv2d(in_channels, 64, 3, stride=2, padding=1, bias=False),

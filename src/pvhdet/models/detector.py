@@ -48,6 +48,8 @@ class MultiviewDetector(nn.Module):
         *,
         bev_channels: int,
         image_heads: bool,
+        head_channels: int,
+        head_norm: str,
     ) -> None:
         super().__init__()
         _check_role(encoder, Encoder, "encoder")
@@ -64,7 +66,7 @@ class MultiviewDetector(nn.Module):
         self.z_compressor = ZCompressor(fusion.out_channels, lifter.nz, bev_channels)
         self.decoder = decoder(in_channels=self.z_compressor.out_channels)
         _check_role(self.decoder, Decoder, "decoder")
-        self.heads = DetectionHeads(self.decoder.out_channels, encoder.out_channels if image_heads else None)
+        self.heads = DetectionHeads(self.decoder.out_channels, encoder.out_channels if image_heads else None, head_channels, head_norm)
 
     @property
     def needs_silhouettes(self) -> bool:

@@ -7,35 +7,45 @@ from torch import Tensor, nn
 HEATMAP_BIAS = -2.19  # sigmoid(-2.19) ~ 0.1: the CenterNet prior for a sparse heatmap
 
 
-class CenterNetHead(nn.Module):
-    """conv3x3 -> ReLU -> conv1x1; B x in_channels x H x W -> B x out_channels x H x W.
+NORMS = ("none", "instance")
 
-    The final conv's bias starts at ``bias`` (use :data:`HEATMAP_BIAS` for heatmap logits).
+
+class CenterNetHead(nn.Module):
+    """conv3x3 (``hidden`` channels) -> [InstanceNorm] -> ReLU -> conv1x1;
+    B x in_channels x H x W -> B x out_channels x H x W.
+
+    ``norm``: ``none`` (CenterNet's head) or ``instance`` (TrackTacular's: the 3x3 conv without
+    bias, then InstanceNorm). The final conv's bias starts at ``bias`` (use
+    :data:`HEATMAP_BIAS` for heatmap logits).
     """
 
-    def __init__(self, in_channels: int, out_channels: int, hidden: int = 64, bias: float = 0.0) -> None:
+    def __init__(self, in_channels: int, out_channels: int, hidden: int, norm: str, bias: float = 0.0) -> None:
         super().__init__()
-        self.hidden = nn.Conv2d(in_channels, hidden, 3, padding=1)
+        if norm not in NORMS:
+            raise ValueError(f"head norm must be one of {', '.join(NORMS)}, got {norm!r}")
+        self.hidden = nn.Conv2d(in_channels, hidden, 3, padding=1, bias=norm == "none")
+        self.norm = nn.InstanceNorm2d(hidden) if norm == "instance" else nn.Identity()
         self.relu = nn.ReLU(inplace=True)
         self.out = nn.Conv2d(hidden, out_channels, 1)
         nn.init.constant_(self.out.bias, bias)
 
     def forward(self, x: Tensor) -> Tensor:
-        return self.out(self.relu(self.hidden(x)))
+        return self.out(self.relu(self.norm(self.hidden(x))))
 
 
 class DetectionHeads(nn.Module):
     """BEV centre heatmap + sub-cell offset heads and, when ``image_channels`` is given, image heads
-    for the box-centre and foot heatmaps. All heatmaps are logits (apply sigmoid to score)."""
+    for the box-centre and foot heatmaps. All heatmaps are logits (apply sigmoid to score). Every
+    head has ``hidden`` channels and ``norm`` (see :class:`CenterNetHead`)."""
 
-    def __init__(self, bev_channels: int, image_channels: int | None) -> None:
+    def __init__(self, bev_channels: int, image_channels: int | None, hidden: int, norm: str) -> None:
         super().__init__()
-        self.bev_center = CenterNetHead(bev_channels, 1, bias=HEATMAP_BIAS)
-        self.bev_offset = CenterNetHead(bev_channels, 2, bias=0.0)
+        self.bev_center = CenterNetHead(bev_channels, 1, hidden, norm, bias=HEATMAP_BIAS)
+        self.bev_offset = CenterNetHead(bev_channels, 2, hidden, norm, bias=0.0)
         self.has_image_heads = image_channels is not None
         if image_channels is not None:
-            self.img_center = CenterNetHead(image_channels, 1, bias=HEATMAP_BIAS)
-            self.img_foot = CenterNetHead(image_channels, 1, bias=HEATMAP_BIAS)
+            self.img_center = CenterNetHead(image_channels, 1, hidden, norm, bias=HEATMAP_BIAS)
+            self.img_foot = CenterNetHead(image_channels, 1, hidden, norm, bias=HEATMAP_BIAS)
 
     def forward_bev(self, bev: Tensor) -> dict[str, Tensor]:
         """bev B x C x Y x X -> center B x 1 x Y x X (logits), offset B x 2 x Y x X."""

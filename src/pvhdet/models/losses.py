@@ -36,13 +36,19 @@ def focal_loss(logits: Tensor, target: Tensor) -> Tensor:
     return -total / pos.sum().clamp(min=1)
 
 
-def offset_l1(pred: Tensor, target: Tensor, index: Tensor, mask: Tensor) -> Tensor:
-    """Mean absolute error of the offsets read at the objects' cells.
+OFFSET_AXES = ("mean", "sum")
+
+
+def offset_l1(pred: Tensor, target: Tensor, index: Tensor, mask: Tensor, axes: str = "mean") -> Tensor:
+    """Absolute error of the offsets read at the objects' cells, averaged over the masked entries.
 
     pred B x 2 x Y x X; target B x M x 2; index B x M (flat cell ``iy * X + ix``); mask B x M bool.
-    The mean runs over both components of every masked entry; with no masked entry the loss is 0
-    (still attached to ``pred``'s graph). Indices of unmasked entries are ignored.
+    ``axes``: the two components' errors are averaged (``mean``) or added (``sum``, TrackTacular's
+    form: twice the mean). With no masked entry the loss is 0 (still attached to ``pred``'s
+    graph). Indices of unmasked entries are ignored.
     """
+    if axes not in OFFSET_AXES:
+        raise ValueError(f"offset_l1: axes must be one of {', '.join(OFFSET_AXES)}, got {axes!r}")
     b, two, y, x = pred.shape
     if two != 2 or target.shape[:1] != (b,) or target.shape[2:] != (2,):
         raise ValueError(f"offset_l1: pred must be B x 2 x Y x X and target B x M x 2, got {tuple(pred.shape)} and {tuple(target.shape)}")
@@ -55,7 +61,7 @@ def offset_l1(pred: Tensor, target: Tensor, index: Tensor, mask: Tensor) -> Tens
     gathered = pred.flatten(2).gather(2, index[:, None, :].expand(b, 2, -1))  # B x 2 x M
     err = (gathered.transpose(1, 2).float() - target.float()).abs()  # B x M x 2
     err = err * mask[..., None]
-    return err.sum() / (2 * mask.sum()).clamp(min=1)
+    return err.sum() / ((2 if axes == "mean" else 1) * mask.sum()).clamp(min=1)
 
 
 class DetectionLoss(nn.Module):
@@ -72,7 +78,7 @@ class DetectionLoss(nn.Module):
     ``s`` per term (starting at 0), TrackTacular's form (``world_track.py``: centre and offset x10,
     ``1 / exp(weight)`` plus the weight), instead of ``w L``. ``image_per_view``: each image term
     is divided by the number of views V (TrackTacular's ``center_img_loss / S``), so adding
-    cameras does not outweigh the BEV terms.
+    cameras does not outweigh the BEV terms. ``offset_axes``: see :func:`offset_l1`.
     """
 
     IMAGE_TERMS = ("img_center", "img_foot")
@@ -86,8 +92,10 @@ class DetectionLoss(nn.Module):
         w_img_foot: float = 1.0,
         learned_uncertainty: bool = False,
         image_per_view: bool = False,
+        offset_axes: str = "mean",
     ) -> None:
         super().__init__()
+        self.offset_axes = offset_axes
         self.weights = {"center": w_center, "offset": w_offset, "img_center": w_img_center, "img_foot": w_img_foot}
         self.image_per_view = image_per_view
         self.log_variance = nn.ParameterDict({name: nn.Parameter(torch.zeros(())) for name in self.BEV_TERMS} if learned_uncertainty else {})
@@ -95,7 +103,7 @@ class DetectionLoss(nn.Module):
     def forward(self, outputs: DetectorOutputs, batch: Batch) -> dict[str, Tensor]:
         terms = {
             "center": focal_loss(outputs["center"], batch["target_center"]),
-            "offset": offset_l1(outputs["offset"], batch["target_offset"], batch["target_index"], batch["target_mask"]),
+            "offset": offset_l1(outputs["offset"], batch["target_offset"], batch["target_index"], batch["target_mask"], self.offset_axes),
         }
         views = batch["images"].shape[1] if self.image_per_view else 1
         for name in self.IMAGE_TERMS:

@@ -38,7 +38,8 @@ import cv2
 import numpy as np
 
 from pvhdet.data.formats import DatasetIndex
-from pvhdet.data.masks import mask_size, read_image
+from pvhdet.data.images import read_image
+from pvhdet.data.masks import mask_size
 from pvhdet.errors import DatasetError
 
 DEFAULT_THRESHOLD = {"mog2": 16.0, "knn": 400.0}  # OpenCV's varThreshold / dist2Threshold defaults

@@ -23,7 +23,8 @@ import torch
 from torchvision.models.detection import MaskRCNN, MaskRCNN_ResNet50_FPN_V2_Weights, maskrcnn_resnet50_fpn_v2
 
 from pvhdet.data.formats import DatasetIndex
-from pvhdet.data.masks import mask_size, read_image
+from pvhdet.data.images import read_image
+from pvhdet.data.masks import mask_size
 from pvhdet.errors import DatasetError
 
 PERSON_LABEL = 1  # COCO category "person" in torchvision's label space

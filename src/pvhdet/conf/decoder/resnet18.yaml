@@ -3,3 +3,4 @@ _target_: pvhdet.models.decoder.ResNetBEVDecoder
 _partial_: true   # input channels come from the Z compressor
 out_channels: 128
 pretrained: none
+frozen_bn: false   # layer1-3 BatchNorms fixed at their loaded values (the paper recipe: true, as TrackTacular)

@@ -16,17 +16,20 @@ data:
   scale_range: [0.8, 1.2]
   world_shift_cells: 0.25
   bev_sigma_cells: 1.5
+  image_sigma: 1.5
   train_fraction: 0.9
   val_fraction: 0.0
   batch_size: 2
   num_workers: 8
 encoder: {pretrained: imagenet, out_channels: 128, frozen_bn: true}
 grid: {cell: 0.1, z_range: [0.0, 2.0], nz: 4}
-decoder: {pretrained: imagenet, out_channels: 128}
+decoder: {pretrained: imagenet, out_channels: 256, frozen_bn: true}
 model:
-  bev_channels: 128
+  bev_channels: 256
+  head_channels: 128
+  head_norm: instance
   optimizer: {lr: 1.0e-3, weight_decay: 0.0}
-  loss: {w_center: 10.0, w_offset: 10.0, w_img_center: 1.0, w_img_foot: 1.0, learned_uncertainty: true, image_per_view: true}
+  loss: {w_center: 10.0, w_offset: 10.0, w_img_center: 1.0, w_img_foot: 1.0, learned_uncertainty: true, image_per_view: true, offset_axes: sum}
 trainer:
   max_epochs: 30
   accumulate_grad_batches: 8

@@ -1,7 +1,9 @@
 # The LightningModule: BEV width, heads, losses, optimiser and schedule, decoding.
-bev_channels: 128
+bev_channels: 128   # the Z compressor's output: the BEV map the decoder reads
 image_heads: true
-loss: {w_center: 1.0, w_offset: 1.0, w_img_center: 1.0, w_img_foot: 1.0, learned_uncertainty: false, image_per_view: false}
+head_channels: 64   # hidden width of every CenterNet head (TrackTacular: 128)
+head_norm: none     # none | instance (TrackTacular: InstanceNorm after the heads' 3x3 conv)
+loss: {w_center: 1.0, w_offset: 1.0, w_img_center: 1.0, w_img_foot: 1.0, learned_uncertainty: false, image_per_view: false, offset_axes: mean}
 optimizer:          # built over the module's parameters
   _target_: torch.optim.Adam
   _partial_: true
