@@ -20,28 +20,8 @@ def test_split_is_ordered_and_disjoint():
     assert val == [] and len(train) == 360
 
 
-def test_datamodule_renders_and_loads(tmp_path):
-    dm = MultiviewDataModule(
-        root=str(tmp_path / "ring"),
-        format="generic",
-        num_views=3,
-        input_size=(64, 112),
-        bev_cell=0.4,
-        silhouettes="rendered",
-        synth=SyntheticDataset("ring", frames=10, image_scale=0.1, ring_cameras=3, workers=1, progress=False),
-    )
-    dm.prepare_data()
-    with pytest.raises(ConfigError, match=r"call serve\(net\)"):
-        dm.setup("fit")  # targets would be drawn at a guessed stride
-    assert dm.serve(module_for(["occupancy=pvh"]).net).silhouettes == "rendered"
-    dm.setup("fit")
-    batch = next(iter(dm.train_dataloader()))
-    assert batch["images"].shape == (1, 3, 3, 64, 112) and batch["silhouettes"].shape == (1, 3, 1, 64, 112)
-    assert batch["target_center"].shape == (1, 1, 30, 30)
-    assert len(dm.datasets["train"]) == 8 and len(dm.datasets["val"]) == 1 and len(dm.datasets["test"]) == 1
-
-
 def ring_datamodule(root) -> MultiviewDataModule:
+    """A 3-camera ring dataset of 10 frames rendered at ``root`` (its rendered silhouettes configured)."""
     dm = MultiviewDataModule(
         root=str(root),
         format="generic",
@@ -53,6 +33,18 @@ def ring_datamodule(root) -> MultiviewDataModule:
     )
     dm.prepare_data()
     return dm
+
+
+def test_datamodule_renders_and_loads(tmp_path):
+    dm = ring_datamodule(tmp_path / "ring")
+    with pytest.raises(ConfigError, match=r"call serve\(net\)"):
+        dm.setup("fit")  # targets would be drawn at a guessed stride
+    assert dm.serve(module_for(["occupancy=pvh"]).net).silhouettes == "rendered"
+    dm.setup("fit")
+    batch = next(iter(dm.train_dataloader()))
+    assert batch["images"].shape == (1, 3, 3, 64, 112) and batch["silhouettes"].shape == (1, 3, 1, 64, 112)
+    assert batch["target_center"].shape == (1, 1, 30, 30)
+    assert len(dm.datasets["train"]) == 8 and len(dm.datasets["val"]) == 1 and len(dm.datasets["test"]) == 1
 
 
 def test_serving_a_model_is_one_step_without_side_effects(tmp_path):
