@@ -11,7 +11,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "pvhdet"
 # A part may import the parts of the layers before its own; parts of one layer are independent.
 LAYERS = [
     {"errors", "atomic", "conf", "resources"},  # conf and resources are files, not code
-    {"geometry"},
+    {"geometry", "textfile"},
     {"data", "models", "metrics", "tracking"},
     {"simulator", "silhouettes", "viz"},
     {"lit"},

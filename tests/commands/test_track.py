@@ -10,11 +10,12 @@ from itertools import pairwise
 import numpy as np
 import pytest
 
+from pvhdet.commands.track import names_a_dataset
+from pvhdet.data.detections import write_detections
 from pvhdet.data.formats import WILDTRACK, load_index, resolve_layout
 from pvhdet.metrics import write_frames
 from pvhdet.simulator import synthesize
-from pvhdet.tracking import read_tracks_csv
-from pvhdet.tracking.files import write_detections
+from pvhdet.tracking import TrackPoint, read_tracks_csv, write_tracks_csv
 from tests.helpers import LEARN
 from tests.helpers import run_cli as run
 
@@ -53,7 +54,52 @@ def test_tracking_a_detections_file_and_scoring_its_tracks(wildtrack_root, tmp_p
     )
     assert "MOTA" in proc.stdout and "IDF1" in proc.stdout
     evaluated = json.loads((tmp_path / "evaluated.json").read_text())
-    assert evaluated == pytest.approx(tracked, rel=1e-5)  # the tracks file rounds positions to 0.1 mm
+    assert evaluated == pytest.approx(tracked, rel=1e-4)  # the tracks file rounds positions to 0.1 mm (HOTA grades distance)
+
+
+def test_tracking_a_file_reads_no_dataset(tmp_path):
+    """`pvhdet track detections=...` with only a frame rate (given, or stored beside the file)
+    reads no dataset, not even the default data root; without any rate it fails in one line
+    naming the file. Two people walk 3 m apart for 6 frames at 2 fps."""
+    frames = list(range(6))
+    xys = [np.array([[0.5 * f, 0.0], [0.5 * f, 3.0]]) for f in frames]
+    write_detections(tmp_path / "given", frames, xys, [np.ones(2)] * 6, WILDTRACK.grid)
+    run(
+        [
+            "track",
+            f"detections={tmp_path / 'given' / 'detections.csv'}",
+            "frame_rate=2",
+            "paths.data_dir=/nonexistent",
+            f"hydra.run.dir={tmp_path / 'run1'}",
+        ]
+    )
+    points = read_tracks_csv(tmp_path / "run1" / "tracks.csv")
+    assert {p.track_id for p in points} == {1, 2} and len(points) == 12
+    assert not (tmp_path / "run1" / "track_metrics.json").exists()  # no dataset named: nothing to score against
+
+    write_detections(tmp_path / "stored", frames, xys, [np.ones(2)] * 6, WILDTRACK.grid, frame_rate=2.0)
+    run(["track", f"detections={tmp_path / 'stored' / 'detections.csv'}", "tracker=online", f"hydra.run.dir={tmp_path / 'run2'}"])
+    online = read_tracks_csv(tmp_path / "run2" / "tracks.csv")
+    assert [(p.frame, p.track_id) for p in online] == [(p.frame, p.track_id) for p in points]  # both trackers: two walkers
+
+    proc = run(["track", f"detections={tmp_path / 'given' / 'detections.csv'}", f"hydra.run.dir={tmp_path / 'run3'}"], check=False)
+    assert proc.returncode == 2
+    error = [line for line in proc.stderr.splitlines() if "error" in line]
+    assert len(error) == 1 and str(tmp_path / "given" / "detections.csv") in error[0] and "frame rate is unknown" in error[0], proc.stderr
+
+
+def test_evaluate_tracks_against_a_true_tracks_file(tmp_path):
+    """gt= a tracks.csv: its ids are the identities, no dataset. A copy of the truth scores
+    IDF1 1; the same tracks with the ids of two people swapped halfway score less."""
+    truth = [TrackPoint(f, i, 0.5 * f, 3.0 * i, 1.0) for f in range(10) for i in (1, 2)]
+    swapped = [TrackPoint(p.frame, 3 - p.track_id if p.frame >= 5 else p.track_id, p.x_m, p.y_m, 1.0) for p in truth]
+    write_tracks_csv(tmp_path / "truth.csv", truth)
+    write_tracks_csv(tmp_path / "swapped.csv", swapped)
+    run(["evaluate-tracks", f"pred={tmp_path / 'truth.csv'}", f"gt={tmp_path / 'truth.csv'}", f"json={tmp_path / 'same.json'}"])
+    run(["evaluate-tracks", f"pred={tmp_path / 'swapped.csv'}", f"gt={tmp_path / 'truth.csv'}", f"json={tmp_path / 'swap.json'}"])
+    same, swap = (json.loads((tmp_path / n).read_text()) for n in ("same.json", "swap.json"))
+    assert same["IDF1"] == 1.0 and same["MOTA"] == 1.0 and same["IDSW"] == 0
+    assert swap["IDSW"] == 2 and swap["IDF1"] == 0.5 and swap["MOTA"] == pytest.approx(0.9)
 
 
 def test_tracking_a_checkpoint_on_a_sequence(learned, data_dir, tmp_path):
@@ -66,6 +112,12 @@ def test_tracking_a_checkpoint_on_a_sequence(learned, data_dir, tmp_path):
     assert metrics["MOTA"] > 0.2 and metrics["num_pred_ids"] >= 1  # a trained detector gives tracks that mean something
     records = json.loads((tmp_path / "tracks.json").read_text())
     assert [r["frame"] for r in records] == list(range(40))
+
+
+def test_names_a_dataset():
+    assert names_a_dataset(["data=wildtrack", "data.root=/d"]) and names_a_dataset(["++data.root=/d"])
+    assert not names_a_dataset(["frame_rate=2", "paths.data_dir=/x", "detections=/d.csv"])
+    assert not names_a_dataset(["data.root=null"])
 
 
 def test_synthetic_walkers_keep_their_identities(tmp_path):

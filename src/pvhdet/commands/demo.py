@@ -26,11 +26,11 @@ from rich.table import Table
 
 from pvhdet.commands.build import build_datamodule, load_checkpoint, read_metrics
 from pvhdet.commands.fit import train_and_test
-from pvhdet.commands.track import annotated_tracks
+from pvhdet.commands.track import annotated_tracks, file_detections
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.geometry import WorldGrid
 from pvhdet.metrics import read_frames
-from pvhdet.tracking import TrackPoint, frame_tracks, mot_metrics, read_detections, write_tracks_csv
+from pvhdet.tracking import TrackPoint, frame_tracks, mot_metrics, write_tracks_csv
 from pvhdet.viz.tracks import trajectories, trajectories_figure
 
 COLUMNS = ("moda", "modp", "precision", "recall", "mota", "idf1")
@@ -103,7 +103,7 @@ def track_test_split(cfg: DictConfig, run_dir: Path, index: DatasetIndex) -> tup
     """Track a model's test detections (its run folder's detections.csv and frames.txt) and score
     the tracks against the annotated identities (MOT metrics at 1 m); tracks.csv goes beside them."""
     frames = read_frames(run_dir / "frames.txt")
-    detections = read_detections(run_dir / "detections.csv", index.layout.frame_rate, frames)
+    detections = file_detections(run_dir / "detections.csv", None, index.layout.frame_rate)
     points = hydra.utils.instantiate(cfg.tracker).track(detections)
     write_tracks_csv(run_dir / "tracks.csv", points)
     return points, mot_metrics(annotated_tracks(index, frames), frame_tracks(points), frames)

@@ -9,9 +9,9 @@ from omegaconf import DictConfig
 
 from pvhdet.commands.build import build_trainer, load_module, output_dir
 from pvhdet.data.datamodule import MultiviewDataModule
+from pvhdet.data.detections import write_detections
 from pvhdet.lit.module import PVHLitModule
 from pvhdet.metrics import write_frames, write_reference
-from pvhdet.tracking.files import write_detections
 
 log = logging.getLogger(__name__)
 
@@ -26,13 +26,14 @@ def predict_frames(cfg: DictConfig) -> tuple[PVHLitModule, MultiviewDataModule, 
 
 def main(cfg: DictConfig) -> dict[str, float]:
     """Detections for every frame of ``data.root`` (no split) -> detections.json, detections.csv,
-    and the reference-format test.txt, gt.txt and frames.txt, so ``pvhdet evaluate`` scores them."""
-    module, _, rows = predict_frames(cfg)
+    frame_rate.txt (when the layout knows it) and the reference-format test.txt, gt.txt and frames.txt, so ``pvhdet evaluate`` scores them."""
+    module, dm, rows = predict_frames(cfg)
     out = Path(cfg.out) if cfg.get("out") else output_dir(cfg)
     out.mkdir(parents=True, exist_ok=True)
     frames = [r["frame"] for r in rows]
     grid = module.position_grid
-    count = write_detections(out, frames, [r["xy"].double().numpy() for r in rows], [r["score"].numpy() for r in rows], grid)
+    xys, scores = [r["xy"].double().numpy() for r in rows], [r["score"].numpy() for r in rows]
+    count = write_detections(out, frames, xys, scores, grid, frame_rate=dm.load().layout.frame_rate)
     write_reference(out / "test.txt", frames, [r["xy"].double().numpy() for r in rows], grid)
     write_reference(out / "gt.txt", frames, [r["gt"].double().numpy() for r in rows], grid)
     write_frames(out / "frames.txt", frames)

@@ -11,7 +11,7 @@ input size, the PVH's silhouettes come from one online background subtractor per
 ``background.max_width`` pixels wide; or masks stored in the rig folder: ``silhouettes=<source>``), the model runs with its sampling plan fixed for the rig
 (:class:`pvhdet.models.fixed_rig.FixedRigDetector`), the heatmap is decoded and the tracker
 (``tracker`` group) steps online. Writes to the run folder (or ``out``): ``detections.json``,
-``detections.csv``, ``frames.txt``, ``tracks.csv``, ``tracks.json``, ``bev.mp4`` (the occupancy
+``detections.csv``, ``frame_rate.txt``, ``frames.txt``, ``tracks.csv``, ``tracks.json``, ``bev.mp4`` (the occupancy
 map with detections and tracks, beside the camera views with ``views=true``) and ``video.json``
 (frames, frames/second, the problems seen).
 """
@@ -34,14 +34,14 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from pvhdet.commands.build import load_checkpoint, output_dir, resolve_ckpt, rig_detector
 from pvhdet.data.augment import identity_transform
 from pvhdet.data.dataset import network_view, stack_views
-from pvhdet.data.formats import Layout, check_image_size, read_rig
+from pvhdet.data.detections import write_detections
+from pvhdet.data.formats import FrameClock, Layout, check_image_size, read_rig
 from pvhdet.data.masks import read_mask, silhouette_path
 from pvhdet.data.video import SyncedFrame, SynchronizedStreams, camera_sources
 from pvhdet.errors import ConfigError
 from pvhdet.metrics import write_frames
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor
 from pvhdet.tracking import Detections, TrackPoint, write_tracks_csv, write_tracks_json
-from pvhdet.tracking.files import write_detections
 from pvhdet.viz.bev_video import BevVideo
 
 log = logging.getLogger(__name__)
@@ -86,16 +86,15 @@ def main(cfg: DictConfig) -> dict[str, float]:
     layout, cameras = read_rig(cfg.rig, cfg.rig_format)
     videos = OmegaConf.to_container(cfg.videos) if OmegaConf.is_list(cfg.videos) else cfg.videos
     streams = SynchronizedStreams(camera_sources(videos, layout.image_dirs, layout.camera_names))
-    rate = cfg.get("frame_rate") or streams.fps or layout.frame_rate
-    if not rate:
-        raise ConfigError("the frame rate is unknown (image folders): give frame_rate=<frames per second> or frame_rate in dataset.yaml")
+    hint = "image folders have none: give frame_rate=<frames per second> or frame_rate in dataset.yaml"
+    clock = FrameClock.first_known(cfg.get("frame_rate"), streams.fps, layout.frame_rate, source=cfg.rig, hint=hint)
     detector, _ = rig_detector(module, cameras)
     tf = identity_transform(detector.image_size)
     silhouette_masks = silhouette_reader(cfg, layout) if detector.needs_silhouettes else None
     tracker = hydra.utils.instantiate(cfg.tracker)
     out = Path(cfg.out) if cfg.get("out") else output_dir(cfg)
     out.mkdir(parents=True, exist_ok=True)
-    bev_video = BevVideo(out / "bev.mp4", module.bev, rate, cameras if cfg.views else None) if cfg.bev_video else None
+    bev_video = BevVideo(out / "bev.mp4", module.bev, clock.frame_rate, cameras if cfg.views else None) if cfg.bev_video else None
     torch.set_grad_enabled(False)
 
     frames, xys, scores, points = [], [], [], []
@@ -117,7 +116,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
             center, offset = detector(batch["images"], silhouettes)
             found = module.detections({"center": center, "offset": offset}, torch.tensor([synced.index]))[0]
             xy, score = found["xy"].numpy(), found["score"].numpy()
-            step = tracker.step(Detections(synced.index, synced.index / rate, xy, score))
+            step = tracker.step(Detections(synced.index, clock.time_of(synced.index), xy, score))
             frames.append(synced.index)
             xys.append(xy)
             scores.append(score)
@@ -131,15 +130,19 @@ def main(cfg: DictConfig) -> dict[str, float]:
                 log.info("frame %d: %d frames at %.2f frames/s", synced.index, len(frames), fps)
     if bev_video is not None:
         bev_video.close()
+    points += tracker.finish()  # an offline tracker's points all come at the end (not in bev.mp4)
     seconds = time.perf_counter() - start
-    return write_outputs(out, module.position_grid, frames, xys, scores, points, streams.problems, seconds)
+    return write_outputs(out, module.position_grid, clock, frames, xys, scores, points, streams.problems, seconds)
 
 
-def write_outputs(out: Path, grid, frames: list[int], xys: list, scores: list, points: list[TrackPoint], problems: list[str], seconds: float) -> dict:
+def write_outputs(
+    out: Path, grid, clock: FrameClock, frames: list[int], xys: list, scores: list, points: list[TrackPoint], problems: list[str], seconds: float
+) -> dict:
     """The per-frame files (see the module docstring) and the run's summary."""
     if not frames:
         raise ConfigError(f"no frame was read from every camera ({'; '.join(problems) or 'the sources are empty'})")
-    count = write_detections(out, frames, xys, scores, grid)
+    count = write_detections(out, frames, xys, scores, grid, frame_rate=clock.frame_rate)
+    points = sorted(points, key=lambda p: (p.frame, p.track_id))
     write_frames(out / "frames.txt", frames)
     write_tracks_csv(out / "tracks.csv", points)
     write_tracks_json(out / "tracks.json", points, frames)

@@ -5,7 +5,7 @@ defaults:
   - paths: default
   - hydra: default
   - profile: default
-  - tracker: kalman
+  - tracker: offline
 task_name: demo
 seed: 0
 # Printed under the table: what one seed's numbers support (measured: README, Evidence).

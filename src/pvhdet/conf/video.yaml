@@ -4,7 +4,7 @@
 defaults:
   - _self_
   - paths: default
-  - tracker: kalman
+  - tracker: online
   - hydra: default
 task_name: video
 ckpt_path: null

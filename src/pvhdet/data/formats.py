@@ -144,15 +144,42 @@ class Layout:
 
     def time_of(self, frame: int) -> float:
         """Seconds from frame number 0 to ``frame`` (the tracker's clock)."""
-        if self.frame_rate is None:
-            raise DatasetError(self.name, "the frame rate is unknown: give frame_rate (frame numbers per second) in dataset.yaml")
-        return frame / self.frame_rate
+        hint = "give frame_rate (frame numbers per second) in dataset.yaml"
+        return FrameClock.first_known(self.frame_rate, source=self.name, hint=hint).time_of(frame)
 
     def annotation_name(self, frame: int) -> str:
         return f"{frame:0{self.annotation_digits}d}.json"
 
     def image_name(self, frame: int) -> str:
         return f"{frame:0{self.image_digits}d}{self.image_ext}"
+
+
+@dataclass(frozen=True)
+class FrameClock:
+    """Frame numbers to seconds: the one clock of every tracker input (detections files,
+    checkpoint predictions, videos). Frame numbers map to time differently per source (Wildtrack
+    numbers 10 fps video frames and annotates every fifth, MultiviewX annotates every frame at
+    2 fps, a video numbers its own frames), so trackers get the real elapsed time."""
+
+    frame_rate: float  # frame numbers per second, > 0
+
+    def time_of(self, frame: int) -> float:
+        """Seconds from frame number 0 to ``frame``."""
+        return frame / self.frame_rate
+
+    @classmethod
+    def first_known(cls, *frame_rates: float | None, source: Path | str, hint: str) -> FrameClock:
+        """The clock of the first of ``frame_rates`` that is not None (most specific first, e.g. a
+        command's ``frame_rate=``, the rate stored beside a file, a dataset layout's).
+        DatasetError naming ``source`` and saying ``hint`` when none is known; also when the
+        first known one is not a positive finite number."""
+        known = [r for r in frame_rates if r is not None]
+        if not known:
+            raise DatasetError(source, f"the frame rate is unknown: {hint}")
+        rate = float(known[0])
+        if not (np.isfinite(rate) and rate > 0):
+            raise DatasetError(source, f"the frame rate must be a positive number of frame numbers per second, got {known[0]!r}")
+        return cls(rate)
 
 
 WILDTRACK = Layout(

@@ -9,8 +9,8 @@ from pathlib import Path
 import lightning as L
 import numpy as np
 
+from pvhdet.data.detections import write_detections
 from pvhdet.metrics import write_frames, write_reference
-from pvhdet.tracking.files import write_detections
 from pvhdet.viz.inspect import sample_figures
 
 log = logging.getLogger(__name__)
@@ -23,7 +23,7 @@ class TestResultFiles(L.Callback):
       on the positionID grid (:func:`pvhdet.metrics.write_reference`);
     - ``frames.txt``: the evaluated frames, so that an empty one is scored as empty;
     - ``detections.csv`` / ``.json``: the predictions with their scores (what ``pvhdet track
-      detections=...`` tracks);
+      detections=...`` tracks), and ``frame_rate.txt`` when the data's layout knows its rate;
     - ``per_frame.csv``: each frame's TP, FP, FN, ground truth, MODP sum and predictions (what
       paired, per-frame statistics such as ``pvhdet collect``'s bootstrap intervals need);
     - ``metrics.json``: the scores, the number of frames and the checkpoint file that was tested.
@@ -46,10 +46,18 @@ class TestResultFiles(L.Callback):
         np.savetxt(
             out / "per_frame.csv", results.per_frame, fmt=["%d", "%d", "%d", "%d", "%d", "%.6f", "%d"], delimiter=",", header=header, comments=""
         )
-        write_detections(out, results.frames, [p.double().numpy() for p in results.predictions], [c.numpy() for c in results.confidences], grid)
+        predictions = [p.double().numpy() for p in results.predictions]
+        write_detections(out, results.frames, predictions, [c.numpy() for c in results.confidences], grid, frame_rate=layout_frame_rate(trainer))
         checkpoint = Path(trainer.ckpt_path).name if trainer.ckpt_path else None
         (out / "metrics.json").write_text(json.dumps({**results.metrics, "frames": len(results.frames), "checkpoint": checkpoint}, indent=2))
         log.info("test results written to %s", out)
+
+
+def layout_frame_rate(trainer: L.Trainer) -> float | None:
+    """The frame rate of the trainer's dataset layout (frame numbers per second), None when the
+    trainer has no dataset with a layout or the layout does not know it."""
+    index = getattr(getattr(trainer, "datamodule", None), "index", None)
+    return getattr(getattr(index, "layout", None), "frame_rate", None)
 
 
 class FigureCallback(L.Callback):

@@ -1,11 +1,8 @@
-"""Result files of detection and tracking: ``detections.csv`` / ``.json`` (``pvhdet predict``'s
-output, the tracker's input) and ``tracks.csv`` / ``.json`` (``pvhdet track``'s output).
+"""The tracks files, ``pvhdet track``'s and ``pvhdet video``'s output (the detections files, their
+input, are :mod:`pvhdet.data.detections`).
 
 ::
 
-    detections.csv   frame,x_m,y_m,grid_x,grid_y,score    one detection a line; a frame without
-                                                          detections has no line
-    detections.json  [{"frame": f, "detections": [{"x_m", "y_m", "grid_x", "grid_y", "score"}, ...]}, ...]
     tracks.csv       frame,track_id,x_m,y_m,score         one track point a line
     tracks.json      [{"frame": f, "tracks": [{"track_id": i, "x_m": x, "y_m": y, "score": s}, ...]}, ...]
 
@@ -19,68 +16,15 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from pathlib import Path
-
-import numpy as np
 
 from pvhdet.atomic import atomic_path
 from pvhdet.errors import DatasetError
-from pvhdet.geometry import WorldGrid
-from pvhdet.tracking.tracker import Detections, TrackPoint
+from pvhdet.textfile import csv_rows, integer_field, number_field
+from pvhdet.tracking.tracker import TrackPoint
 
-DETECTIONS_HEADER = ("frame", "x_m", "y_m", "grid_x", "grid_y", "score")
 TRACKS_HEADER = ("frame", "track_id", "x_m", "y_m", "score")
-
-
-def write_detections(out: Path | str, frames: list[int], xys: list[np.ndarray], scores: list[np.ndarray], grid: WorldGrid) -> int:
-    """Write ``detections.csv`` and ``detections.json`` into ``out``: per frame ``frames[i]`` its
-    detections ``xys[i]`` (N x 2 world metres) with ``scores[i]`` (N), and their continuous
-    positionID-grid coordinates on ``grid``. Every frame gets a JSON record (an empty one too).
-    Returns the number of detections."""
-    out = Path(out)
-    records, lines = [], [",".join(DETECTIONS_HEADER)]
-    for frame, xy, score in zip(frames, xys, scores):
-        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-        cells = grid.cell_from_world(xy)
-        dets = [
-            {
-                "x_m": round(float(p[0]), 4),
-                "y_m": round(float(p[1]), 4),
-                "grid_x": round(float(c[0]), 2),
-                "grid_y": round(float(c[1]), 2),
-                "score": round(float(s), 4),
-            }
-            for p, c, s in zip(xy, cells, np.asarray(score, dtype=np.float64).reshape(-1))
-        ]
-        records.append({"frame": int(frame), "detections": dets})
-        lines += [f"{int(frame)},{d['x_m']:.4f},{d['y_m']:.4f},{d['grid_x']:.2f},{d['grid_y']:.2f},{d['score']:.4f}" for d in dets]
-    with atomic_path(out / "detections.json") as tmp:
-        tmp.write_text(json.dumps(records, indent=1))
-    with atomic_path(out / "detections.csv") as tmp:
-        tmp.write_text("\n".join(lines) + "\n")
-    return len(lines) - 1
-
-
-def read_detections(path: Path | str, frame_rate: float, frames: Iterable[int] | None = None) -> list[Detections]:
-    """The detections of ``path``, one :class:`Detections` per frame, sorted by frame.
-
-    A frame's time is ``frame / frame_rate`` seconds (the dataset layout's ``frame_rate``, frame
-    numbers per second). Frames without detections have
-    no line in the file, so pass the sequence's ``frames`` for them to appear, empty; the result
-    covers those and every frame of the file. The grid columns are checked but not returned.
-    """
-    path = Path(path)
-    rows: dict[int, list[tuple[float, float, float]]] = {int(f): [] for f in (() if frames is None else frames)}
-    for line, fields in _csv_rows(path, DETECTIONS_HEADER):
-        frame = _integer(fields[0], "frame", path, line)
-        x, y, _, _, score = (_number(v, n, path, line) for v, n in zip(fields[1:], DETECTIONS_HEADER[1:]))
-        rows.setdefault(frame, []).append((x, y, score))
-    result = []
-    for frame in sorted(rows):
-        table = np.array(rows[frame], dtype=np.float64).reshape(-1, 3)  # N x (x, y, score)
-        result.append(Detections(frame, frame / frame_rate, table[:, :2], table[:, 2]))
-    return result
 
 
 def write_tracks_csv(path: Path | str, points: Iterable[TrackPoint]) -> None:
@@ -95,10 +39,10 @@ def read_tracks_csv(path: Path | str) -> list[TrackPoint]:
     """The track points of a ``tracks.csv``, in file order."""
     path = Path(path)
     points = []
-    for line, fields in _csv_rows(path, TRACKS_HEADER):
-        frame = _integer(fields[0], "frame", path, line)
-        track_id = _integer(fields[1], "track_id", path, line)
-        x, y, score = (_number(v, n, path, line) for v, n in zip(fields[2:], TRACKS_HEADER[2:]))
+    for line, fields in csv_rows(path, TRACKS_HEADER):
+        frame = integer_field(fields[0], "frame", path, line)
+        track_id = integer_field(fields[1], "track_id", path, line)
+        x, y, score = (number_field(v, n, path, line) for v, n in zip(fields[2:], TRACKS_HEADER[2:]))
         points.append(TrackPoint(frame, track_id, x, y, score))
     return points
 
@@ -147,45 +91,6 @@ def read_tracks_json(path: Path | str) -> list[TrackPoint]:
             x, y, score = (_json_number(track.get(k), f"{where}: {k}", path) for k in ("x_m", "y_m", "score"))
             points.append(TrackPoint(frame, track_id, x, y, score))
     return points
-
-
-def _csv_rows(path: Path, header: tuple[str, ...]) -> Iterator[tuple[int, list[str]]]:
-    """(line number, fields) of every non-blank data line of ``path``, after checking its header."""
-    try:
-        text = path.read_text()
-    except (OSError, ValueError) as exc:  # ValueError: bad UTF-8
-        raise DatasetError(path, f"cannot read file ({exc.__class__.__name__}: {exc})") from None
-    lines = text.splitlines()
-    first = lines[0] if lines else ""
-    if tuple(f.strip() for f in first.split(",")) != header:
-        raise DatasetError(path, f"line 1: expected the header {','.join(header)!r}, got {first!r}")
-    for line, raw in enumerate(lines[1:], start=2):
-        if not raw.strip():
-            continue
-        fields = raw.split(",")
-        if len(fields) != len(header):
-            raise DatasetError(path, f"line {line}: expected {len(header)} fields ({','.join(header)}), got {len(fields)}")
-        yield line, fields
-
-
-def _integer(text: str, name: str, path: Path, line: int) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise DatasetError(path, f"line {line}: {name} must be an integer, got {text!r}") from None
-    if value < 0:
-        raise DatasetError(path, f"line {line}: {name} must be >= 0, got {value}")
-    return value
-
-
-def _number(text: str, name: str, path: Path, line: int) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise DatasetError(path, f"line {line}: {name} must be a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise DatasetError(path, f"line {line}: {name} must be finite, got {text!r}")
-    return value
 
 
 def _json_integer(value: object, where: str, path: Path) -> int:

@@ -1,0 +1,19 @@
+# Offline tracking (`pvhdet track`'s default; pvhdet.tracking.OfflineTracker): every frame at
+# once. Kalman tracklets kept where a forward and a backward pass agree, linked across gaps by one
+# global assignment on a motion-consistent cost, smoothed (Rauch-Tung-Striebel) with the gaps
+# filled. The reasons for the defaults are in the class docstring.
+_target_: pvhdet.tracking.OfflineTracker
+min_score: 0.4        # detections scoring lower are ignored
+gate: 16.0            # tracklets: squared Mahalanobis gate (chi-square, 2 dof)
+gate_m: 1.5           # and at most this ground distance, m
+max_coast_frames: 3   # a tracklet coasts through this many missed frames
+max_gap_frames: 8     # linking bridges at most this many missing frames
+link_gate: 18.47      # squared Mahalanobis gate of a link, position and velocity (chi-square, 4 dof)
+link_gate_m: 1.5      # the two sides' positions, moved to the middle of the gap, at most this far apart, m
+link_cost: 10.0       # a link is made only where its cost (negative log-likelihood) is lower
+gap_cost: 1.0         # added to a link's cost per missing frame
+min_tracklet: 2       # shorter tracklets are dropped before linking (isolated false positives)
+min_detections: 2     # a track needs this many detections
+accel_std: 0.3        # process noise, m/s^2
+measurement_std: 0.1  # detection noise, m
+velocity_std: 1.5     # a new tracklet's velocity uncertainty, m/s

@@ -1,0 +1,288 @@
+"""The offline tracker: every frame at once, identities by global association.
+
+Three passes over the whole sequence (:class:`OfflineTracker`):
+
+1. **Tracklets, forward and backward**: frame to frame, each tracklet's constant-velocity
+   Kalman filter (predicted over the real time step) is assigned to the next frame's detections
+   (:func:`pvhdet.tracking.association.associate`: the filter's Mahalanobis gate ``gate``,
+   capped at ``gate_m`` metres; tracklets with a known velocity first); a tracklet coasts
+   through up to ``max_coast_frames`` missed frames. This is run forward in time and again
+   backward in time, and a detection keeps its successor only where both runs agree: where one
+   direction's choice depended on not yet knowing the other side (people crossing, a false
+   positive in the place of a missed detection), the tracklets are cut, for the next pass.
+2. **Linking**: every tracklet's end is joined to at most one later tracklet's start, across up
+   to ``max_gap_frames`` missing frames, by one global assignment (the Hungarian method; on a
+   one-to-one linking problem it is the min-cost flow). A link compares the two sides' motion:
+   the state at the end (filtered over the whole first tracklet) and the state at the start
+   (filtered backward over the whole second one), both predicted to the middle of the gap.
+   Position and velocity together give a squared Mahalanobis distance ``d2`` under their summed
+   covariance (gated at ``link_gate``, chi-square with 4 dof, and the positions at
+   ``link_gate_m`` metres apart); its cost is the negative log-likelihood ``d2 + ln det``, plus
+   ``gap_cost`` per missing frame. The assignment takes the links of least summed
+   ``cost - link_cost`` (only links cheaper than ``link_cost``). Tracklets shorter than
+   ``min_tracklet`` (isolated false positives, mostly) are dropped before linking.
+3. **Smoothing**: each chain of linked tracklets is one track, kept when it has at least
+   ``min_detections`` detections. A Rauch-Tung-Striebel smoother over all of its detections
+   (:func:`pvhdet.tracking.kalman.rts_smooth`) gives its positions, also at the frames of the
+   sequence where it had none (gaps filled, score 0 there).
+
+Ids are 1, 2, ... in order of the tracks' first frame (then of their first position, x then y).
+Only positions, scores and times are used.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from itertools import pairwise
+
+import numpy as np
+
+from pvhdet.tracking.association import assign_beneficial, associate
+from pvhdet.tracking.kalman import ConstantVelocityKalman, batch_transition, rts_smooth
+from pvhdet.tracking.tracker import Detections, Tracker, TrackPoint
+
+REVERSE_VELOCITY = np.diag([1.0, 1.0, -1.0, -1.0])  # a state in reversed time -> forward time
+
+
+@dataclass
+class _Tracklet:
+    """Consecutive-frame detections of one person (frame indices into the sequence)."""
+
+    filter: ConstantVelocityKalman | None  # while tracked: the filter, predicted to the current frame
+    steps: list[int] = field(default_factory=list)  # indices of the sequence's frames, consecutive
+    xy: list[np.ndarray] = field(default_factory=list)  # (2,) metres each
+    scores: list[float] = field(default_factory=list)
+    detections: list[int] = field(default_factory=list)  # index of each detection within its frame
+
+
+class OfflineTracker(Tracker):
+    """Global association, smoothing and gap filling over a whole sequence (module docstring).
+
+    Units: ``min_score`` drops weaker detections; ``gate`` / ``link_gate`` squared Mahalanobis
+    distances (chi-square, 2 / 4 dof); ``gate_m`` / ``link_gate_m`` metres; frames counted in
+    the sequence's frames (not frame numbers); ``link_cost`` / ``gap_cost`` negative
+    log-likelihood units; ``accel_std`` (m/s^2), ``measurement_std`` (m) and ``velocity_std``
+    (m/s) the Kalman model of :mod:`pvhdet.tracking.kalman`, shared by all three passes.
+
+    Defaults were chosen on Wildtrack's annotations perturbed like a detector
+    (tests/tracking/perturbed.py, seed 0; the goal floors are asserted on seeds 0-2): ``gate`` 16
+    with ``gate_m`` 1.5 m (a newborn tracklet, velocity unknown up to ``velocity_std``, still
+    catches its second detection; 1 m loses ~0.02 IDF1), ``accel_std`` 0.3 m/s^2 (0.5 loses
+    ~0.005), ``link_cost`` 10 (5: links refused, 20: wrong links made, each ~0.01 IDF1),
+    ``max_gap_frames`` 8 (4 s), ``max_coast_frames`` 3; the forward-backward agreement gave
+    +0.012 IDF1 and 76 fewer ID switches, tracklets with a known velocity going first another
+    +0.011 and 25 fewer.
+
+    :class:`Tracker`'s contract: ``step`` only collects frames (no points); ``finish`` tracks
+    them all and returns every point.
+    """
+
+    def __init__(
+        self,
+        min_score: float = 0.4,
+        gate: float = 16.0,
+        gate_m: float = 1.5,
+        max_coast_frames: int = 3,
+        max_gap_frames: int = 8,
+        link_gate: float = 18.47,
+        link_gate_m: float = 1.5,
+        link_cost: float = 10.0,
+        gap_cost: float = 1.0,
+        min_tracklet: int = 2,
+        min_detections: int = 2,
+        accel_std: float = 0.3,
+        measurement_std: float = 0.1,
+        velocity_std: float = 1.5,
+    ) -> None:
+        if not (gate >= 0 and gate_m >= 0 and link_gate >= 0 and link_gate_m >= 0 and gap_cost >= 0):
+            raise ValueError("gate, gate_m, link_gate, link_gate_m and gap_cost must be >= 0")
+        if min(max_coast_frames, max_gap_frames) < 0 or min(min_tracklet, min_detections) < 1:
+            raise ValueError("max_coast_frames and max_gap_frames must be >= 0, min_tracklet and min_detections >= 1")
+        if not (accel_std > 0 and measurement_std > 0 and velocity_std > 0):
+            raise ValueError("accel_std, measurement_std and velocity_std must be > 0")
+        self.min_score = min_score
+        self.gate = gate
+        self.gate_m = gate_m
+        self.max_coast_frames = max_coast_frames
+        self.max_gap_frames = max_gap_frames
+        self.link_gate = link_gate
+        self.link_gate_m = link_gate_m
+        self.link_cost = link_cost
+        self.gap_cost = gap_cost
+        self.min_tracklet = min_tracklet
+        self.min_detections = min_detections
+        self.accel_std = accel_std
+        self.measurement_std = measurement_std
+        self.velocity_std = velocity_std
+        self.reset()
+
+    online = False
+
+    def reset(self) -> None:
+        self._frames: list[Detections] = []
+        self._time_s: float | None = None
+
+    def step(self, detections: Detections) -> list[TrackPoint]:
+        self._check_time(detections)
+        keep = detections.scores >= self.min_score
+        self._frames.append(Detections(detections.frame, detections.time_s, detections.xy[keep], detections.scores[keep]))
+        return []
+
+    def finish(self) -> list[TrackPoint]:
+        frames, self._frames = self._frames, []
+        if not frames:
+            return []
+        times = np.array([d.time_s for d in frames])  # (F,) seconds
+        tracklets = self._agreed_tracklets(frames)
+        tracklets = [t for t in tracklets if len(t.steps) >= self.min_tracklet]
+        chains = self._link(tracklets, times)
+        tracks = [c for c in chains if sum(len(tracklets[i].steps) for i in c) >= self.min_detections]
+        points = [self._smoothed(tracklets, chain, frames, times) for chain in tracks]
+        order = sorted(range(len(points)), key=lambda k: (points[k][0][0], points[k][0][2], points[k][0][3]))
+        out = [TrackPoint(frames[s].frame, rank + 1, x, y, score) for rank, k in enumerate(order) for s, _, x, y, score in points[k]]
+        return sorted(out, key=lambda p: (p.frame, p.track_id))
+
+    # -- pass 1 ---------------------------------------------------------------------------------
+
+    def _new(self, step: int, xy: np.ndarray, score: float, index: int) -> _Tracklet:
+        t = _Tracklet(ConstantVelocityKalman(xy, self.accel_std, self.measurement_std, self.velocity_std))
+        t.steps.append(step), t.xy.append(xy), t.scores.append(score), t.detections.append(index)
+        return t
+
+    def _agreed_tracklets(self, frames: list[Detections]) -> list[_Tracklet]:
+        """Pass 1: the tracklets of :meth:`_tracklets` run forward in time and backward in time,
+        cut wherever the two disagree: a detection keeps its successor only if the backward pass
+        gives it the same one. Sorted by first frame."""
+        n = len(frames)
+        backward_frames = [Detections(d.frame, -d.time_s, d.xy, d.scores) for d in reversed(frames)]
+        successor: dict[tuple[int, int], tuple[int, int]] = {}  # (step, detection) -> the next one, forward
+        for t in self._tracklets(frames):
+            successor.update(zip(zip(t.steps, t.detections), zip(t.steps[1:], t.detections[1:])))
+        agreed: dict[tuple[int, int], tuple[int, int]] = {}
+        for t in self._tracklets(backward_frames):
+            nodes = [(n - 1 - s, d) for s, d in zip(t.steps, t.detections)]  # back in forward steps
+            agreed.update((b, a) for a, b in pairwise(nodes) if successor.get(b) == a)
+        has_predecessor = set(agreed.values())
+        out = []
+        for step, det in enumerate(frames):
+            for d in range(len(det.xy)):
+                if (step, d) in has_predecessor:
+                    continue
+                t = _Tracklet(None)
+                node: tuple[int, int] | None = (step, d)
+                while node is not None:
+                    s, k = node
+                    t.steps.append(s), t.xy.append(frames[s].xy[k]), t.scores.append(float(frames[s].scores[k])), t.detections.append(k)
+                    node = agreed.get(node)
+                out.append(t)
+        return out
+
+    def _tracklets(self, frames: list[Detections]) -> list[_Tracklet]:
+        """Frame to frame tracklets, in order of their first frame."""
+        done: list[_Tracklet] = []
+        active: list[_Tracklet] = []  # detected within the last max_coast_frames + 1 frames
+        for step, det in enumerate(frames):
+            if step:
+                for t in active:
+                    t.filter.predict(det.time_s - frames[step - 1].time_s)
+            kept: dict[int, int] = {}  # index in active -> detection index
+            free = np.ones(len(det.xy), dtype=bool)
+            for established in (True, False):  # tracklets with a known velocity first
+                rows = [r for r, t in enumerate(active) if (len(t.steps) > 1) == established]
+                cols = np.flatnonzero(free)
+                for r, c in associate([active[r].filter for r in rows], det.xy[cols], self.gate, self.gate_m):
+                    kept[rows[r]] = int(cols[c])
+                    free[cols[c]] = False
+            extended, taken = [], set(kept.values())
+            for r, t in enumerate(active):
+                if r in kept:
+                    c = kept[r]
+                    t.filter.update(det.xy[c])
+                    t.steps.append(step), t.xy.append(det.xy[c]), t.scores.append(float(det.scores[c])), t.detections.append(c)
+                    extended.append(t)
+                elif step - t.steps[-1] <= self.max_coast_frames and len(t.steps) > 1:
+                    extended.append(t)
+                else:
+                    done.append(t)
+            extended += [self._new(step, det.xy[c], float(det.scores[c]), c) for c in range(len(det.xy)) if c not in taken]
+            active = extended
+        return sorted(done + active, key=lambda t: t.steps[0])
+
+    # -- pass 2 ---------------------------------------------------------------------------------
+
+    def _link(self, tracklets: list[_Tracklet], times: np.ndarray) -> list[list[int]]:
+        """Pass 2: chains of tracklet indices, each in time order; every tracklet in one chain."""
+        n = len(tracklets)
+        forward = [self._forward_end(t, times) for t in tracklets]  # the state at the last detection
+        end_mean = np.array([f[0] for f in forward]).reshape(n, 4)
+        end_cov = np.array([f[1] for f in forward]).reshape(n, 4, 4)
+        backward = [self._backward_start(t, times) for t in tracklets]  # forward-time state at the first detection
+        start_mean = np.array([b[0] for b in backward]).reshape(n, 4)
+        start_cov = np.array([b[1] for b in backward]).reshape(n, 4, 4)
+        first = np.array([t.steps[0] for t in tracklets])
+        last = np.array([t.steps[-1] for t in tracklets])
+        # Candidate pairs: j starts after i ends, within max_gap_frames, and their positions,
+        # each moved at its own velocity to the middle of the gap, within link_gate_m.
+        gap = first[None, :] - last[:, None] - 1  # n x n missing frames between them
+        dt = times[first][None, :] - times[last][:, None]  # n x n seconds
+        half = dt[..., None] / 2
+        apart = np.linalg.norm(
+            end_mean[:, None, :2] + end_mean[:, None, 2:] * half - start_mean[None, :, :2] + start_mean[None, :, 2:] * half, axis=-1
+        )
+        i, j = np.nonzero((gap >= 0) & (gap <= self.max_gap_frames) & (apart <= self.link_gate_m))
+        d2, nll = self._link_costs(end_mean[i], end_cov[i], start_mean[j], start_cov[j], dt[i, j])
+        cost, allowed = np.zeros((n, n)), np.zeros((n, n), dtype=bool)
+        cost[i, j] = nll + self.gap_cost * gap[i, j]
+        allowed[i, j] = d2 <= self.link_gate
+        following = dict(assign_beneficial(cost, allowed, self.link_cost))
+        has_previous = set(following.values())
+        chains = []
+        for k in range(n):
+            if k in has_previous:
+                continue
+            chain = [k]
+            while chain[-1] in following:
+                chain.append(following[chain[-1]])
+            chains.append(chain)
+        return chains
+
+    def _forward_end(self, t: _Tracklet, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The state at the tracklet's last detection given all of its detections (filtered)."""
+        kf = ConstantVelocityKalman(t.xy[0], self.accel_std, self.measurement_std, self.velocity_std)
+        for k in range(1, len(t.steps)):
+            kf.predict(times[t.steps[k]] - times[t.steps[k - 1]])
+            kf.update(t.xy[k])
+        return kf.mean, kf.cov
+
+    def _backward_start(self, t: _Tracklet, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The state at the tracklet's first detection given all of its detections: the filter run
+        backward in time (reversed time, so velocities flip), returned in forward time."""
+        kf = ConstantVelocityKalman(t.xy[-1], self.accel_std, self.measurement_std, self.velocity_std)
+        for k in range(len(t.steps) - 2, -1, -1):
+            kf.predict(times[t.steps[k + 1]] - times[t.steps[k]])
+            kf.update(t.xy[k])
+        return REVERSE_VELOCITY @ kf.mean, REVERSE_VELOCITY @ kf.cov @ REVERSE_VELOCITY
+
+    def _link_costs(self, m_end: np.ndarray, p_end: np.ndarray, m_start: np.ndarray, p_start: np.ndarray, dt: np.ndarray) -> np.ndarray:
+        """Per candidate link (K of them): the negative log-likelihood (``d2 + ln det``, 4 dof) that
+        the end state (K x 4, K x 4 x 4) and the start state, ``dt`` (K,) seconds later, are one
+        person, both predicted to the middle of the gap."""
+        f1, q1 = batch_transition(dt / 2, self.accel_std)
+        f2, q2 = batch_transition(-dt / 2, self.accel_std)
+        delta = np.einsum("kij,kj->ki", f1, m_end) - np.einsum("kij,kj->ki", f2, m_start)  # K x 4
+        cov = f1 @ p_end @ f1.transpose(0, 2, 1) + q1 + f2 @ p_start @ f2.transpose(0, 2, 1) + q2  # K x 4 x 4
+        d2 = np.einsum("ki,ki->k", delta, np.linalg.solve(cov, delta[..., None])[..., 0])
+        return d2, d2 + np.linalg.slogdet(cov)[1]
+
+    # -- pass 3 ---------------------------------------------------------------------------------
+
+    def _smoothed(self, tracklets: list[_Tracklet], chain: list[int], frames: list[Detections], times: np.ndarray) -> list[tuple]:
+        """(step, 0, x, y, score) of a chain at every step from its first to its last detection."""
+        first, last = tracklets[chain[0]].steps[0], tracklets[chain[-1]].steps[-1]
+        xy = np.full((last - first + 1, 2), np.nan)
+        scores = np.zeros(last - first + 1)
+        for i in chain:
+            for s, p, score in zip(tracklets[i].steps, tracklets[i].xy, tracklets[i].scores):
+                xy[s - first], scores[s - first] = p, score
+        means, _ = rts_smooth(times[first : last + 1], xy, self.accel_std, self.measurement_std, self.velocity_std)
+        return [(first + k, 0, float(m[0]), float(m[1]), float(scores[k])) for k, m in enumerate(means)]

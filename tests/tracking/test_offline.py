@@ -1,0 +1,74 @@
+"""The offline tracker (pvhdet.tracking.OfflineTracker) on hand-made trajectories (dt = 0.5 s)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pvhdet.tracking import Detections, OfflineTracker, OnlineTracker
+from tests.tracking.trajectories import sequence
+
+
+def test_steps_return_nothing_and_finish_returns_everything():
+    frames = sequence(*[[(0.5 * f, 0.0)] for f in range(4)])
+    tracker = OfflineTracker()
+    assert all(tracker.step(d) == [] for d in frames)
+    assert [(p.frame, p.track_id) for p in tracker.finish()] == [(f, 1) for f in range(4)]
+    assert tracker.finish() == []  # finishing forgets the frames
+    assert OfflineTracker().track(frames) == OfflineTracker().track(frames)
+
+
+def test_gaps_are_filled_with_smoothed_positions():
+    # A noisy walk at 1 m/s along y = 0 for 20 frames, missed in frames 6-9 (2 s): one track with
+    # a point at every frame, those of the gap on the line (score 0), and the smoothed positions
+    # nearer the truth than the detections.
+    rng = np.random.default_rng(0)
+    truth = [(0.5 * f, 0.0) for f in range(20)]
+    noisy = [[(x + rng.normal(0, 0.1), y + rng.normal(0, 0.1))] for x, y in truth]
+    for f in range(6, 10):
+        noisy[f] = []
+    points = OfflineTracker().track(sequence(*noisy))
+    assert [(p.frame, p.track_id) for p in points] == [(f, 1) for f in range(20)]
+    assert [p.score for p in points if p.score == 0.0] == [0.0] * 4
+    err = [np.hypot(p.x_m - truth[p.frame][0], p.y_m) for p in points]
+    raw = [np.hypot(d[0][0] - t[0], d[0][1]) for d, t in zip(noisy, truth) if d]
+    assert max(err[6:10]) < 0.25 and np.mean(err) < np.mean(raw)
+    # With max_gap_frames 3 the gap is not bridged: two tracks, nothing in between.
+    split = OfflineTracker(max_gap_frames=3, max_coast_frames=3).track(sequence(*noisy))
+    assert {p.track_id for p in split} == {1, 2} and not any(6 <= p.frame < 10 for p in split)
+
+
+def test_isolated_false_positives_are_dropped():
+    frames = [[(0.0, 0.0)] for _ in range(6)]
+    for f, fp in ((1, (5.0, 5.0)), (3, (-4.0, 8.0)), (4, (9.0, -2.0))):
+        frames[f] = [(0.0, 0.0), fp]
+    points = OfflineTracker().track(sequence(*frames))
+    assert [(p.frame, p.track_id) for p in points] == [(f, 1) for f in range(6)]
+
+
+def test_ids_in_order_of_first_frame():
+    # B appears at frame 0 at x = 5, A at frame 2 at x = 0: B is 1.
+    frames = [[(5.0, 0.0)]] * 2 + [[(5.0, 0.0), (0.0, 0.0)]] * 3
+    points = OfflineTracker().track(sequence(*frames))
+    assert {(p.frame, p.track_id, round(p.x_m)) for p in points if p.frame == 2} == {(2, 1, 5), (2, 2, 0)}
+
+
+def test_a_long_occlusion_beside_a_neighbour_is_linked_by_motion():
+    # P walks +x at 1 m/s along y = 0 and is occluded for frames 8-13 (3 s, longer than the online
+    # tracker coasts); Q stands still at (6, 1.2), near where P comes back out. Linking on motion
+    # joins P's two tracklets (id 1 throughout, the gap filled); the online tracker gives P a new id.
+    frames = [[(0.5 * f, 0.0), (6.0, 1.2)] for f in range(24)]
+    for f in range(8, 14):
+        frames[f] = [(6.0, 1.2)]
+    points = OfflineTracker().track(sequence(*frames))
+    p_ids = {p.track_id for p in points if abs(p.y_m) < 0.6}
+    assert p_ids == {1} and len([p for p in points if p.track_id == 1]) == 24
+    online = OnlineTracker().track(sequence(*frames))
+    assert len({p.track_id for p in online if abs(p.y_m) < 0.6}) == 2
+
+
+def test_time_must_increase():
+    tracker = OfflineTracker()
+    tracker.step(Detections(0, 1.0, np.zeros((0, 2)), np.zeros(0)))
+    with pytest.raises(ValueError, match="not after"):
+        tracker.step(Detections(5, 1.0, np.zeros((0, 2)), np.zeros(0)))

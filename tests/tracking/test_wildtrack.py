@@ -1,0 +1,79 @@
+"""The trackers on Wildtrack's real annotations perturbed like a detector (tests/tracking/perturbed.py):
+all 400 frames, 313 people, 10 cm noise, 10 % dropped, one false positive per frame.
+
+Measured on seeds 0-4 (AMD EPYC, 2 cores; the README's table has the per-seed numbers): offline
+IDF1 0.93, MOTA 0.94, ~70 ID switches; online IDF1 0.92, MOTA 0.94, ~160; the nearest-neighbour
+floor IDF1 0.62, MOTA 0.79, ~700. The floors below leave ~0.01 of margin under the worst seed and are failed by a
+tracker that does not associate and by the right positions with identities shuffled.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pvhdet.tracking import NearestNeighbourTracker, OfflineTracker, OnlineTracker, frame_tracks, mot_metrics
+from tests.tracking.perturbed import GOAL_SEEDS, perturbed_like_a_detector, wildtrack_truth
+
+# tracker: (IDF1 >=, MOTA >=, IDSW <) on every seed
+FLOORS = {
+    OfflineTracker: (0.91, 0.92, 100),
+    OnlineTracker: (0.90, 0.92, 200),
+    NearestNeighbourTracker: (0.58, 0.75, 800),
+}
+
+
+@pytest.fixture(scope="module")
+def truth(wildtrack_root):
+    return wildtrack_truth(wildtrack_root)
+
+
+def scores(truth, tracker, seed: int) -> dict[str, float]:
+    points = tracker().track(perturbed_like_a_detector(truth, seed))
+    return mot_metrics(truth, frame_tracks(points), frames=sorted(truth))
+
+
+@pytest.mark.parametrize("tracker", list(FLOORS), ids=lambda t: t.__name__)
+def test_floors_on_seed_0(truth, tracker):
+    m = scores(truth, tracker, 0)
+    print(tracker.__name__, {k: round(m[k], 4) for k in ("HOTA", "MOTA", "IDF1", "IDSW")})
+    assert m["num_gt_dets"] == 9518 and m["num_gt_ids"] == 313
+    idf1, mota, idsw = FLOORS[tracker]
+    assert m["IDF1"] >= idf1 and m["MOTA"] >= mota and m["IDSW"] < idsw, m
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("tracker", list(FLOORS), ids=lambda t: t.__name__)
+def test_floors_on_every_goal_seed(truth, tracker):
+    for seed in GOAL_SEEDS[1:]:
+        m = scores(truth, tracker, seed)
+        idf1, mota, idsw = FLOORS[tracker]
+        assert m["IDF1"] >= idf1 and m["MOTA"] >= mota and m["IDSW"] < idsw, (seed, m)
+
+
+def test_motion_beats_the_floor(truth):
+    offline, online, floor = (scores(truth, t, 0) for t in (OfflineTracker, OnlineTracker, NearestNeighbourTracker))
+    assert offline["IDF1"] > online["IDF1"] - 0.01 and online["IDF1"] > floor["IDF1"] + 0.1
+    assert offline["IDSW"] < online["IDSW"] < floor["IDSW"]
+
+
+def test_the_floors_fail_trackers_that_do_not_track(truth):
+    """A new id per detection (no association; first 100 frames, as all 400 make the identity
+    matching slow) and the offline tracks with identities shuffled within each frame."""
+    detections = perturbed_like_a_detector(truth, 0)
+    unassociated = OnlineTracker(gate=0.0, gate_m=0.0, min_hits=1).track(detections[:100])
+    m = mot_metrics(truth, frame_tracks(unassociated), frames=sorted(truth)[:100])
+    assert m["IDF1"] < 0.8 and m["IDSW"] > 250
+    rng = np.random.default_rng(0)
+    tracks = frame_tracks(OfflineTracker().track(detections))
+    shuffled = {f: (rng.permutation(ids), xy) for f, (ids, xy) in tracks.items()}
+    m = mot_metrics(truth, shuffled, frames=sorted(truth))
+    assert m["IDF1"] < 0.8 and m["MOTA"] < 0.8 and m["IDSW"] > 250
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="issue 25's goal for the offline tracker (IDF1 >= 0.95, < 40 ID switches) is not reached: IDF1 0.93, ~70")
+def test_offline_reaches_the_issue_goal(truth):
+    for seed in GOAL_SEEDS:
+        m = scores(truth, OfflineTracker, seed)
+        assert m["IDF1"] >= 0.95 and m["MOTA"] >= 0.92 and m["IDSW"] < 40, (seed, m)
