@@ -9,11 +9,14 @@ positions and scores only.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
 
+from pvhdet.data.detections import write_detections
 from pvhdet.data.formats import WILDTRACK, load_index
+from pvhdet.metrics import write_frames
 from pvhdet.tracking import Detections
 
 GOAL_SEEDS = (0, 1, 2)  # the noise seeds the goal floors are asserted on
@@ -40,3 +43,18 @@ def perturbed_like_a_detector(
         xy = np.concatenate([noisy, false_positives])
         detections.append(Detections(f, WILDTRACK.time_of(f), xy, np.ones(len(xy))))
     return detections
+
+
+def main(argv: list[str]) -> None:
+    """``python -m tests.tracking.perturbed <wildtrack root> <seed> <out dir>``: write the case as
+    ``pvhdet track`` reads it (detections.csv, frames.txt, frame_rate.txt)."""
+    root, seed, out = Path(argv[0]), int(argv[1]), Path(argv[2])
+    detections = perturbed_like_a_detector(wildtrack_truth(root), seed)
+    write_detections(
+        out, [d.frame for d in detections], [d.xy for d in detections], [d.scores for d in detections], WILDTRACK.grid, WILDTRACK.frame_rate
+    )
+    write_frames(out / "frames.txt", [d.frame for d in detections])
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -65,13 +65,12 @@ class OfflineTracker(Tracker):
     (m/s) the Kalman model of :mod:`pvhdet.tracking.kalman`, shared by all three passes.
 
     Defaults were chosen on Wildtrack's annotations perturbed like a detector
-    (tests/tracking/perturbed.py, seed 0; the goal floors are asserted on seeds 0-2): ``gate`` 16
-    with ``gate_m`` 1.5 m (a newborn tracklet, velocity unknown up to ``velocity_std``, still
-    catches its second detection; 1 m loses ~0.02 IDF1), ``accel_std`` 0.3 m/s^2 (0.5 loses
-    ~0.005), ``link_cost`` 10 (5: links refused, 20: wrong links made, each ~0.01 IDF1),
-    ``max_gap_frames`` 8 (4 s), ``max_coast_frames`` 3; the forward-backward agreement gave
-    +0.012 IDF1 and 76 fewer ID switches, tracklets with a known velocity going first another
-    +0.011 and 25 fewer.
+    (tests/tracking/perturbed.py, seeds 0-1), on plateaus: ``gate`` 9.21-25 and ``gate_m``
+    1.5-2 m, ``velocity_std`` 1-2 m/s, ``accel_std`` 0.3-0.4 m/s^2 (0.2: up to -0.03 IDF1),
+    ``link_cost`` 10-15, ``link_gate_m`` 1.5-2 m and ``max_gap_frames`` 8-16 all score within
+    0.002 IDF1 of each other. What moved IDF1 (seed 0): the forward-backward agreement (+0.012,
+    76 fewer ID switches), tracklets with a known velocity assigned first (+0.011, 25 fewer), a
+    ``gate_m`` of 1.5 m instead of 1 m (+0.016).
 
     :class:`Tracker`'s contract: ``step`` only collects frames (no points); ``finish`` tracks
     them all and returns every point.
@@ -135,12 +134,22 @@ class OfflineTracker(Tracker):
         times = np.array([d.time_s for d in frames])  # (F,) seconds
         tracklets = self._agreed_tracklets(frames)
         tracklets = [t for t in tracklets if len(t.steps) >= self.min_tracklet]
-        chains = self._link(tracklets, times)
-        tracks = [c for c in chains if sum(len(tracklets[i].steps) for i in c) >= self.min_detections]
-        points = [self._smoothed(tracklets, chain, frames, times) for chain in tracks]
-        order = sorted(range(len(points)), key=lambda k: (points[k][0][0], points[k][0][2], points[k][0][3]))
-        out = [TrackPoint(frames[s].frame, rank + 1, x, y, score) for rank, k in enumerate(order) for s, _, x, y, score in points[k]]
+        tracks = [self._joined([tracklets[i] for i in chain]) for chain in self._link(tracklets, times)]
+        points = [self._smoothed(t, frames, times) for t in tracks if len(t.steps) >= self.min_detections]
+        order = sorted(range(len(points)), key=lambda k: points[k][0][:3])  # first step, then x, then y
+        out = [TrackPoint(frames[s].frame, rank + 1, x, y, score) for rank, k in enumerate(order) for s, x, y, score in points[k]]
         return sorted(out, key=lambda p: (p.frame, p.track_id))
+
+    @staticmethod
+    def _joined(chain: list[_Tracklet]) -> _Tracklet:
+        """One tracklet of a chain of linked tracklets (in time order)."""
+        t = _Tracklet(None)
+        for part in chain:
+            t.steps += part.steps
+            t.xy += part.xy
+            t.scores += part.scores
+            t.detections += part.detections
+        return t
 
     # -- pass 1 ---------------------------------------------------------------------------------
 
@@ -276,13 +285,12 @@ class OfflineTracker(Tracker):
 
     # -- pass 3 ---------------------------------------------------------------------------------
 
-    def _smoothed(self, tracklets: list[_Tracklet], chain: list[int], frames: list[Detections], times: np.ndarray) -> list[tuple]:
-        """(step, 0, x, y, score) of a chain at every step from its first to its last detection."""
-        first, last = tracklets[chain[0]].steps[0], tracklets[chain[-1]].steps[-1]
-        xy = np.full((last - first + 1, 2), np.nan)
+    def _smoothed(self, track: _Tracklet, frames: list[Detections], times: np.ndarray) -> list[tuple]:
+        """(step, x, y, score) of a track at every step from its first to its last detection."""
+        first, last = track.steps[0], track.steps[-1]
+        xy = np.full((last - first + 1, 2), np.nan)  # metres, NaN where not detected
         scores = np.zeros(last - first + 1)
-        for i in chain:
-            for s, p, score in zip(tracklets[i].steps, tracklets[i].xy, tracklets[i].scores):
-                xy[s - first], scores[s - first] = p, score
+        for s, p, score in zip(track.steps, track.xy, track.scores):
+            xy[s - first], scores[s - first] = p, score
         means, _ = rts_smooth(times[first : last + 1], xy, self.accel_std, self.measurement_std, self.velocity_std)
-        return [(first + k, 0, float(m[0]), float(m[1]), float(scores[k])) for k, m in enumerate(means)]
+        return [(first + k, float(m[0]), float(m[1]), float(scores[k])) for k, m in enumerate(means)]
