@@ -1,9 +1,9 @@
 """The trackers on Wildtrack's real annotations perturbed like a detector (tests/tracking/perturbed.py):
 all 400 frames, 313 people, 10 cm noise, 10 % dropped, one false positive per frame.
 
-Measured on seeds 0-4 (AMD EPYC, 2 cores; the README's table has the per-seed numbers): offline
-IDF1 0.93, MOTA 0.94, ~70 ID switches; online IDF1 0.92, MOTA 0.94, ~160; the nearest-neighbour
-floor IDF1 0.62, MOTA 0.79, ~700. The floors below leave ~0.01 of margin under the worst seed and are failed by a
+Measured on seeds 0-4 (the README's table has the per-seed numbers): offline IDF1 0.921-0.935,
+MOTA 0.940-0.947, 67-86 ID switches; online IDF1 0.907-0.923, MOTA 0.936-0.945, 144-178; the
+nearest-neighbour floor IDF1 0.62-0.68, MOTA 0.79-0.80, 639-681. The floors below leave ~0.01 of margin under the worst seed and are failed by a
 tracker that does not associate and by the right positions with identities shuffled.
 """
 
@@ -72,7 +72,7 @@ def test_the_floors_fail_trackers_that_do_not_track(truth):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 25's goal for the offline tracker (IDF1 >= 0.95, < 40 ID switches) is not reached: IDF1 0.93, ~70")
+@pytest.mark.xfail(strict=True, reason="issue 25's goal for the offline tracker (IDF1 >= 0.95, < 40 ID switches) is not reached: IDF1 0.93, ~75")
 def test_offline_reaches_the_issue_goal(truth):
     for seed in GOAL_SEEDS:
         m = scores(truth, OfflineTracker, seed)

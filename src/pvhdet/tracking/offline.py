@@ -21,8 +21,10 @@ Three passes over the whole sequence (:class:`OfflineTracker`):
    ``gap_cost`` per missing frame. The assignment takes the links of least summed
    ``cost - link_cost`` (only links cheaper than ``link_cost``). Tracklets shorter than
    ``min_tracklet`` (isolated false positives, mostly) are dropped before linking.
-3. **Smoothing**: each chain of linked tracklets is one track, kept when it has at least
-   ``min_detections`` detections. A Rauch-Tung-Striebel smoother over all of its detections
+3. **Smoothing**: each chain of linked tracklets is one track. The detections of the short
+   tracklets dropped before linking join a track where it has none (inside it or one frame
+   beyond its ends) within ``attach_m`` of its smoothed position; a track is kept when it has
+   at least ``min_detections`` detections. A Rauch-Tung-Striebel smoother over all of its detections
    (:func:`pvhdet.tracking.kalman.rts_smooth`) gives its positions, also at the frames of the
    sequence where it had none (gaps filled, score 0 there).
 
@@ -37,7 +39,7 @@ from itertools import pairwise
 
 import numpy as np
 
-from pvhdet.tracking.association import assign_beneficial, associate
+from pvhdet.tracking.association import assign, assign_beneficial, associate
 from pvhdet.tracking.kalman import ConstantVelocityKalman, batch_transition, rts_smooth
 from pvhdet.tracking.tracker import Detections, Tracker, TrackPoint
 
@@ -70,7 +72,9 @@ class OfflineTracker(Tracker):
     ``link_cost`` 10-15, ``link_gate_m`` 1.5-2 m and ``max_gap_frames`` 8-16 all score within
     0.002 IDF1 of each other. What moved IDF1 (seed 0): the forward-backward agreement (+0.012,
     76 fewer ID switches), tracklets with a known velocity assigned first (+0.011, 25 fewer), a
-    ``gate_m`` of 1.5 m instead of 1 m (+0.016).
+    ``gate_m`` of 1.5 m instead of 1 m (+0.005; for the online tracker +0.025); attaching the
+    short tracklets' detections at ``attach_m`` 0.5 m (seeds 0 and 3: +0.003 IDF1, +0.006 MOTA,
+    5 more ID switches).
 
     :class:`Tracker`'s contract: ``step`` only collects frames (no points); ``finish`` tracks
     them all and returns every point.
@@ -89,6 +93,7 @@ class OfflineTracker(Tracker):
         gap_cost: float = 1.0,
         min_tracklet: int = 2,
         min_detections: int = 2,
+        attach_m: float = 0.5,
         accel_std: float = 0.3,
         measurement_std: float = 0.1,
         velocity_std: float = 1.5,
@@ -110,6 +115,7 @@ class OfflineTracker(Tracker):
         self.gap_cost = gap_cost
         self.min_tracklet = min_tracklet
         self.min_detections = min_detections
+        self.attach_m = attach_m
         self.accel_std = accel_std
         self.measurement_std = measurement_std
         self.velocity_std = velocity_std
@@ -133,12 +139,52 @@ class OfflineTracker(Tracker):
             return []
         times = np.array([d.time_s for d in frames])  # (F,) seconds
         tracklets = self._agreed_tracklets(frames)
+        short = [t for t in tracklets if len(t.steps) < self.min_tracklet]
         tracklets = [t for t in tracklets if len(t.steps) >= self.min_tracklet]
         tracks = [self._joined([tracklets[i] for i in chain]) for chain in self._link(tracklets, times)]
+        tracks = self._attached(tracks, short, frames, times)
         points = [self._smoothed(t, frames, times) for t in tracks if len(t.steps) >= self.min_detections]
         order = sorted(range(len(points)), key=lambda k: points[k][0][:3])  # first step, then x, then y
         out = [TrackPoint(frames[s].frame, rank + 1, x, y, score) for rank, k in enumerate(order) for s, x, y, score in points[k]]
         return sorted(out, key=lambda p: (p.frame, p.track_id))
+
+    def _attached(self, tracks: list[_Tracklet], short: list[_Tracklet], frames: list[Detections], times: np.ndarray) -> list[_Tracklet]:
+        """The tracks with the detections of the ``short`` tracklets added where they fit: at a
+        step where a track has no detection, from one step before its first to one after its
+        last, within ``attach_m`` of the track's smoothed (or, beyond its ends, extrapolated)
+        position; one detection per track and step, nearest first (the Hungarian method per step).
+        The short tracklets left over are returned as tracks of their own."""
+        loose: dict[int, list[tuple[int, int]]] = {}  # step -> (index in short, position in it)
+        for k, t in enumerate(short):
+            for n, step in enumerate(t.steps):
+                loose.setdefault(step, []).append((k, n))
+        wanted: dict[int, list[tuple[int, np.ndarray]]] = {}  # step -> (track, expected position)
+        for i, t in enumerate(tracks):
+            first, last = t.steps[0], t.steps[-1]
+            lo, hi = max(first - 1, 0), min(last + 1, len(frames) - 1)
+            xy = np.full((last - first + 1, 2), np.nan)
+            xy[np.array(t.steps) - first] = t.xy
+            means, _ = rts_smooth(times[first : last + 1], xy, self.accel_std, self.measurement_std, self.velocity_std)
+            have = set(t.steps)
+            for step in range(lo, hi + 1):
+                if step in have or step not in loose:
+                    continue
+                k = min(max(step, first), last) - first  # the nearest smoothed state
+                wanted.setdefault(step, []).append((i, means[k, :2] + means[k, 2:] * (times[step] - times[first + k])))
+        taken: set[tuple[int, int]] = set()
+        for step, asks in wanted.items():
+            cands = loose[step]
+            expected = np.array([a[1] for a in asks])  # A x 2
+            found = np.array([short[k].xy[n] for k, n in cands])  # C x 2
+            dist = np.linalg.norm(expected[:, None] - found[None], axis=-1)
+            for r, c in assign(dist, dist <= self.attach_m):
+                i, (k, n) = asks[r][0], cands[c]
+                t = tracks[i]
+                at = int(np.searchsorted(t.steps, step))
+                t.steps.insert(at, step), t.xy.insert(at, short[k].xy[n]), t.scores.insert(at, short[k].scores[n])
+                t.detections.insert(at, short[k].detections[n])
+                taken.add((k, n))
+        return tracks + [t for k, t in enumerate(short) if not any((k, n) in taken for n in range(len(t.steps)))]
 
     @staticmethod
     def _joined(chain: list[_Tracklet]) -> _Tracklet:

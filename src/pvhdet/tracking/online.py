@@ -59,12 +59,13 @@ class OnlineTracker(Tracker):
     detection's (0 for a filled gap).
 
     Defaults, for pedestrians seen at 2 fps with ~0.1 m detection noise, chosen on Wildtrack's
-    annotations perturbed like a detector (tests/tracking/perturbed.py, seeds 0-2):
-    ``accel_std`` 0.3 m/s^2 (people walk at nearly constant velocity); ``gate`` 16 (chi-square,
-    2 dof: a newborn track, velocity unknown up to ``velocity_std`` 1.5 m/s, reaches ~3 m, one
-    that has walked a while ~0.6 m) capped at ``gate_m`` 1 m; ``min_hits`` 2 (an isolated
-    false positive never gets an id); ``max_misses`` 4 (1.5 s of coasting); ``min_score`` 0.4,
-    pvhdet's decoder threshold, and ``high_score`` 0.5.
+    annotations perturbed like a detector (tests/tracking/perturbed.py, seed 0): ``gate`` 16
+    (chi-square, 2 dof; 9.21 loses 0.06 IDF1) capped at ``gate_m`` 1.5 m (1 m loses 0.025: a
+    newborn track, velocity unknown up to ``velocity_std`` 1.5 m/s, misses a fast second step;
+    without the Mahalanobis gate, 1.5 m loses 0.09 in the crowd); ``accel_std`` 0.3 m/s^2
+    (people walk at nearly constant velocity); ``min_hits`` 2 (an isolated false positive never
+    gets an id); ``max_misses`` 4 (1.5 s of coasting); ``min_score`` 0.4, pvhdet's decoder
+    threshold, and ``high_score`` 0.5.
     """
 
     def __init__(

@@ -14,6 +14,7 @@ link_cost: 10.0       # a link is made only where its cost (negative log-likelih
 gap_cost: 1.0         # added to a link's cost per missing frame
 min_tracklet: 2       # shorter tracklets are dropped before linking (isolated false positives)
 min_detections: 2     # a track needs this many detections
+attach_m: 0.5         # a dropped short tracklet's detection joins a track within this distance where the track has none, m
 accel_std: 0.3        # process noise, m/s^2
 measurement_std: 0.1  # detection noise, m
 velocity_std: 1.5     # a new tracklet's velocity uncertainty, m/s
