@@ -28,36 +28,34 @@ def truth(wildtrack_root):
     return wildtrack_truth(wildtrack_root)
 
 
-def scores(truth, tracker, seed: int) -> dict[str, float]:
+def tracked(truth, tracker, seed: int):
+    """(track points, MOT metrics) of ``tracker`` on the case with noise seed ``seed``."""
     points = tracker().track(perturbed_like_a_detector(truth, seed))
-    return mot_metrics(truth, frame_tracks(points), frames=sorted(truth))
+    return points, mot_metrics(truth, frame_tracks(points), frames=sorted(truth))
+
+
+@pytest.fixture(scope="module")
+def seed_0(truth):
+    """Every tracker's (points, metrics) on seed 0, computed once for the tests below."""
+    return {tracker: tracked(truth, tracker, 0) for tracker in FLOORS}
 
 
 @pytest.mark.parametrize("tracker", list(FLOORS), ids=lambda t: t.__name__)
-def test_floors_on_seed_0(truth, tracker):
-    m = scores(truth, tracker, 0)
+def test_floors_on_seed_0(seed_0, tracker):
+    m = seed_0[tracker][1]
     print(tracker.__name__, {k: round(m[k], 4) for k in ("HOTA", "MOTA", "IDF1", "IDSW")})
     assert m["num_gt_dets"] == 9518 and m["num_gt_ids"] == 313
     idf1, mota, idsw = FLOORS[tracker]
     assert m["IDF1"] >= idf1 and m["MOTA"] >= mota and m["IDSW"] < idsw, m
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("tracker", list(FLOORS), ids=lambda t: t.__name__)
-def test_floors_on_every_goal_seed(truth, tracker):
-    for seed in GOAL_SEEDS[1:]:
-        m = scores(truth, tracker, seed)
-        idf1, mota, idsw = FLOORS[tracker]
-        assert m["IDF1"] >= idf1 and m["MOTA"] >= mota and m["IDSW"] < idsw, (seed, m)
-
-
-def test_motion_beats_the_floor(truth):
-    offline, online, floor = (scores(truth, t, 0) for t in (OfflineTracker, OnlineTracker, NearestNeighbourTracker))
+def test_motion_beats_the_floor(seed_0):
+    offline, online, floor = (seed_0[t][1] for t in (OfflineTracker, OnlineTracker, NearestNeighbourTracker))
     assert offline["IDF1"] > online["IDF1"] - 0.01 and online["IDF1"] > floor["IDF1"] + 0.1
     assert offline["IDSW"] < online["IDSW"] < floor["IDSW"]
 
 
-def test_the_floors_fail_trackers_that_do_not_track(truth):
+def test_the_floors_fail_trackers_that_do_not_track(truth, seed_0):
     """A new id per detection (no association; first 100 frames, as all 400 make the identity
     matching slow) and the offline tracks with identities shuffled within each frame."""
     detections = perturbed_like_a_detector(truth, 0)
@@ -65,15 +63,24 @@ def test_the_floors_fail_trackers_that_do_not_track(truth):
     m = mot_metrics(truth, frame_tracks(unassociated), frames=sorted(truth)[:100])
     assert m["IDF1"] < 0.8 and m["IDSW"] > 250
     rng = np.random.default_rng(0)
-    tracks = frame_tracks(OfflineTracker().track(detections))
+    tracks = frame_tracks(seed_0[OfflineTracker][0])
     shuffled = {f: (rng.permutation(ids), xy) for f, (ids, xy) in tracks.items()}
     m = mot_metrics(truth, shuffled, frames=sorted(truth))
     assert m["IDF1"] < 0.8 and m["MOTA"] < 0.8 and m["IDSW"] > 250
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("tracker", list(FLOORS), ids=lambda t: t.__name__)
+def test_floors_on_every_goal_seed(truth, tracker):
+    for seed in GOAL_SEEDS[1:]:
+        m = tracked(truth, tracker, seed)[1]
+        idf1, mota, idsw = FLOORS[tracker]
+        assert m["IDF1"] >= idf1 and m["MOTA"] >= mota and m["IDSW"] < idsw, (seed, m)
+
+
+@pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="issue 25's goal for the offline tracker (IDF1 >= 0.95, < 40 ID switches) is not reached: IDF1 0.93, ~75")
 def test_offline_reaches_the_issue_goal(truth):
     for seed in GOAL_SEEDS:
-        m = scores(truth, OfflineTracker, seed)
+        m = tracked(truth, OfflineTracker, seed)[1]
         assert m["IDF1"] >= 0.95 and m["MOTA"] >= 0.92 and m["IDSW"] < 40, (seed, m)

@@ -92,6 +92,10 @@ def main(cfg: DictConfig) -> dict[str, float]:
     tf = identity_transform(detector.image_size)
     silhouette_masks = silhouette_reader(cfg, layout) if detector.needs_silhouettes else None
     tracker = hydra.utils.instantiate(cfg.tracker)
+    if not tracker.online:
+        log.warning(
+            "%s is offline: its tracks come at the end, into tracks.csv, not into bev.mp4 (tracker=online draws them)", type(tracker).__name__
+        )
     out = Path(cfg.out) if cfg.get("out") else output_dir(cfg)
     out.mkdir(parents=True, exist_ok=True)
     bev_video = BevVideo(out / "bev.mp4", module.bev, clock.frame_rate, cameras if cfg.views else None) if cfg.bev_video else None
