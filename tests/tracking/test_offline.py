@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pvhdet.tracking import Detections, OfflineTracker, OnlineTracker
+from pvhdet.tracking import Detections, NearestNeighbourTracker, OfflineTracker, OnlineTracker
 from tests.tracking.trajectories import sequence
 
 
@@ -72,3 +72,11 @@ def test_time_must_increase():
     tracker.step(Detections(0, 1.0, np.zeros((0, 2)), np.zeros(0)))
     with pytest.raises(ValueError, match="not after"):
         tracker.step(Detections(5, 1.0, np.zeros((0, 2)), np.zeros(0)))
+
+
+@pytest.mark.parametrize("tracker", [OfflineTracker, OnlineTracker, NearestNeighbourTracker])
+def test_sequences_without_people(tracker):
+    empty = [Detections(f, 0.5 * f, np.zeros((0, 2)), np.zeros(0)) for f in range(3)]
+    assert tracker().track([]) == [] and tracker().track(empty) == []
+    once = [Detections(0, 0.0, np.array([[1.0, 2.0]]), np.ones(1)), *empty[1:]]
+    assert tracker().track(once) == []  # one detection is never a track (min 2)

@@ -274,8 +274,8 @@ class OfflineTracker(Tracker):
         backward = [self._backward_start(t, times) for t in tracklets]  # forward-time state at the first detection
         start_mean = np.array([b[0] for b in backward]).reshape(n, 4)
         start_cov = np.array([b[1] for b in backward]).reshape(n, 4, 4)
-        first = np.array([t.steps[0] for t in tracklets])
-        last = np.array([t.steps[-1] for t in tracklets])
+        first = np.array([t.steps[0] for t in tracklets], dtype=np.int64)
+        last = np.array([t.steps[-1] for t in tracklets], dtype=np.int64)
         # Candidate pairs: j starts after i ends, within max_gap_frames, and their positions,
         # each moved at its own velocity to the middle of the gap, within link_gate_m.
         gap = first[None, :] - last[:, None] - 1  # n x n missing frames between them
