@@ -48,10 +48,10 @@ REVERSE_VELOCITY = np.diag([1.0, 1.0, -1.0, -1.0])  # a state in reversed time -
 
 @dataclass
 class _Tracklet:
-    """Consecutive-frame detections of one person (frame indices into the sequence)."""
+    """The detections of one person, by step (the index of a frame in the sequence)."""
 
     filter: ConstantVelocityKalman | None  # while tracked: the filter, predicted to the current frame
-    steps: list[int] = field(default_factory=list)  # indices of the sequence's frames, consecutive
+    steps: list[int] = field(default_factory=list)  # increasing; gaps where the person was missed
     xy: list[np.ndarray] = field(default_factory=list)  # (2,) metres each
     scores: list[float] = field(default_factory=list)
     detections: list[int] = field(default_factory=list)  # index of each detection within its frame
@@ -77,8 +77,10 @@ class OfflineTracker(Tracker):
     5 more ID switches).
 
     :class:`Tracker`'s contract: ``step`` only collects frames (no points); ``finish`` tracks
-    them all and returns every point.
+    them all, returns every point and starts a new sequence.
     """
+
+    online = False
 
     def __init__(
         self,
@@ -121,8 +123,6 @@ class OfflineTracker(Tracker):
         self.velocity_std = velocity_std
         self.reset()
 
-    online = False
-
     def reset(self) -> None:
         self._frames: list[Detections] = []
         self._time_s: float | None = None
@@ -134,7 +134,7 @@ class OfflineTracker(Tracker):
         return []
 
     def finish(self) -> list[TrackPoint]:
-        frames, self._frames = self._frames, []
+        frames, self._frames, self._time_s = self._frames, [], None
         if not frames:
             return []
         times = np.array([d.time_s for d in frames])  # (F,) seconds
