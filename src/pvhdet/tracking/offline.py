@@ -16,8 +16,7 @@ Three passes over the whole sequence (:class:`OfflineTracker`):
    the state at the end (filtered over the whole first tracklet) and the state at the start
    (filtered backward over the whole second one), both predicted to the middle of the gap.
    Position and velocity together give a squared Mahalanobis distance ``d2`` under their summed
-   covariance (gated at ``link_gate``, chi-square with 4 dof, and the positions at
-   ``link_gate_m`` metres apart); its cost is the negative log-likelihood ``d2 + ln det``, plus
+   covariance (gated at ``link_gate``, and the positions at ``link_gate_m`` metres apart); its cost is the negative log-likelihood ``d2 + ln det``, plus
    ``gap_cost`` per missing frame. The assignment takes the links of least summed
    ``cost - link_cost`` (only links cheaper than ``link_cost``). Tracklets shorter than
    ``min_tracklet`` (isolated false positives, mostly) are dropped before linking.
@@ -67,14 +66,18 @@ class OfflineTracker(Tracker):
     (m/s) the Kalman model of :mod:`pvhdet.tracking.kalman`, shared by all three passes.
 
     Defaults were chosen on Wildtrack's annotations perturbed like a detector
-    (tests/tracking/perturbed.py, seeds 0-1), on plateaus: ``gate`` 9.21-25 and ``gate_m``
-    1.5-2 m, ``velocity_std`` 1-2 m/s, ``accel_std`` 0.3-0.4 m/s^2 (0.2: up to -0.03 IDF1),
-    ``link_cost`` 10-15, ``link_gate_m`` 1.5-2 m and ``max_gap_frames`` 8-16 all score within
-    0.002 IDF1 of each other. What moved IDF1 (seed 0): the forward-backward agreement (+0.012,
-    76 fewer ID switches), tracklets with a known velocity assigned first (+0.011, 25 fewer), a
-    ``gate_m`` of 1.5 m instead of 1 m (+0.005; for the online tracker +0.025); attaching the
-    short tracklets' detections at ``attach_m`` 0.5 m (seeds 0 and 3: +0.003 IDF1, +0.006 MOTA,
-    5 more ID switches).
+    (tests/tracking/perturbed.py, seeds 0, 1 and 3), on plateaus: ``gate`` 9.21-25 and
+    ``gate_m`` 1.5-2 m, ``velocity_std`` 1-2 m/s, ``accel_std`` 0.3-0.4 m/s^2 (0.2: up to -0.03
+    IDF1), ``max_gap_frames`` 8-16 and ``max_coast_frames`` 3-6 score within 0.002 IDF1 of each
+    other. ``link_gate`` 50 is far looser than a chi-square level (18.47 keeps 99.9 %): the
+    annotations' motion is heavy-tailed (a median |acceleration| of 0.5 m/s^2, 1 % above
+    3.7 m/s^2): 18.47 with ``link_cost`` 10 (the first defaults) refused true links, -0.005
+    IDF1 and 12 more ID switches. ``link_cost`` 20 (10: -0.004; 30-50: -0.001 to -0.003),
+    ``link_gate_m`` 1.5 m (2.5 m: -0.009). What moved IDF1 (seed 0): the forward-backward agreement (+0.012, 76 fewer ID
+    switches), tracklets with a known velocity assigned first (+0.011, 25 fewer), a ``gate_m``
+    of 1.5 m instead of 1 m (+0.005; for the online tracker +0.025), coasting at all
+    (``max_coast_frames`` 0: -0.06); attaching the short tracklets' detections at ``attach_m``
+    0.5 m (seeds 0 and 3: +0.003 IDF1, +0.006 MOTA, 5 more ID switches).
 
     :class:`Tracker`'s contract: ``step`` only collects frames (no points); ``finish`` tracks
     them all, returns every point and starts a new sequence.
@@ -89,9 +92,9 @@ class OfflineTracker(Tracker):
         gate_m: float = 1.5,
         max_coast_frames: int = 3,
         max_gap_frames: int = 8,
-        link_gate: float = 18.47,
+        link_gate: float = 50.0,
         link_gate_m: float = 1.5,
-        link_cost: float = 10.0,
+        link_cost: float = 20.0,
         gap_cost: float = 1.0,
         min_tracklet: int = 2,
         min_detections: int = 2,
