@@ -86,6 +86,14 @@ def test_tracking_a_file_reads_no_dataset(tmp_path):
     assert proc.returncode == 2
     error = [line for line in proc.stderr.splitlines() if "error" in line]
     assert len(error) == 1 and str(tmp_path / "given" / "detections.csv") in error[0] and "frame rate is unknown" in error[0], proc.stderr
+    for args, problem in (
+        (["data=wildtrack"], "names a dataset but not its folder"),  # a dataset named without its root: said, not ignored
+        ([f"detections={tmp_path / 'none.csv'}"], "none.csv: no such detections file"),
+    ):
+        proc = run(
+            ["track", f"detections={tmp_path / 'given' / 'detections.csv'}", "frame_rate=2", *args, f"hydra.run.dir={tmp_path / 'run4'}"], check=False
+        )
+        assert proc.returncode == 2 and problem in proc.stderr, proc.stderr
 
 
 def test_evaluate_tracks_against_a_true_tracks_file(tmp_path):

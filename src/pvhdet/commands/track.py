@@ -24,12 +24,13 @@ from pathlib import Path
 import hydra
 import numpy as np
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from pvhdet.commands.build import output_dir
 from pvhdet.commands.predict import predict_frames
 from pvhdet.data.detections import read_detections, stored_frame_rate
 from pvhdet.data.formats import DatasetIndex, FrameClock, load_index, resolve_layout
+from pvhdet.errors import ConfigError, DatasetError
 from pvhdet.metrics import read_frames
 from pvhdet.tracking import Detections, TrackPoint, frame_tracks, mot_metrics, write_tracks_csv, write_tracks_json
 
@@ -66,8 +67,10 @@ def names_a_dataset(overrides: Iterable[str]) -> bool:
 def named_dataset(cfg: DictConfig) -> DatasetIndex | None:
     """The dataset the command line names (see :func:`names_a_dataset`), else None."""
     overrides = HydraConfig.get().overrides.task if HydraConfig.initialized() else []
-    if not names_a_dataset(overrides) or not cfg.data.get("root"):
+    if not names_a_dataset(overrides):
         return None
+    if OmegaConf.is_missing(cfg.data, "root") or not cfg.data.root:
+        raise ConfigError("the command line names a dataset but not its folder: add data.root=<dir> (or name none to track without scoring)")
     return load_index(cfg.data.root, resolve_layout(cfg.data.root, cfg.data.format))
 
 
@@ -76,6 +79,8 @@ def file_detections(csv: Path | str, frame_rate: float | None, layout_rate: floa
     their clock: the first known of ``frame_rate`` (the command's), the rate stored beside the
     file and ``layout_rate`` (a named dataset's)."""
     csv = Path(csv)
+    if not csv.is_file():
+        raise DatasetError(csv, "no such detections file")
     frames_file = csv.parent / "frames.txt"
     frames = read_frames(frames_file) if frames_file.is_file() else None
     if frames is None:
