@@ -136,15 +136,3 @@ def test_the_built_model_says_what_the_data_must_serve():
     ignored = module_for(["occupancy=pvh", "fusion=none"]).net  # fusion=none ignores the occupancy volume
     assert (baseline.needs_silhouettes, pvh.needs_silhouettes, ignored.needs_silhouettes) == (False, True, False)
     assert pvh.image_stride == pvh.encoder.stride == 4
-
-
-def test_checkpoints_from_before_the_z_compressor_rename_load():
-    """A checkpoint whose Z compressor keys are ``net.bev.*`` (written before the rename) loads
-    into ``net.z_compressor`` with the same weights."""
-    module = module_for(["occupancy=pvh", "fusion=mult_concat"])
-    old = {k.replace("net.z_compressor.", "net.bev."): v.clone() + 1.0 for k, v in module.state_dict().items()}
-    assert any(k.startswith("net.bev.") for k in old)
-    checkpoint = {"state_dict": dict(old)}
-    module.on_load_checkpoint(checkpoint)
-    module.load_state_dict(checkpoint["state_dict"])  # strict: every key found
-    torch.testing.assert_close(module.net.z_compressor.conv[0].weight, old["net.bev.conv.0.weight"])

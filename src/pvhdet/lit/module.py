@@ -96,12 +96,6 @@ class DetectorLitModule(L.LightningModule):
         self._test_rows: list[tuple[int, torch.Tensor, torch.Tensor, torch.Tensor]] = []  # frame, xy, score, gt
         self._forward = torch.compile(self.net) if compile else self.net
 
-    def on_load_checkpoint(self, checkpoint: dict[str, Any]) -> None:
-        """Checkpoints written before the Z compressor was renamed (``net.bev`` -> ``net.z_compressor``) load too."""
-        state = checkpoint["state_dict"]
-        for key in [k for k in state if k.startswith("net.bev.")]:
-            state["net.z_compressor." + key.removeprefix("net.bev.")] = state.pop(key)
-
     # --- core -----------------------------------------------------------------------------
     def forward(self, batch: Batch) -> DetectorOutputs:
         return self._forward(batch)
