@@ -769,5 +769,7 @@ def test_people_outside_the_grid_are_counted_and_reported(tmp_path, caplog):
     expected = int(((people[:, 0] >= 9.6) | (people[:, 1] >= 9.6)).sum())
     assert 0 < expected < len(people)
     assert f"{expected} of {len(people)} annotated people lie outside the BEV grid" in caplog.text
+    dm.serve(module_for(["occupancy=none", "fusion=none"]).net)
+    dm.setup("fit")
     sample = dm.datasets["train"][0]
     assert dm.bev_grid.contains(sample["world_xy"][sample["world_mask"]].numpy()).all()
