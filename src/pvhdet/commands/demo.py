@@ -122,9 +122,9 @@ def main(cfg: DictConfig) -> dict:
     started = time.perf_counter()
     out = Path(cfg.paths.output_dir)
     run_cfgs = {name: run_config(cfg, name, out) for name in cfg.models}
-    dm = build_datamodule(run_cfgs[next(iter(run_cfgs))])  # renders the synthetic data, once
-    index = dm.load()
     first = run_cfgs[next(iter(run_cfgs))]
+    dm = build_datamodule(first)  # renders the synthetic data, once
+    index = dm.load()
     steps = len(dm.splits()["train"]) // first.data.batch_size * first.trainer.max_epochs
     results, tracks = {}, {}
     if cfg.parallel:

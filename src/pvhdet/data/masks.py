@@ -53,15 +53,20 @@ def write_manifest(root: Path | str, source: str, options: dict | None = None, t
     """Record in ``silhouettes/<source>/source.json`` what the masks of ``source`` hold."""
     values = "soft" if source in SOFT_SOURCES else "binary"
     spec = {"source": source, "values": values, "threshold": threshold, "options": options or {}}
-    path = Path(root) / "silhouettes" / source / MANIFEST
+    path = manifest_path(root, source)
     write_bytes_atomic(path, (json.dumps(spec, indent=1, sort_keys=True, default=str) + "\n").encode())
     return path
+
+
+def manifest_path(root: Path | str, source: str) -> Path:
+    """``<root>/silhouettes/<source>/source.json``."""
+    return Path(root) / "silhouettes" / source / MANIFEST
 
 
 def read_manifest(root: Path | str, source: str) -> dict | None:
     """``silhouettes/<source>/source.json`` of ``root``, or None where the source has none (masks
     written before manifests existed, or by hand)."""
-    path = Path(root) / "silhouettes" / source / MANIFEST
+    path = manifest_path(root, source)
     if not path.is_file():
         return None
     try:
@@ -77,7 +82,7 @@ def check_threshold(root: Path | str, source: str, mask_threshold: float | None)
     spec = read_manifest(root, source)
     if spec is None or mask_threshold is None:
         return
-    path = Path(root) / "silhouettes" / source / MANIFEST
+    path = manifest_path(root, source)
     if spec.get("values") == "soft" and abs(float(spec["threshold"]) - mask_threshold) > 1e-9:
         raise DatasetError(
             path,

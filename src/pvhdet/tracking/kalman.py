@@ -17,6 +17,8 @@ filled in between.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 H = np.eye(2, 4)  # the measurement picks x, y out of the state
@@ -121,3 +123,25 @@ def rts_smooth(times_s: np.ndarray, xy: np.ndarray, accel_std: float, measuremen
         cov = covs[k] + gain @ (covs[k + 1] - pred_covs[k + 1]) @ gain.T
         covs[k] = (cov + cov.T) / 2
     return means, covs
+
+
+@dataclass(frozen=True)
+class MotionModel:
+    """The three noise levels of the constant-velocity model that every filter of a tracker shares:
+    ``accel_std`` (m/s^2), ``measurement_std`` (m) and a new filter's ``velocity_std`` (m/s)."""
+
+    accel_std: float
+    measurement_std: float
+    velocity_std: float
+
+    def __post_init__(self) -> None:
+        if not (self.accel_std > 0 and self.measurement_std > 0 and self.velocity_std > 0):
+            raise ValueError("accel_std, measurement_std and velocity_std must be > 0")
+
+    def filter(self, xy: np.ndarray) -> ConstantVelocityKalman:
+        """A new filter at the measured position ``xy`` (2,) metres."""
+        return ConstantVelocityKalman(xy, self.accel_std, self.measurement_std, self.velocity_std)
+
+    def smooth(self, times_s: np.ndarray, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`rts_smooth` of one track under this model."""
+        return rts_smooth(times_s, xy, self.accel_std, self.measurement_std, self.velocity_std)

@@ -39,7 +39,7 @@ from itertools import pairwise
 import numpy as np
 
 from pvhdet.tracking.association import assign, assign_beneficial, associate
-from pvhdet.tracking.kalman import ConstantVelocityKalman, batch_transition, rts_smooth
+from pvhdet.tracking.kalman import ConstantVelocityKalman, MotionModel, batch_transition
 from pvhdet.tracking.tracker import Detections, Tracker, TrackPoint
 
 REVERSE_VELOCITY = np.diag([1.0, 1.0, -1.0, -1.0])  # a state in reversed time -> forward time
@@ -107,8 +107,6 @@ class OfflineTracker(Tracker):
             raise ValueError("gate, gate_m, link_gate, link_gate_m and gap_cost must be >= 0")
         if min(max_coast_frames, max_gap_frames) < 0 or min(min_tracklet, min_detections) < 1:
             raise ValueError("max_coast_frames and max_gap_frames must be >= 0, min_tracklet and min_detections >= 1")
-        if not (accel_std > 0 and measurement_std > 0 and velocity_std > 0):
-            raise ValueError("accel_std, measurement_std and velocity_std must be > 0")
         self.min_score = min_score
         self.gate = gate
         self.gate_m = gate_m
@@ -121,9 +119,7 @@ class OfflineTracker(Tracker):
         self.min_tracklet = min_tracklet
         self.min_detections = min_detections
         self.attach_m = attach_m
-        self.accel_std = accel_std
-        self.measurement_std = measurement_std
-        self.velocity_std = velocity_std
+        self.motion = MotionModel(accel_std, measurement_std, velocity_std)
         self.reset()
 
     def reset(self) -> None:
@@ -165,9 +161,7 @@ class OfflineTracker(Tracker):
         for i, t in enumerate(tracks):
             first, last = t.steps[0], t.steps[-1]
             lo, hi = max(first - 1, 0), min(last + 1, len(frames) - 1)
-            xy = np.full((last - first + 1, 2), np.nan)
-            xy[np.array(t.steps) - first] = t.xy
-            means, _ = rts_smooth(times[first : last + 1], xy, self.accel_std, self.measurement_std, self.velocity_std)
+            means = self._span_means(t, times)
             have = set(t.steps)
             for step in range(lo, hi + 1):
                 if step in have or step not in loose:
@@ -203,7 +197,7 @@ class OfflineTracker(Tracker):
     # -- pass 1 ---------------------------------------------------------------------------------
 
     def _new(self, step: int, xy: np.ndarray, score: float, index: int) -> _Tracklet:
-        t = _Tracklet(ConstantVelocityKalman(xy, self.accel_std, self.measurement_std, self.velocity_std))
+        t = _Tracklet(self.motion.filter(xy))
         t.steps.append(step), t.xy.append(xy), t.scores.append(score), t.detections.append(index)
         return t
 
@@ -306,7 +300,7 @@ class OfflineTracker(Tracker):
 
     def _forward_end(self, t: _Tracklet, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The state at the tracklet's last detection given all of its detections (filtered)."""
-        kf = ConstantVelocityKalman(t.xy[0], self.accel_std, self.measurement_std, self.velocity_std)
+        kf = self.motion.filter(t.xy[0])
         for k in range(1, len(t.steps)):
             kf.predict(times[t.steps[k]] - times[t.steps[k - 1]])
             kf.update(t.xy[k])
@@ -315,7 +309,7 @@ class OfflineTracker(Tracker):
     def _backward_start(self, t: _Tracklet, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The state at the tracklet's first detection given all of its detections: the filter run
         backward in time (reversed time, so velocities flip), returned in forward time."""
-        kf = ConstantVelocityKalman(t.xy[-1], self.accel_std, self.measurement_std, self.velocity_std)
+        kf = self.motion.filter(t.xy[-1])
         for k in range(len(t.steps) - 2, -1, -1):
             kf.predict(times[t.steps[k + 1]] - times[t.steps[k]])
             kf.update(t.xy[k])
@@ -325,8 +319,8 @@ class OfflineTracker(Tracker):
         """Per candidate link (K of them): the negative log-likelihood (``d2 + ln det``, 4 dof) that
         the end state (K x 4, K x 4 x 4) and the start state, ``dt`` (K,) seconds later, are one
         person, both predicted to the middle of the gap."""
-        f1, q1 = batch_transition(dt / 2, self.accel_std)
-        f2, q2 = batch_transition(-dt / 2, self.accel_std)
+        f1, q1 = batch_transition(dt / 2, self.motion.accel_std)
+        f2, q2 = batch_transition(-dt / 2, self.motion.accel_std)
         delta = np.einsum("kij,kj->ki", f1, m_end) - np.einsum("kij,kj->ki", f2, m_start)  # K x 4
         cov = f1 @ p_end @ f1.transpose(0, 2, 1) + q1 + f2 @ p_start @ f2.transpose(0, 2, 1) + q2  # K x 4 x 4
         d2 = np.einsum("ki,ki->k", delta, np.linalg.solve(cov, delta[..., None])[..., 0])
@@ -334,12 +328,18 @@ class OfflineTracker(Tracker):
 
     # -- pass 3 ---------------------------------------------------------------------------------
 
+    def _span_means(self, track: _Tracklet, times: np.ndarray) -> np.ndarray:
+        """The smoothed states (S x 4) of a track at every step from its first to its last
+        detection (S steps; the steps without a detection are filled by the smoother)."""
+        first, last = track.steps[0], track.steps[-1]
+        xy = np.full((last - first + 1, 2), np.nan)  # metres, NaN where not detected
+        xy[np.array(track.steps) - first] = track.xy
+        return self.motion.smooth(times[first : last + 1], xy)[0]
+
     def _smoothed(self, track: _Tracklet, frames: list[Detections], times: np.ndarray) -> list[tuple]:
         """(step, x, y, score) of a track at every step from its first to its last detection."""
         first, last = track.steps[0], track.steps[-1]
-        xy = np.full((last - first + 1, 2), np.nan)  # metres, NaN where not detected
         scores = np.zeros(last - first + 1)
-        for s, p, score in zip(track.steps, track.xy, track.scores):
-            xy[s - first], scores[s - first] = p, score
-        means, _ = rts_smooth(times[first : last + 1], xy, self.accel_std, self.measurement_std, self.velocity_std)
+        scores[np.array(track.steps) - first] = track.scores
+        means = self._span_means(track, times)
         return [(first + k, float(m[0]), float(m[1]), float(scores[k])) for k, m in enumerate(means)]

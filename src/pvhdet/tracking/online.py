@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pvhdet.tracking.association import associate
-from pvhdet.tracking.kalman import ConstantVelocityKalman
+from pvhdet.tracking.kalman import ConstantVelocityKalman, MotionModel
 from pvhdet.tracking.tracker import Detections, Tracker, TrackPoint
 
 
@@ -87,8 +87,6 @@ class OnlineTracker(Tracker):
             raise ValueError(f"min_hits and max_misses must be >= 1, got {min_hits} and {max_misses}")
         if not min_score <= high_score:
             raise ValueError(f"min_score must be <= high_score, got {min_score} and {high_score}")
-        if not (accel_std > 0 and measurement_std > 0 and velocity_std > 0):
-            raise ValueError("accel_std, measurement_std and velocity_std must be > 0")
         self.gate = gate
         self.gate_m = gate_m
         self.min_hits = min_hits
@@ -96,9 +94,7 @@ class OnlineTracker(Tracker):
         self.min_score = min_score
         self.high_score = high_score
         self.fill_gaps = fill_gaps
-        self.accel_std = accel_std
-        self.measurement_std = measurement_std
-        self.velocity_std = velocity_std
+        self.motion = MotionModel(accel_std, measurement_std, velocity_std)
         self.reset()
 
     def reset(self) -> None:
@@ -137,7 +133,7 @@ class OnlineTracker(Tracker):
                 track.coasted.append((detections.frame, detections.time_s))
                 survivors.append(track)
         for d in np.flatnonzero(~taken & high):
-            track = _Track(ConstantVelocityKalman(xy[d], self.accel_std, self.measurement_std, self.velocity_std))
+            track = _Track(self.motion.filter(xy[d]))
             points += self._record(track, detections, float(scores[d]))
             survivors.append(track)
         self._tracks = survivors
