@@ -1,9 +1,10 @@
 """``pvhdet synth``: render a synthetic dataset (resumable; refuses to replace a different one).
 
-``rig`` is a packaged rig (wildtrack, multiviewx, ring), ``random`` (a rig drawn from ``seed``)
-or a rig folder (``dataset.yaml`` + ``calibrations/``, as ``pvhdet video`` reads it). Without
-``out`` the dataset goes to ``<paths.data_dir>/synthetic_<rig>`` (a folder: its name; random:
-``synthetic_random_<seed>``).
+``rig`` is a packaged rig (wildtrack, multiviewx, ring), ``random`` (a rig drawn from ``seed``,
+around the area of the rig ``random_area`` when given) or a rig folder (``dataset.yaml`` +
+``calibrations/``, as ``pvhdet video`` reads it). Without ``out`` the dataset goes to
+``<paths.data_dir>/synthetic_<rig>`` (a folder: its name; random: ``synthetic_random_<seed>``,
+around an area ``synthetic_random_<area>_<seed>``).
 """
 
 from __future__ import annotations
@@ -16,15 +17,23 @@ from pvhdet.simulator.rigs import RIGS
 from pvhdet.simulator.writer import synthesize
 
 
-def default_out(data_dir: str | Path, rig: str, seed: int) -> Path:
+def _rig_name(rig: str) -> str:
+    """A packaged rig's name, or a rig folder's."""
+    return rig if rig in RIGS else Path(rig).expanduser().resolve().name
+
+
+def default_out(data_dir: str | Path, rig: str, seed: int, random_area: str | None = None) -> Path:
     """Where ``rig``'s synthetic dataset goes when ``out`` is not given."""
     rig = str(rig)
-    name = f"random_{seed}" if rig == "random" else rig if rig in RIGS else Path(rig).expanduser().resolve().name
+    if rig == "random":
+        name = f"random_{seed}" if random_area is None else f"random_{_rig_name(str(random_area))}_{seed}"
+    else:
+        name = _rig_name(rig)
     return Path(data_dir) / f"synthetic_{name}"
 
 
 def main(cfg: DictConfig) -> str:
-    out = Path(cfg.out) if cfg.get("out") else default_out(cfg.paths.data_dir, cfg.rig, cfg.seed)
+    out = Path(cfg.out) if cfg.get("out") else default_out(cfg.paths.data_dir, cfg.rig, cfg.seed, cfg.random_area)
     out = synthesize(
         rig=str(cfg.rig),
         out=out,
@@ -33,6 +42,7 @@ def main(cfg: DictConfig) -> str:
         seed=cfg.seed,
         num_people=cfg.num_people,
         ring_cameras=cfg.ring_cameras,
+        random_area=cfg.random_area,
         workers=cfg.workers,
         overwrite=cfg.overwrite,
     )

@@ -1,4 +1,4 @@
-# `pvhdet synth rig=<wildtrack|multiviewx|ring|random|<rig folder>> out=<dir> frames=<n> image_scale=<s> seed=<k>`
+# `pvhdet synth rig=<wildtrack|multiviewx|ring|random|<rig folder>> out=<dir> frames=<n> image_scale=<s> seed=<k> [random_area=<rig>]`
 defaults:
   - _self_
   - paths: default
@@ -11,6 +11,7 @@ image_scale: 0.25     # images at this scale of the rig's calibration size
 seed: 0               # the scene's (and rig=random's cameras')
 num_people: null      # simulated walkers (default multiviewx 40, the others 10; wildtrack: the real people)
 ring_cameras: 4       # camera count of rig=ring and rig=random
+random_area: null     # rig=random: the rig (or rig folder) whose ground area and positionID grid the cameras look at (null: a 12 x 12 m square)
 workers: 2
 overwrite: false      # never replace a different dataset unless asked
 hydra:

@@ -255,13 +255,19 @@ def _render_and_write(k: int) -> int:
     return k
 
 
-PARAMETERS = ("rig", "frames", "image_scale", "seed", "num_people", "ring_cameras")  # what fixes the bytes
+PARAMETERS = ("rig", "frames", "image_scale", "seed", "num_people", "ring_cameras", "random_area")  # what fixes the bytes
 
 
 def _rig_and_params(
-    rig: str, frames: int | None = None, image_scale: float = 0.25, seed: int = 0, num_people: int | None = None, ring_cameras: int = 4
+    rig: str,
+    frames: int | None = None,
+    image_scale: float = 0.25,
+    seed: int = 0,
+    num_people: int | None = None,
+    ring_cameras: int = 4,
+    random_area: str | None = None,
 ) -> tuple[Rig, dict]:
-    the_rig = load_rig(rig, ring_cameras, seed)
+    the_rig = load_rig(rig, ring_cameras, seed, random_area)  # rig=random's key names its area
     return the_rig, synth_params(the_rig, frames, image_scale, seed, num_people, ring_cameras)
 
 
@@ -273,13 +279,15 @@ def synthesize(
     seed: int = 0,
     num_people: int | None = None,
     ring_cameras: int = 4,
+    random_area: str | None = None,
     workers: int = 2,
     overwrite: bool = False,
     progress: bool = True,
 ) -> Path:
     """Render the synthetic dataset of ``rig`` into ``out``: "wildtrack", "multiviewx", "ring",
-    "random" (a rig drawn from ``seed``) or the path of a rig folder (``dataset.yaml`` +
-    ``calibrations/``, rendered at its calibration size on its positionID grid; see :mod:`.rigs`).
+    "random" (a rig drawn from ``seed`` around the area of the rig ``random_area``, default the
+    12 x 12 m square) or the path of a rig folder (``dataset.yaml`` + ``calibrations/``, rendered
+    at its calibration size on its positionID grid; see :mod:`.rigs`).
 
     ``frames``: number of frames (default: 400, ring, random and folders 60; wildtrack takes its
     first annotated frames 0, 5, ...). ``num_people``: simulated walkers (multiviewx 40, the
@@ -292,7 +300,7 @@ def synthesize(
     """
     if int(workers) != workers or workers < 1:
         raise ConfigError(f"workers must be a positive integer, got {workers!r}")
-    the_rig, params = _rig_and_params(rig, frames, image_scale, seed, num_people, ring_cameras)
+    the_rig, params = _rig_and_params(rig, frames, image_scale, seed, num_people, ring_cameras, random_area)
     out = Path(out)
     with exclusive_lock(out.parent / f".{out.name}.lock"):  # a second writer waits, then finds the frames complete
         _write_dataset(the_rig, out, params, overwrite, workers, progress)
@@ -350,7 +358,9 @@ class SyntheticDataset:
     """A synthetic dataset as a data config names it (``data.synth: {_target_:
     pvhdet.simulator.SyntheticDataset, rig: ..., frames: ...}``): the DataModule's data source.
     :meth:`write` renders (or resumes) it at ``root``; :meth:`wait` waits for the process that does.
-    Fields are :func:`synthesize`'s options."""
+    Fields are :func:`synthesize`'s options, and ``count``: None renders one dataset at ``root``;
+    K renders K of them, ``root/rig_000`` .. ``rig_<K-1>`` (:meth:`folders`), the k-th with seed
+    ``seed + k`` (rig=random: K rigs; another rig: K scenes on it)."""
 
     rig: str
     frames: int | None = None
@@ -358,11 +368,29 @@ class SyntheticDataset:
     seed: int = 0
     num_people: int | None = None
     ring_cameras: int = 4
+    random_area: str | None = None
+    count: int | None = None
     workers: int = 2
     progress: bool = True
 
-    def write(self, root: Path) -> Path:
-        return synthesize(out=root, **asdict(self))
+    def __post_init__(self) -> None:
+        if self.count is not None and not (isinstance(self.count, int) and not isinstance(self.count, bool) and self.count >= 1):
+            raise ConfigError(f"synth.count must be a positive integer (the number of datasets under data.root), got {self.count!r}")
 
-    def wait(self, root: Path) -> Path:
-        return wait_for_synthesis(out=root, **asdict(self))
+    def parts(self, root: Path | str) -> list[tuple[Path, dict]]:
+        """Each dataset folder under ``root``, in order, with the :func:`synthesize` options that write it."""
+        options = {k: v for k, v in asdict(self).items() if k != "count"}
+        if self.count is None:
+            return [(Path(root), options)]
+        return [(Path(root) / f"rig_{k:03d}", options | {"seed": self.seed + k}) for k in range(self.count)]
+
+    def folders(self, root: Path | str) -> list[Path]:
+        """The dataset folders written under ``root``, in order."""
+        return [folder for folder, _ in self.parts(root)]
+
+    def write(self, root: Path) -> list[Path]:
+        """Render (or resume) every folder (a complete one is only checked and rewritten with the same bytes)."""
+        return [synthesize(out=folder, **options) for folder, options in self.parts(root)]
+
+    def wait(self, root: Path) -> list[Path]:
+        return [wait_for_synthesis(out=folder, **options) for folder, options in self.parts(root)]
