@@ -1,10 +1,15 @@
-"""`pvhdet fit` end to end through the CLI: a smoke fit writes its results, and a short real training run learns."""
+"""`pvhdet fit` end to end through the CLI: a smoke fit writes its results, a short real training run learns, and a fit across rendered rigs tests on a held-out one."""
 
 from __future__ import annotations
 
 import json
 
+import numpy as np
+import pytest
+
 from pvhdet import hardware
+from pvhdet.metrics import read_frames
+from tests.helpers import run_cli as run
 
 
 def test_smoke_fit_writes_results(smoke_run):
@@ -25,3 +30,32 @@ def test_training_learns(learned):
     trained = json.loads((learned / "trained" / "metrics.json").read_text())
     assert trained["moda"] > untrained["moda"] + 30, (untrained, trained)
     assert trained["recall"] > 50
+
+
+@pytest.mark.slow
+def test_a_fit_across_two_rendered_rigs_tests_on_the_held_out_one(tmp_path):
+    """Two tiny random rigs under one data.root (synth.count=2, rendered by the fit): it trains on
+    rig 0 (3 steps; its last frame validates) and tests on rig 1, whose frames every result file
+    names by their ids 100000 + frame."""
+    out = tmp_path / "run"
+    rigs = ["data.synth.rig=random", "+data.synth.count=2", "data.synth.frames=4", "data.split=folders"]
+    run(
+        [
+            "fit",
+            "experiment=smoke",
+            f"paths.data_dir={tmp_path}",
+            f"data.root={tmp_path / 'rigs'}",
+            *rigs,
+            "callbacks.figures=null",
+            f"hydra.run.dir={out}",
+        ]
+    )
+    assert all((tmp_path / "rigs" / f"rig_00{k}" / "synth.done").is_file() for k in (0, 1))
+    held_out = [100000, 100001, 100002, 100003]
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["frames"] == 4 and metrics["n_gt"] == 40  # 10 walkers in each frame of rig 1
+    assert read_frames(out / "frames.txt") == held_out
+    assert np.loadtxt(out / "per_frame.csv", delimiter=",", skiprows=1)[:, 0].tolist() == held_out
+    assert {int(line.split()[0]) for line in (out / "gt.txt").read_text().splitlines()} == set(held_out)
+    logged = np.genfromtxt(next((out / "csv").rglob("metrics.csv")), delimiter=",", names=True)
+    assert np.isfinite(logged["trainloss_step"]).sum() == 3

@@ -1,14 +1,19 @@
-"""The DataModule: ordered, disjoint splits; rendering, indexing and loading a synthetic dataset."""
+"""The DataModule: ordered, disjoint splits; rendering, indexing and loading a synthetic dataset; several dataset folders as one."""
 
 from __future__ import annotations
 
 import json
+import re
+import shutil
 
+import numpy as np
 import pytest
+import yaml
 
 from pvhdet.data.datamodule import MultiviewDataModule, split_frames
+from pvhdet.data.formats import load_index, resolve_layout
 from pvhdet.errors import ConfigError, DatasetError
-from pvhdet.simulator import SyntheticDataset
+from pvhdet.simulator import SyntheticDataset, synthesize
 from tests.helpers import module_for
 
 
@@ -72,3 +77,85 @@ def test_a_soft_source_recorded_at_another_threshold_is_refused(tmp_path):
     with pytest.raises(DatasetError, match=r"source\.json: soft masks recorded for threshold 0\.7, but the occupancy binarises at 0\.5"):
         dm.serve(module_for(["occupancy=pvh"]).net)
     assert dm.serve(module_for(["occupancy=pvh", "occupancy.mask_threshold=0.7"]).net).silhouettes == "rendered"
+
+
+# --- several folders ---------------------------------------------------------------------------
+
+
+def rigs_datamodule(root, count: int = 3, **options) -> MultiviewDataModule:
+    """A DataModule over ``count`` random 2-camera rigs of 4 frames under ``root`` (rig_000, ...),
+    which its prepare_data() renders."""
+    synth = SyntheticDataset("random", frames=4, image_scale=0.05, ring_cameras=2, num_people=3, count=count, workers=1, progress=False)
+    return MultiviewDataModule(root=str(root), format="generic", input_size=(32, 64), bev_cell=0.4, silhouettes="rendered", synth=synth, **options)
+
+
+def test_several_folders_get_frame_ids_that_never_collide(tmp_path):
+    """Two folders with the same frame numbers (0..3), read through a list data.root: every sample's
+    frame id is folder * 100000 + frame, unique, and its ground truth is that folder's frame's."""
+    rigs = rigs_datamodule(tmp_path / "rigs", count=2)
+    rigs.prepare_data()
+    dm = MultiviewDataModule(root=[str(f) for f in rigs.folders], format="generic", input_size=(32, 64), bev_cell=0.4, split="all")
+    dm.serve(module_for(["occupancy=none", "fusion=none"]).net)
+    dm.setup("test")
+    test = dm.datasets["test"]
+    ids = [int(test[i]["frame"]) for i in range(len(test))]
+    assert ids == [0, 1, 2, 3, 100000, 100001, 100002, 100003] == dm.frames()
+    for i, frame_id in enumerate(ids):
+        folder, frame = divmod(frame_id, 100000)
+        sample = test[i]
+        expected = load_index(rigs.folders[folder], resolve_layout(rigs.folders[folder], "generic")).annotation(frame).xy
+        np.testing.assert_allclose(sample["world_xy"][sample["world_mask"]].numpy(), expected, atol=1e-5)
+    first, second = (test[0]["world_xy"][test[0]["world_mask"]], test[4]["world_xy"][test[4]["world_mask"]])
+    assert first.shape != second.shape or not np.allclose(first, second)  # frame 0 of each folder: other walkers
+    with pytest.raises(ConfigError, match="the data is 2 dataset folders .* give data.root=<one folder>"):
+        dm.load()  # what reads one dataset's frame numbers (tracking) refuses several
+
+
+def test_a_held_out_folder_split(tmp_path):
+    """split=folders: every frame of the held-out rig is a test frame and none of it trains or
+    validates; each training rig keeps its last frame for validation. split=holdout splits each rig."""
+    dm = rigs_datamodule(tmp_path / "rigs", split="folders", test_folders=[-1])
+    dm.prepare_data()
+    splits = dm.splits()
+    assert splits["test"] == [200000, 200001, 200002, 200003]
+    assert splits["train"] == [0, 1, 2, 100000, 100001, 100002] and splits["val"] == [3, 100003]
+    assert dm.has_validation
+    middle = rigs_datamodule(tmp_path / "rigs", split="folders", test_folders=[1]).splits()
+    assert middle["test"] == [100000, 100001, 100002, 100003] and middle["val"] == [3, 200003]
+    per_rig = rigs_datamodule(tmp_path / "rigs", split="holdout", train_fraction=0.75, val_fraction=0.0).splits()
+    assert per_rig["test"] == [3, 100003, 200003] and per_rig["val"] == []
+    for bad, message in (([3], r"indices of the 3 data folders"), ([0, 1, 2], "none is left to train on"), ([], "indices of the 3")):
+        with pytest.raises(ConfigError, match=message):
+            rigs_datamodule(tmp_path / "rigs", split="folders", test_folders=bad)
+    with pytest.raises(ConfigError, match="split=folders holds out whole folders: data.root names 1 folder"):
+        MultiviewDataModule(root=str(tmp_path / "rigs" / "rig_000"), split="folders")
+
+
+def test_folders_that_differ_in_grid_or_cameras_are_refused_naming_the_folder(tmp_path):
+    rigs = rigs_datamodule(tmp_path / "rigs", count=2)
+    rigs.prepare_data()
+    other_grid = tmp_path / "other_grid"
+    shutil.copytree(rigs.folders[1], other_grid)
+    spec = yaml.safe_load((other_grid / "dataset.yaml").read_text())
+    (other_grid / "dataset.yaml").write_text(yaml.safe_dump({**spec, "grid": {**spec["grid"], "cell": 0.05, "shape": [240, 240]}}))
+    with pytest.raises(
+        DatasetError, match=rf"^{re.escape(str(other_grid))}: its positionID grid .*cell=0\.05.* differs from {re.escape(str(rigs.folders[0]))}'s"
+    ):
+        MultiviewDataModule(root=[str(rigs.folders[0]), str(other_grid)], format="generic").indexes()
+    three = synthesize("random", tmp_path / "three", frames=1, image_scale=0.05, ring_cameras=3, num_people=2, workers=1, progress=False)
+    with pytest.raises(DatasetError, match=rf"^{re.escape(str(three))}: it has 3 cameras, {re.escape(str(rigs.folders[0]))} has 2"):
+        MultiviewDataModule(root=[str(rigs.folders[0]), str(three)], format="generic").indexes()
+
+
+def test_prepare_data_renders_only_the_missing_rigs(tmp_path):
+    """A deleted rig is rendered again with the same bytes; the complete one keeps its frames' files."""
+    dm = rigs_datamodule(tmp_path / "rigs", count=2)
+    dm.prepare_data()
+    kept = sorted((dm.folders[0] / "annotations_positions").iterdir())
+    stamps = [p.stat().st_mtime_ns for p in kept]
+    image = dm.folders[1] / "Image_subsets" / "C2" / "00000003.png"
+    before = image.read_bytes()
+    shutil.rmtree(dm.folders[1])
+    dm.prepare_data()
+    assert image.read_bytes() == before and [p.stat().st_mtime_ns for p in kept] == stamps
+    dm.wait_for_data()  # the other processes of a run find every rig complete

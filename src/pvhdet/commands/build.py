@@ -46,7 +46,7 @@ def local_rank() -> int:
 
 
 def build_datamodule(cfg: DictConfig) -> MultiviewDataModule:
-    """The DataModule of ``cfg.data``, its data rendered and indexed (errors raised before training).
+    """The DataModule of ``cfg.data``, its data rendered and indexed, every folder (errors raised before training).
 
     Data is prepared with Lightning's ``prepare_data`` semantics: the first process of each node
     renders synthetic data, the others wait for it and only read."""
@@ -55,7 +55,7 @@ def build_datamodule(cfg: DictConfig) -> MultiviewDataModule:
         dm.prepare_data()
     else:
         dm.wait_for_data()
-    dm.load()
+    dm.indexes()
     return dm
 
 

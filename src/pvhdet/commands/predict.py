@@ -33,7 +33,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
     frames = [r["frame"] for r in rows]
     grid = module.position_grid
     xys, scores = [r["xy"].double().numpy() for r in rows], [r["score"].numpy() for r in rows]
-    count = write_detections(out, frames, xys, scores, grid, frame_rate=dm.load().layout.frame_rate)
+    count = write_detections(out, frames, xys, scores, grid, frame_rate=dm.layout.frame_rate)
     write_reference(out / "test.txt", frames, [r["xy"].double().numpy() for r in rows], grid)
     write_reference(out / "gt.txt", frames, [r["gt"].double().numpy() for r in rows], grid)
     write_frames(out / "frames.txt", frames)

@@ -29,6 +29,7 @@ from omegaconf import DictConfig, OmegaConf
 from pvhdet.commands.build import output_dir
 from pvhdet.commands.predict import predict_frames
 from pvhdet.data.detections import read_detections, stored_frame_rate
+from pvhdet.data.folders import one_folder
 from pvhdet.data.formats import DatasetIndex, FrameClock, load_index, resolve_layout
 from pvhdet.errors import ConfigError, DatasetError
 from pvhdet.metrics import read_frames
@@ -71,7 +72,8 @@ def named_dataset(cfg: DictConfig) -> DatasetIndex | None:
         return None
     if OmegaConf.is_missing(cfg.data, "root") or not cfg.data.root:
         raise ConfigError("the command line names a dataset but not its folder: add data.root=<dir> (or name none to track without scoring)")
-    return load_index(cfg.data.root, resolve_layout(cfg.data.root, cfg.data.format))
+    root = one_folder(cfg.data.root)
+    return load_index(root, resolve_layout(root, cfg.data.format))
 
 
 def file_detections(csv: Path | str, frame_rate: float | None, layout_rate: float | None) -> list[Detections]:

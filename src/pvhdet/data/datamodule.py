@@ -1,13 +1,23 @@
-"""LightningDataModule over one dataset on disk: index, splits, loaders.
+"""LightningDataModule over one dataset on disk, or several alike: index, splits, loaders.
+
+``root`` is one dataset folder, or a list of folders (e.g. synthetic data rendered on several
+rigs); a ``synth`` source with ``count`` renders several under ``root`` (``rig_000``, ...). Several
+folders must share the positionID grid and camera count, and their frames are numbered apart
+(:mod:`pvhdet.data.folders`: frame ``f`` of folder ``k`` is ``k * 100000 + f``); with one folder
+everything below is as for one dataset.
 
 Splits (``split``):
 
 - ``holdout`` (the community's protocol): the first ``train_fraction`` of the annotated frames (in
-  frame order) are for training, the rest for testing. ``val_fraction`` of the training part (its
-  last frames) is held out for validation and checkpoint selection; with ``val_fraction=0`` (the
-  paper's recipe: all 360 training frames are trained on) there is no validation at all, and the
-  last checkpoint is the one tested. Nothing is ever selected on the test frames.
+  frame order, in each folder) are for training, the rest for testing. ``val_fraction`` of the
+  training part (its last frames) is held out for validation and checkpoint selection; with
+  ``val_fraction=0`` (the paper's recipe: all 360 training frames are trained on) there is no
+  validation at all, and the last checkpoint is the one tested. Nothing is ever selected on the
+  test frames.
 - ``all``: every frame is the test split (score a model on a whole other dataset); not for fit.
+- ``folders``: every frame of the folders ``test_folders`` (indices, negative from the end) is a
+  test frame, the other folders' frames train (``val_fraction`` of each, its last, validate): a
+  held-out rig.
 
 ``predict`` always runs on every frame, whatever the split.
 """
@@ -24,7 +34,8 @@ from torch.utils.data import DataLoader
 
 from pvhdet.data.augment import Augmentation
 from pvhdet.data.dataset import MultiviewFrames, TargetSpec
-from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
+from pvhdet.data.folders import MAX_FOLDERS, ConcatFrames, check_alike, folder_frame, frame_id
+from pvhdet.data.formats import DatasetIndex, Layout, load_index, resolve_layout
 from pvhdet.data.mask_errors import MaskErrorModel
 from pvhdet.data.masks import check_threshold
 from pvhdet.data.sampling import EpochSampler, ResumableLoader
@@ -34,7 +45,18 @@ from pvhdet.geometry import WorldGrid
 log = logging.getLogger(__name__)
 
 
-SPLITS = ("holdout", "all")
+SPLITS = ("holdout", "all", "folders")
+
+
+def split_validation(frames: list[int], val_fraction: float) -> tuple[list[int], list[int]]:
+    """(train, val) from frame-ordered ``frames``: the last ``val_fraction`` (at least one frame
+    when it is > 0) validate; val is empty when val_fraction=0."""
+    if not 0 <= val_fraction < 1:
+        raise ConfigError(f"val_fraction must be in [0, 1), got {val_fraction}")
+    n_val = int(round(len(frames) * val_fraction))
+    if val_fraction > 0 and n_val < 1:
+        n_val = 1
+    return frames[: len(frames) - n_val], frames[len(frames) - n_val :]
 
 
 def split_frames(frames: list[int], train_fraction: float, val_fraction: float) -> tuple[list[int], list[int], list[int]]:
@@ -45,11 +67,21 @@ def split_frames(frames: list[int], train_fraction: float, val_fraction: float) 
     n_train = int(round(len(frames) * train_fraction))
     if n_train < 1 or n_train >= len(frames):
         raise ConfigError(f"{len(frames)} frames cannot be split {train_fraction:.0%} / {1 - train_fraction:.0%}")
-    trainval, test = frames[:n_train], frames[n_train:]
-    n_val = int(round(len(trainval) * val_fraction))
-    if val_fraction > 0 and n_val < 1:
-        n_val = 1
-    return trainval[: len(trainval) - n_val], trainval[len(trainval) - n_val :], test
+    train, val = split_validation(frames[:n_train], val_fraction)
+    return train, val, frames[n_train:]
+
+
+def held_out_folders(test_folders: list[int], count: int) -> list[int]:
+    """``test_folders`` (indices into ``count`` folders, negative from the end) as sorted indices;
+    ConfigError unless they name existing folders and leave at least one to train on."""
+    if count < 2:
+        raise ConfigError(f"data.split=folders holds out whole folders: data.root names {count} folder(s), it needs at least 2")
+    if not test_folders or any(not isinstance(k, int) or not -count <= k < count for k in test_folders):
+        raise ConfigError(f"data.test_folders must be indices of the {count} data folders (-{count} .. {count - 1}), got {list(test_folders)}")
+    held = sorted({k % count for k in test_folders})
+    if len(held) == count:
+        raise ConfigError(f"data.test_folders {list(test_folders)} holds out every one of the {count} folders: none is left to train on")
+    return held
 
 
 @dataclass(frozen=True)
@@ -66,19 +98,23 @@ class DataSource(Protocol):
     """What puts a dataset on disk before it is read (e.g. :class:`pvhdet.simulator.SyntheticDataset`,
     built from a data config's ``synth`` node)."""
 
+    def folders(self, root: Path) -> list[Path]:
+        """The dataset folders it writes at ``root`` (``[root]``, or several under it)."""
+
     def write(self, root: Path) -> object:
-        """Write (or complete) the dataset at ``root``."""
+        """Write (or complete) the dataset(s) at ``root``."""
 
     def wait(self, root: Path) -> object:
-        """Wait, writing nothing, until another process has written it."""
+        """Wait, writing nothing, until another process has written them."""
 
 
 class MultiviewDataModule(L.LightningDataModule):
-    """Train/val/test/predict loaders over the dataset at ``root`` (format wildtrack|multiviewx|generic)."""
+    """Train/val/test/predict loaders over the dataset at ``root`` (format wildtrack|multiviewx|generic),
+    or the datasets in the folders of a list ``root`` (module docstring)."""
 
     def __init__(
         self,
-        root: str,
+        root: str | list[str],
         format: str = "generic",
         num_views: int | None = None,
         input_size: tuple[int, int] = (720, 1280),
@@ -86,6 +122,7 @@ class MultiviewDataModule(L.LightningDataModule):
         train_fraction: float = 0.9,
         val_fraction: float = 0.1,
         split: str = "holdout",
+        test_folders: tuple[int, ...] = (-1,),
         max_frames: int | None = None,
         batch_size: int = 1,
         num_workers: int = 0,
@@ -101,7 +138,13 @@ class MultiviewDataModule(L.LightningDataModule):
         synth: DataSource | None = None,
     ) -> None:
         super().__init__()
-        self.root = Path(root)
+        several = not isinstance(root, (str, Path))
+        if several and synth is not None:
+            raise ConfigError("data.synth renders one data.root (several with synth.count); a list data.root names folders already written")
+        self.root = None if several else Path(root)  # one folder, or where synth writes its folders
+        self.folders = [Path(r) for r in root] if several else synth.folders(self.root) if synth is not None else [self.root]
+        if not 1 <= len(self.folders) <= MAX_FOLDERS:
+            raise ConfigError(f"data.root must name 1 to {MAX_FOLDERS} dataset folders, got {len(self.folders)}")
         self.format = format
         self.num_views = num_views
         self.input_size = (int(input_size[0]), int(input_size[1]))
@@ -109,6 +152,7 @@ class MultiviewDataModule(L.LightningDataModule):
         if split not in SPLITS:
             raise ConfigError(f"data.split must be one of {', '.join(SPLITS)}, got {split!r}")
         self.split = split
+        self.test_folders = held_out_folders(list(test_folders), len(self.folders)) if split == "folders" else []
         self.train_fraction, self.val_fraction = train_fraction, val_fraction
         self.max_frames = max_frames
         self.batch_size, self.num_workers = batch_size, num_workers
@@ -119,33 +163,55 @@ class MultiviewDataModule(L.LightningDataModule):
         self.seed = seed
         self.synth = synth
         self.served: ServedModel | None = None  # what the built model needs: serve(net), before setup()
-        self.index: DatasetIndex | None = None
-        self.datasets: dict[str, MultiviewFrames] = {}
+        self._indexes: list[DatasetIndex] | None = None
+        self.datasets: dict[str, MultiviewFrames | ConcatFrames] = {}
 
     # --- geometry the model needs before it is built -------------------------------------------
+    def indexes(self) -> list[DatasetIndex]:
+        """Index every folder (once; idempotent); raises DatasetError on structural problems (and
+        on folders that differ in grid or camera count, :func:`~pvhdet.data.folders.check_alike`)
+        and logs the others (unpaired frames, people off the BEV grid)."""
+        if self._indexes is None:
+            indexes = [load_index(f, resolve_layout(f, self.format), num_views=self.num_views) for f in self.folders]
+            check_alike(indexes)
+            self._indexes = indexes
+            for index in indexes:
+                for problem in index.problems:
+                    log.warning("%s: %s", index.root, problem)
+                self.warn_people_outside(index, index.frames)
+        return self._indexes
+
     def load(self) -> DatasetIndex:
-        """Index the dataset (once; idempotent); raises DatasetError on structural problems and
-        logs the others (unpaired frames, people off the BEV grid)."""
-        if self.index is None:
-            self.index = load_index(self.root, resolve_layout(self.root, self.format), num_views=self.num_views)
-            for problem in self.index.problems:
-                log.warning("%s: %s", self.root, problem)
-            self.warn_people_outside(self.index.frames)
-        return self.index
+        """The index of the dataset (see :meth:`indexes`) where the data is one folder; ConfigError
+        where it is several (what needs one dataset's frame numbers, e.g. tracking, takes one)."""
+        indexes = self.indexes()
+        if len(indexes) > 1:
+            raise ConfigError(f"the data is {len(indexes)} dataset folders ({indexes[0].root}, ...): this needs one, give data.root=<one folder>")
+        return indexes[0]
+
+    @property
+    def index(self) -> DatasetIndex:
+        """The dataset's index (:meth:`load`)."""
+        return self.load()
+
+    @property
+    def layout(self) -> Layout:
+        """The first folder's layout; every folder has its grid and camera count."""
+        return self.indexes()[0].layout
 
     @property
     def bev_grid(self) -> WorldGrid:
-        return self.load().layout.grid.with_cell(self.bev_cell)
+        return self.layout.grid.with_cell(self.bev_cell)
 
     @property
     def position_grid(self) -> WorldGrid:
-        return self.load().layout.grid
+        return self.layout.grid
 
     # --- Lightning hooks ---------------------------------------------------------------------
     def prepare_data(self) -> None:
-        """Have the data source (``synth``) write the dataset at ``root`` (a synthetic one is
-        rendered, or a partial one resumed). Only one process per node does this (see
-        :meth:`wait_for_data`)."""
+        """Have the data source (``synth``) write the dataset(s) at ``root`` (a synthetic one is
+        rendered, or a partial one resumed; of several, the missing ones). Only one process per
+        node does this (see :meth:`wait_for_data`)."""
         if self.synth is not None:
             self.synth.write(self.root)
 
@@ -164,15 +230,15 @@ class MultiviewDataModule(L.LightningDataModule):
         source = self.silhouettes if net.needs_silhouettes else None
         if self.silhouettes and source is None:
             log.info("the model builds no occupancy volume: not loading silhouettes '%s'", self.silhouettes)
-        if source is not None:
-            check_threshold(self.root, source, net.mask_threshold)
+        for folder in self.folders if source is not None else ():
+            check_threshold(folder, source, net.mask_threshold)
         self.served = ServedModel(image_stride=net.image_stride, silhouettes=source)
         return self.served
 
     @property
     def has_validation(self) -> bool:
         """Whether fit validates (and selects checkpoints) on a held-out part of the training frames."""
-        return self.split == "holdout" and self.val_fraction > 0
+        return self.split in ("holdout", "folders") and self.val_fraction > 0
 
     def augmentation(self) -> Augmentation | None:
         """The training augmentation; the world shift is stated in cells of the positionID grid."""
@@ -180,68 +246,88 @@ class MultiviewDataModule(L.LightningDataModule):
             return None
         return Augmentation(self.scale_range, world_shift_m=self.world_shift_cells * self.position_grid.cell)
 
+    def folder_frames(self) -> list[list[int]]:
+        """Every usable frame of each folder, as frame ids (the first ``max_frames`` of each when set)."""
+        frames = [index.frames[: self.max_frames] if self.max_frames else index.frames for index in self.indexes()]
+        return [[frame_id(k, f) for f in fs] for k, fs in enumerate(frames)]
+
     def frames(self) -> list[int]:
-        """Every usable frame (the first ``max_frames`` when set)."""
-        index = self.load()
-        return index.frames[: self.max_frames] if self.max_frames else index.frames
+        """Every usable frame id (one folder: its frame numbers)."""
+        return [f for fs in self.folder_frames() for f in fs]
 
     def splits(self) -> dict[str, list[int]]:
-        """Frames of each split this DataModule serves (``predict``: every frame)."""
+        """Frame ids of each split this DataModule serves (``predict``: every frame)."""
         frames = self.frames()
         if self.split == "all":
             return {"test": frames, "predict": frames}
-        train, val, test = split_frames(frames, self.train_fraction, self.val_fraction)
-        return {"train": train, "val": val, "test": test, "predict": frames}
+        parts = {"train": [], "val": [], "test": []}
+        for k, fs in enumerate(self.folder_frames()):
+            if self.split == "folders":
+                train, val, test = ([], [], fs) if k in self.test_folders else (*split_validation(fs, self.val_fraction), [])
+            else:
+                train, val, test = split_frames(fs, self.train_fraction, self.val_fraction)
+            for name, ids in zip(parts, (train, val, test)):
+                parts[name] += ids
+        return {**parts, "predict": frames}
 
     def setup(self, stage: str | None = None) -> None:
-        index = self.load()
+        indexes = self.indexes()
         if stage == "fit" and self.split == "all":
             raise ConfigError("data.split=all makes every frame a test frame; fit needs data.split=holdout")
         if self.served is None:
             raise ConfigError("MultiviewDataModule.setup() needs the model wired first: call serve(net) with the built detector")
         spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, self.served.image_stride, self.image_sigma, self.max_objects)
-        mask_errors = self.mask_error_model()
+        mask_errors = [self.mask_error_model(index) for index in indexes]
         augmentation = self.augmentation()
         splits = {"predict": self.frames()} if stage == "predict" else self.splits()
-        self.datasets = {
-            name: MultiviewFrames(
-                index,
-                frames,
-                self.input_size,
-                spec,
-                augmentation=augmentation if name == "train" else None,
-                silhouette_source=self.served.silhouettes,
-                mask_errors=mask_errors,
-                seed=self.seed,
-            )
-            for name, frames in splits.items()
-            if frames
-        }
+        self.datasets = {}
+        for name, ids in splits.items():
+            frames = [[] for _ in indexes]  # each folder's frame numbers, in the order of ids
+            for folder, frame in map(folder_frame, ids):
+                frames[folder].append(frame)
+            parts = [
+                MultiviewFrames(
+                    index,
+                    fs,
+                    self.input_size,
+                    spec,
+                    augmentation=augmentation if name == "train" else None,
+                    silhouette_source=self.served.silhouettes,
+                    mask_errors=errors,
+                    seed=self.seed,
+                    frame_offset=frame_id(k, 0),
+                )
+                for k, (index, fs, errors) in enumerate(zip(indexes, frames, mask_errors))
+                if fs
+            ]
+            if parts:
+                self.datasets[name] = parts[0] if len(indexes) == 1 else ConcatFrames(parts)
 
-    def warn_people_outside(self, frames: list[int]) -> int:
-        """Log how many annotated people of ``frames`` lie outside the BEV grid (they are neither
-        training targets nor ground truth); returns that number."""
+    def warn_people_outside(self, index: DatasetIndex, frames: list[int]) -> int:
+        """Log how many annotated people of ``frames`` (of ``index``) lie outside the BEV grid
+        (they are neither training targets nor ground truth); returns that number."""
         grid = self.bev_grid
-        people = [self.index.annotation(f).xy for f in frames]
+        people = [index.annotation(f).xy for f in frames]
         outside = sum(int((~grid.contains(xy)).sum()) for xy in people)
         if outside:
             log.warning(
                 "%s: %d of %d annotated people lie outside the BEV grid %s and are ignored (targets and ground truth)",
-                self.root,
+                index.root,
                 outside,
                 sum(len(xy) for xy in people),
                 grid.extent,
             )
         return outside
 
-    def mask_error_model(self):
-        """The configured silhouette error model (a preset name or MaskErrorModel fields), or None.
+    def mask_error_model(self, index: DatasetIndex):
+        """The configured silhouette error model for the folder of ``index`` (a preset name or
+        MaskErrorModel fields), or None.
 
         Preset pixel sizes are stated for 1080-row images and scaled to the stored mask height."""
         if not self.mask_errors or self.served is None or self.served.silhouettes is None:
             return None
         if isinstance(self.mask_errors, str):
-            height = self.index.image_size[0] if self.index.image_size else self.index.layout.calibration_size[0]
+            height = index.image_size[0] if index.image_size else index.layout.calibration_size[0]
             return MaskErrorModel.preset(self.mask_errors, image_height=height, seed=self.seed)
         return MaskErrorModel(**self.mask_errors)
 

@@ -70,6 +70,10 @@ class MultiviewFrames(Dataset):
     Cameras with lens distortion: their stored images, silhouettes and annotation boxes (all in
     the raw images' pixels) are undistorted first (:mod:`pvhdet.data.undistort`, maps built once
     per camera), so the sample's pinhole ``K`` holds for its images.
+
+    ``frame_offset``: a sample's ``frame`` is ``frame_offset + `` its frame number (the id that
+    tells apart the frames of several folders, :mod:`pvhdet.data.folders`); its randomness is keyed
+    on that id.
     """
 
     def __init__(
@@ -82,6 +86,7 @@ class MultiviewFrames(Dataset):
         silhouette_source: str | None = None,
         mask_errors: Callable[[np.ndarray, np.ndarray, np.random.Generator], np.ndarray] | None = None,
         seed: int = 0,
+        frame_offset: int = 0,
     ) -> None:
         if index.image_paths is None:
             raise DatasetError(index.root / "Image_subsets", "this dataset has no images; training and inference need them")
@@ -95,6 +100,7 @@ class MultiviewFrames(Dataset):
         self.silhouette_source = silhouette_source
         self.mask_errors = mask_errors
         self.seed = seed
+        self.frame_offset = frame_offset
         self.undistort = Undistorter(index.cameras)
         if silhouette_source is not None:
             missing = silhouette_path(index.root, index.layout, silhouette_source, 0, self.frames[0])
@@ -109,11 +115,11 @@ class MultiviewFrames(Dataset):
 
     def __getitem__(self, key: int | tuple[int, int]) -> Batch:
         """Sample ``key`` = index, or ``(index, epoch)`` as :class:`~pvhdet.data.sampling.EpochSampler`
-        yields: the augmentation and mask-error randomness is a function of (seed, epoch, frame)
+        yields: the augmentation and mask-error randomness is a function of (seed, epoch, frame id)
         alone, so a resumed or repeated run draws the same samples."""
         i, epoch = key if isinstance(key, tuple) else (key, 0)
         frame = self.frames[i]
-        rng = np.random.default_rng([self.seed, epoch, frame])
+        rng = np.random.default_rng([self.seed, epoch, self.frame_offset + frame])
         index, spec = self.index, self.targets
         ann = index.annotation(frame)
         calib_size = index.layout.calibration_size
@@ -135,7 +141,7 @@ class MultiviewFrames(Dataset):
             **stack_views(views),
             "target_img_center": torch.stack(centers),
             "target_img_foot": torch.stack(feet),
-            "frame": torch.tensor(frame, dtype=torch.int64),
+            "frame": torch.tensor(self.frame_offset + frame, dtype=torch.int64),
         }
         if sils:
             sample["silhouettes"] = torch.from_numpy(np.stack(sils))[:, None].float()

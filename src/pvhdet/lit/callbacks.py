@@ -68,8 +68,8 @@ class TestResultFiles(L.Callback):
 def layout_frame_rate(trainer: L.Trainer) -> float | None:
     """The frame rate of the trainer's dataset layout (frame numbers per second), None when the
     trainer has no dataset with a layout or the layout does not know it."""
-    index = getattr(getattr(trainer, "datamodule", None), "index", None)
-    return getattr(getattr(index, "layout", None), "frame_rate", None)
+    layout = getattr(getattr(trainer, "datamodule", None), "layout", None)
+    return getattr(layout, "frame_rate", None)
 
 
 class FigureCallback(L.Callback):
