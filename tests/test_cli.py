@@ -135,3 +135,11 @@ def test_a_project_conf_adds_experiments(tmp_path):
         cwd=tmp_path,
     )
     assert "experiment/smoke.yaml have the names of packaged configs" in proc.stdout + proc.stderr
+
+
+def test_a_bad_data_option_raised_while_hydra_builds_the_datamodule_prints_one_line(tmp_path):
+    """A held-out-folder split of one folder is refused by the DataModule's constructor: one line naming the option, exit 2."""
+    proc = run(["fit", "experiment=smoke", "data.split=folders", f"paths.data_dir={tmp_path}", f"hydra.run.dir={tmp_path / 'run'}"], check=False)
+    errors = [line for line in proc.stderr.splitlines() if "error" in line.lower()]
+    assert proc.returncode == 2 and len(errors) == 1 and "data.split=folders holds out whole folders" in errors[0], proc.stderr[-2000:]
+    assert "Traceback" not in proc.stderr and "InstantiationException" not in proc.stderr

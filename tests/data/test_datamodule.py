@@ -5,12 +5,14 @@ from __future__ import annotations
 import json
 import re
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
 from pvhdet.data.datamodule import MultiviewDataModule, split_frames
+from pvhdet.data.folders import one_folder
 from pvhdet.data.formats import load_index, resolve_layout
 from pvhdet.errors import ConfigError, DatasetError
 from pvhdet.simulator import SyntheticDataset, synthesize
@@ -147,11 +149,17 @@ def test_folders_that_differ_in_grid_or_cameras_are_refused_naming_the_folder(tm
         MultiviewDataModule(root=[str(rigs.folders[0]), str(three)], format="generic").indexes()
 
 
+def test_a_command_that_reads_one_folder_refuses_a_list():
+    assert one_folder("/data/rig") == Path("/data/rig")
+    with pytest.raises(ConfigError, match=r"data.root names 2 folders; this command reads one dataset folder at a time"):
+        one_folder(["/data/rig_000", "/data/rig_001"])
+
+
 def test_prepare_data_renders_only_the_missing_rigs(tmp_path):
-    """A deleted rig is rendered again with the same bytes; the complete one keeps its frames' files."""
+    """A deleted rig is rendered again with the same bytes; the complete one is left as it is."""
     dm = rigs_datamodule(tmp_path / "rigs", count=2)
     dm.prepare_data()
-    kept = sorted((dm.folders[0] / "annotations_positions").iterdir())
+    kept = sorted(p for p in dm.folders[0].rglob("*") if p.is_file())
     stamps = [p.stat().st_mtime_ns for p in kept]
     image = dm.folders[1] / "Image_subsets" / "C2" / "00000003.png"
     before = image.read_bytes()

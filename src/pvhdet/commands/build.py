@@ -17,6 +17,7 @@ import hydra
 import lightning as L
 import numpy as np
 import torch
+from hydra.errors import InstantiationException
 from omegaconf import DictConfig, OmegaConf
 
 from pvhdet.data.augment import identity_transform
@@ -50,7 +51,12 @@ def build_datamodule(cfg: DictConfig) -> MultiviewDataModule:
 
     Data is prepared with Lightning's ``prepare_data`` semantics: the first process of each node
     renders synthetic data, the others wait for it and only read."""
-    dm: MultiviewDataModule = hydra.utils.instantiate(OmegaConf.to_container(cfg.data, resolve=True), _convert_="all")
+    try:
+        dm: MultiviewDataModule = hydra.utils.instantiate(OmegaConf.to_container(cfg.data, resolve=True), _convert_="all")
+    except InstantiationException as exc:  # a bad option the DataModule (or its data source) names: one line, not Hydra's wrapper
+        if isinstance(exc.__cause__, PvhdetError):
+            raise exc.__cause__ from None
+        raise
     if local_rank() == 0:
         dm.prepare_data()
     else:

@@ -389,8 +389,13 @@ class SyntheticDataset:
         return [folder for folder, _ in self.parts(root)]
 
     def write(self, root: Path) -> list[Path]:
-        """Render (or resume) every folder (a complete one is only checked and rewritten with the same bytes)."""
-        return [synthesize(out=folder, **options) for folder, options in self.parts(root)]
+        """Render (or resume) every folder; one that is complete (its ``synth.done`` records these
+        parameters) is left as it is, so a run starts without rebuilding its scenes."""
+        for folder, options in self.parts(root):
+            _, params = _rig_and_params(**{k: v for k, v in options.items() if k in PARAMETERS})
+            if not is_complete(folder, params):
+                synthesize(out=folder, **options)
+        return self.folders(root)
 
     def wait(self, root: Path) -> list[Path]:
         return [wait_for_synthesis(out=folder, **options) for folder, options in self.parts(root)]
