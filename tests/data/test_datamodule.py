@@ -12,10 +12,11 @@ import pytest
 import yaml
 
 from pvhdet.data.datamodule import MultiviewDataModule, split_frames
-from pvhdet.data.folders import one_folder
-from pvhdet.data.formats import load_index, resolve_layout
+from pvhdet.data.folders import check_alike, one_folder
+from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
 from pvhdet.errors import ConfigError, DatasetError
 from pvhdet.simulator import SyntheticDataset, synthesize
+from pvhdet.simulator.rigs import ring_rig
 from tests.helpers import module_for
 
 
@@ -84,6 +85,9 @@ def test_a_soft_source_recorded_at_another_threshold_is_refused(tmp_path):
 # --- several folders ---------------------------------------------------------------------------
 
 
+RING_LAYOUT = ring_rig(2).layout
+
+
 def rigs_datamodule(root, count: int = 3, **options) -> MultiviewDataModule:
     """A DataModule over ``count`` random 2-camera rigs of 4 frames under ``root`` (rig_000, ...),
     which its prepare_data() renders."""
@@ -147,6 +151,17 @@ def test_folders_that_differ_in_grid_or_cameras_are_refused_naming_the_folder(tm
     three = synthesize("random", tmp_path / "three", frames=1, image_scale=0.05, ring_cameras=3, num_people=2, workers=1, progress=False)
     with pytest.raises(DatasetError, match=rf"^{re.escape(str(three))}: it has 3 cameras, {re.escape(str(rigs.folders[0]))} has 2"):
         MultiviewDataModule(root=[str(rigs.folders[0]), str(three)], format="generic").indexes()
+
+
+def test_frame_numbers_of_several_folders_must_fit_their_id_range(tmp_path):
+    """Frame 100000 of a second folder would be frame 0 of the next: refused naming the folder (one folder: any frame)."""
+    long = DatasetIndex(tmp_path / "long", RING_LAYOUT, [], [0, 100000], {}, None, None)
+    short = DatasetIndex(tmp_path / "short", RING_LAYOUT, [], [0, 1], {}, None, None)
+    check_alike([long])
+    with pytest.raises(
+        DatasetError, match=rf"^{re.escape(str(tmp_path / 'long'))}: frame 100000: frame numbers of several folders must be below 100000"
+    ):
+        check_alike([short, long])
 
 
 def test_a_command_that_reads_one_folder_refuses_a_list():
