@@ -1,8 +1,9 @@
-# `pvhdet synth rig=<wildtrack|multiviewx|ring|random|<rig folder>> out=<dir> frames=<n> image_scale=<s> seed=<k>`
+# `pvhdet synth rig=<wildtrack|multiviewx|ring|random|<rig folder>> out=<dir> frames=<n> image_scale=<s> seed=<k> [randomize=full]`
 defaults:
   - _self_
   - paths: default
   - hydra: default
+  - randomize: none   # domain randomization: none | full, then per switch, e.g. randomize.camera_jpeg=false
 task_name: synth
 rig: wildtrack        # wildtrack | multiviewx | ring | random (drawn from seed) | a folder with dataset.yaml + calibrations/
 out: null             # default: ${paths.data_dir}/synthetic_<rig> (a folder: its name; random: random_<seed>)

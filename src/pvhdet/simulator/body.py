@@ -1,11 +1,12 @@
 """The body model: spheres and rings whose hulls are the body parts, their proportions, and posing.
 
-A person is 37 spheres (head, hair, joints, hands, feet, backpack corners) and 17 horizontal
+A person is 41 spheres (head, hair, joints, hands, feet, backpack corners, bags) and 17 horizontal
 ellipse rings (torso, pelvis, skirt and a jacket's open front). Each body :class:`Part` is the
 convex hull of some of them; which parts a person has and their colours follow the
 person's :class:`~pvhdet.simulator.people.Appearance` (:func:`part_table`).
 :func:`pose_bodies` places the spheres and rings of every person of a frame: legs and arms
-swing with the gait phase, the pelvis drops so that the lower foot stands on the ground.
+swing with the gait phase, the pelvis drops so that the lower foot stands on the ground; a
+sitting person's thighs are level and shins upright, hands on the lap.
 
 Every length below is a fraction of the person's height; "x build" marks widths that also
 scale with the person's build factor. Angles are radians; gait-driven angles are their values
@@ -98,6 +99,22 @@ BACKPACK_HALF_WIDTH = 0.06  # each corner's lateral offset
 BACKPACK_CORNER_RADIUS = 0.035
 
 
+# Bags (domain randomization people_accessories): a handbag hangs below the right hand, a
+# shoulder bag at the left hip; each is the hull of two spheres.
+HANDBAG_DROP = (0.045, 0.11)  # the two sphere centres below the hand
+HANDBAG_RADIUS = 0.033
+SHOULDER_BAG_HEIGHT = 0.55
+SHOULDER_BAG_SIDE = 0.125  # lateral offset, x build
+SHOULDER_BAG_REACH = 0.035  # the spheres' offsets ahead of and behind the hip
+SHOULDER_BAG_RADIUS = 0.045
+
+# Sitting (people_postures): thigh and knee angles, upper arm forward swing and elbow bend.
+SIT_THIGH = 1.45  # thigh angle forward of the vertical (level: pi / 2)
+SIT_KNEE = 1.45  # knee bend (the shin is upright when it equals SIT_THIGH)
+SIT_ARM = 0.35
+SIT_ELBOW = 1.1
+
+
 class Ring(NamedTuple):
     """A horizontal ellipse around the body axis (its centre before the pelvis drop)."""
 
@@ -143,6 +160,7 @@ SPHERES = (
     "hip_L", "knee_L", "knee2_L", "ankle_L", "heel_L", "toe_L",
     "hip_R", "knee_R", "knee2_R", "ankle_R", "heel_R", "toe_R",
     "bag_ul", "bag_ur", "bag_ll", "bag_lr",
+    "handbag_top", "handbag_bottom", "shoulder_bag_front", "shoulder_bag_back",
 )  # fmt: skip
 SPHERE_INDEX = {n: i for i, n in enumerate(SPHERES)}
 RINGS = TORSO_RINGS + PELVIS_RINGS + SKIRT_RINGS + STRIP_RINGS
@@ -193,9 +211,9 @@ PARTS = (
         Part("head", ("neck", "jaw", "cranium")),
         Part("eye_L", ("eye_L",), colour="eyes", detail=True),
         Part("eye_R", ("eye_R",), colour="eyes", detail=True),
-        Part("hair", ("hair", "hair_back"), colour="hair", when="!hat"),
-        Part("fringe", ("fringe",), colour="hair", when="!hat"),
-        Part("long_hair", ("hair_top", "hair_low"), colour="hair", when="long_hair&!hat", axis=("hair_top", "hair_low")),
+        Part("hair", ("hair", "hair_back"), colour="hair", when="!hat&!bald"),
+        Part("fringe", ("fringe",), colour="hair", when="!hat&!bald"),
+        Part("long_hair", ("hair_top", "hair_low"), colour="hair", when="long_hair&!hat&!bald", axis=("hair_top", "hair_low")),
         Part("hat", ("hat",), colour="hat", when="hat"),
         Part("torso", (), tuple(TORSO), colour="top", axis="z", bias=0.02),
         Part("stripe1", (), tuple(TORSO[1:3]), colour="shirt2", when="stripes&!jacket", axis="z", bias=0.03),  # belly .. lower chest
@@ -211,6 +229,10 @@ PARTS = (
     + _limb("thigh", "hip", "knee", "upper_leg")
     + _limb("shin", "knee2", "ankle", "lower_leg")
     + _limb("foot", "heel", "toe", "shoes")
+    + [
+        Part("handbag", ("handbag_top", "handbag_bottom"), colour="bag", when="handbag", axis=("handbag_top", "handbag_bottom")),
+        Part("shoulder_bag", ("shoulder_bag_front", "shoulder_bag_back"), colour="bag", when="shoulder_bag", axis="z"),
+    ]
 )
 
 
@@ -257,41 +279,55 @@ def _when(rule: str, flags: np.ndarray) -> np.ndarray:
     return out
 
 
-def _albedo(rule: str, app: Appearance) -> np.ndarray:
-    """RGB per person (P x 3) of a colour rule: an Appearance slot or top/sleeve/upper_leg/lower_leg."""
-    slot = lambda s: app.colour[:, SLOTS.index(s)]
-    flag = lambda f: app.flag[:, FLAGS.index(f)][:, None]
-    top = np.where(flag("jacket"), slot("shirt2"), slot("shirt"))
+EYE_DARKNESS = 0.35  # the eyes' colour, times the skin's
+
+
+def _slot(rule: str, app: Appearance) -> np.ndarray:
+    """The Appearance slot per person (P ints) of a colour rule: a slot name or
+    top/sleeve/upper_leg/lower_leg/eyes (eyes: the skin's, darkened by EYE_DARKNESS)."""
+    s = SLOTS.index
+    flag = lambda f: app.flag[:, FLAGS.index(f)]
+    top = np.where(flag("jacket"), s("shirt2"), s("shirt"))
     rules = {
         "top": top,
-        "sleeve": np.where(flag("short_sleeves") & ~flag("jacket"), slot("skin"), top),
-        "upper_leg": np.where(flag("skirt"), slot("skin"), slot("trousers")),
-        "lower_leg": np.where(flag("skirt") | flag("shorts"), slot("skin"), slot("trousers")),
-        "eyes": slot("skin") * 0.35,
+        "sleeve": np.where(flag("short_sleeves") & ~flag("jacket"), s("skin"), top),
+        "upper_leg": np.where(flag("skirt"), s("skin"), s("trousers")),
+        "lower_leg": np.where(flag("skirt") | flag("shorts"), s("skin"), s("trousers")),
+        "eyes": np.full(len(app.flag), s("skin")),
     }
-    return rules[rule] if rule in rules else slot(rule)
+    return rules[rule] if rule in rules else np.full(len(app.flag), s(rule))
 
 
 @dataclass(frozen=True)
 class PartTable:
-    """Per-person part switches and colours (from the Appearance, fixed over frames)."""
+    """Per-person part switches, colours and clothing patterns (from the Appearance, fixed over frames)."""
 
     enabled: np.ndarray  # P x NPART bool
     albedo: np.ndarray  # P x NPART x 3 RGB
+    pattern: np.ndarray  # P x NPART int (patterns.PATTERNS; 0 plain)
+    pattern_colour: np.ndarray  # P x NPART x 3 RGB
+    pattern_scale: np.ndarray  # P x NPART metres
     sphere_used: np.ndarray  # P x S bool: the sphere belongs to an enabled part
     ring_used: np.ndarray  # P x R bool
 
 
 def part_table(app: Appearance) -> PartTable:
     enabled = np.stack([_when(p.when, app.flag) for p in PARTS], 1)
-    albedo = np.stack([_albedo(p.colour, app) for p in PARTS], 1)
+    slot = np.stack([_slot(p.colour, app) for p in PARTS], 1)  # P x NPART
+    person = np.arange(len(slot))[:, None]
+    albedo = app.colour[person, slot]
+    eyes = np.array([p.colour == "eyes" for p in PARTS])
+    albedo[:, eyes] = albedo[:, eyes] * EYE_DARKNESS
+    pattern = np.where(eyes, 0, app.pattern[person, slot])
     S, R = len(SPHERES), len(RINGS)
     sm = np.zeros((len(PARTS), S), bool)
     rm = np.zeros((len(PARTS), R), bool)
     for k, p in enumerate(PARTS):
         sm[k, [SPHERE_INDEX[s] for s in p.spheres]] = True
         rm[k, list(p.rings)] = True
-    return PartTable(enabled, albedo, (enabled @ sm) > 0, (enabled @ rm) > 0)
+    return PartTable(
+        enabled, albedo, pattern, app.pattern_colour[person, slot], app.pattern_scale[person, slot], (enabled @ sm) > 0, (enabled @ rm) > 0
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -319,15 +355,24 @@ class Body:
         return c[:, :, None] + (a * cos)[..., None] * self.left[:, None, None] + (b * sin)[..., None] * self.forward[:, None, None]
 
 
+def seat_height(height: float, build: float) -> float:
+    """The seat a person of ``height`` (metres) and ``build`` sits on: its top above the ground (metres)."""
+    hip = ANKLE_HEIGHT + THIGH_LENGTH * math.cos(SIT_THIGH) + SHIN_LENGTH * math.cos(SIT_THIGH - SIT_KNEE)
+    return (hip - HIP_RADIUS * build) * height
+
+
 def pose_bodies(people: FramePeople, app: Appearance) -> Body:
-    """Articulated bodies: legs and arms swing with the gait phase (amplitude ``gait``), the pelvis
-    drops so that the lower foot stands on the ground; proportions follow the person's height.
-    The body stands so that its position is the centre of its footprint."""
+    """Articulated bodies: legs and arms swing with the gait phase (amplitude ``gait``; the
+    person's stride and phase offset turn the walked phase into theirs), the pelvis drops so that
+    the lower foot stands on the ground; proportions follow the person's height. Sitting people
+    (``people.sitting``) sit on a seat ``seat_height`` high. The body stands so that its position
+    is the centre of its footprint (a sitter's: of the footprint it has standing)."""
     rows = app.rows(people.person_id)
     N = len(people)
     h = app.height[rows][:, None]  # N x 1 metres
     bw = app.build[rows][:, None]  # N x 1 width factor
-    yaw, ph, a = people.yaw, people.phase, people.gait
+    yaw, ph, a = people.yaw, people.phase / app.stride[rows] + app.phase_offset[rows], people.gait
+    sit = (np.zeros(N, bool) if people.sitting is None else people.sitting)[:, None]
     fwd = np.stack([np.cos(yaw), np.sin(yaw), np.zeros(N)], 1)
     lft = np.stack([-np.sin(yaw), np.cos(yaw), np.zeros(N)], 1)
     up = np.array([0.0, 0.0, 1.0])
@@ -342,8 +387,8 @@ def pose_bodies(people: FramePeople, app: Appearance) -> Body:
     thigh, shin, ankle_h = THIGH_LENGTH * h, SHIN_LENGTH * h, ANKLE_HEIGHT * h
     legs = {}
     for s, sign in (("L", 1.0), ("R", -1.0)):
-        alpha = (a * THIGH_SWING * sign * sin)[:, None]  # thigh forward of the vertical
-        beta = (a * (KNEE_BEND + KNEE_SWING_BEND * np.maximum(0.0, sign * cos)))[:, None]  # knee bend
+        alpha = np.where(sit, SIT_THIGH, (a * THIGH_SWING * sign * sin)[:, None])  # thigh forward of the vertical
+        beta = np.where(sit, SIT_KNEE, (a * (KNEE_BEND + KNEE_SWING_BEND * np.maximum(0.0, sign * cos)))[:, None])  # knee bend
         hip = at(HIP_HEIGHT, 0, sign * HIP_HALF_SPACING * bw)
         knee = hip + thigh * (np.sin(alpha) * fwd - np.cos(alpha) * up)
         ankle = knee + shin * (np.sin(alpha - beta) * fwd - np.cos(alpha - beta) * up)
@@ -359,8 +404,8 @@ def pose_bodies(people: FramePeople, app: Appearance) -> Body:
         put(f"toe_{s}", ankle + TOE_FORWARD * h * fwd - TOE_DROP * h * up, TOE_RADIUS * h)
     lift = lambda p: p - up * drop
     for s, sign in (("L", 1.0), ("R", -1.0)):
-        gamma = (-a * ARM_SWING * sign * sin)[:, None]  # upper arm forward of the vertical
-        delta = (ELBOW_BEND + ELBOW_SWING_BEND * a)[:, None]  # elbow bend
+        gamma = np.where(sit, SIT_ARM, (-a * ARM_SWING * sign * sin * app.arm_swing[rows])[:, None])  # upper arm forward of the vertical
+        delta = np.where(sit, SIT_ELBOW, (ELBOW_BEND + ELBOW_SWING_BEND * a)[:, None])  # elbow bend
         side = sign * lft
         shoulder = lift(at(SHOULDER_HEIGHT, 0, sign * SHOULDER_HALF_SPACING * bw))
         d1 = np.cos(ARM_ABDUCTION) * (np.sin(gamma) * fwd - np.cos(gamma) * up) + np.sin(ARM_ABDUCTION) * side
@@ -378,6 +423,10 @@ def pose_bodies(people: FramePeople, app: Appearance) -> Body:
         put(f"eye_{s}", lift(at(EYE_HEIGHT, EYE_FORWARD, sign * EYE_HALF_SPACING)), EYE_RADIUS * h)
     for name, z, lat in (("bag_ul", BACKPACK_TOP, 1), ("bag_ur", BACKPACK_TOP, -1), ("bag_ll", BACKPACK_BOTTOM, 1), ("bag_lr", BACKPACK_BOTTOM, -1)):
         put(name, lift(at(z, BACKPACK_FORWARD, lat * BACKPACK_HALF_WIDTH)), BACKPACK_CORNER_RADIUS * h)
+    for name, drop_below in zip(("handbag_top", "handbag_bottom"), HANDBAG_DROP):
+        put(name, c["hand_R"] - up * (drop_below * h), HANDBAG_RADIUS * h)
+    for name, reach in (("shoulder_bag_front", SHOULDER_BAG_REACH), ("shoulder_bag_back", -SHOULDER_BAG_REACH)):
+        put(name, lift(at(SHOULDER_BAG_HEIGHT, reach, SHOULDER_BAG_SIDE * bw)), SHOULDER_BAG_RADIUS * h)
     rings = np.array(RINGS)  # R x 4 (height, half_width, half_depth, forward)
     ring_z = rings[None, :, 0, None] * h[:, None] - drop[:, None]  # N x R x 1
     ring_centre = base[:, None] + up * ring_z + fwd[:, None] * (rings[None, :, 3, None] * h[:, None])

@@ -1,13 +1,16 @@
 """The people of a synthetic dataset: their looks, and where they stand and walk in every frame.
 
-- Appearance (:func:`sample_appearance`): height, build, clothing colours and flags (jacket,
-  skirt, backpack, ...) of each person id, fixed over frames.
+- Appearance (:func:`sample_appearance`): height, build, clothing colours, patterns and flags
+  (jacket, skirt, backpack, ...) and gait style of each person id, fixed over frames; the
+  ``people_*`` switches of :class:`~pvhdet.simulator.randomization.DomainRandomization` widen
+  them (each from its own random stream).
 - ``wildtrack`` places the real annotated people of each of the 400 annotated frames
   (``resources/wildtrack/positions.csv``, :func:`wildtrack_people`); the other rigs simulate
   walkers on smooth, collision-avoiding paths (goal seeking + social repulsion,
   :func:`simulate_walkers`). Positions are snapped to the rig's 2.5 cm positionID grid, so
   annotated positions are exact. Heading and gait phase follow each person's motion; slow
-  people stand.
+  people stand. With ``people_postures``, some people of the simulated rigs stand still or sit
+  on a bench all through the sequence (:func:`place_stationary`).
 """
 
 from __future__ import annotations
@@ -20,10 +23,13 @@ import numpy as np
 
 from pvhdet.geometry import WorldGrid
 from pvhdet.resources import resource_path
+from pvhdet.simulator.patterns import PLAIN, sample_pattern
+from pvhdet.simulator.randomization import NO_RANDOMIZATION, DomainRandomization, stream
 from pvhdet.simulator.rigs import FRAME_DT
 
 SLOTS = ("skin", "hair", "shirt", "shirt2", "trousers", "shoes", "bag", "hat")
-FLAGS = ("stripes", "jacket", "backpack", "long_hair", "hat", "short_sleeves", "shorts", "skirt")
+# The base renderer's flags, then those only domain randomization sets.
+FLAGS = ("stripes", "jacket", "backpack", "long_hair", "hat", "short_sleeves", "shorts", "skirt", "handbag", "shoulder_bag", "bald")
 
 _SKIN = np.array([[0.96, 0.80, 0.69], [0.90, 0.72, 0.58], [0.80, 0.60, 0.45], [0.63, 0.45, 0.32], [0.45, 0.31, 0.22], [0.33, 0.22, 0.15]])
 _HAIR = np.array([[0.08, 0.07, 0.06], [0.22, 0.14, 0.08], [0.38, 0.25, 0.14], [0.75, 0.62, 0.38], [0.60, 0.60, 0.58], [0.50, 0.22, 0.10]])
@@ -33,16 +39,43 @@ _TROUSERS = np.array(
 _SHOES = np.array([[0.08, 0.08, 0.08], [0.85, 0.85, 0.85], [0.30, 0.20, 0.12], [0.20, 0.20, 0.25]])
 _FLAG_P = {"stripes": 0.2, "jacket": 0.2, "backpack": 0.2, "long_hair": 0.25, "hat": 0.1, "short_sleeves": 0.35, "shorts": 0.1, "skirt": 0.08}
 
+# people_shape: heights and builds
+CHILD_SHARE = 0.08  # of the people are children ...
+CHILD_HEIGHT = (1.1, 1.45)  # ... this tall (uniform, metres)
+ADULT_HEIGHT = (1.72, 0.1, 1.5, 2.05)  # mean, std, min, max (metres)
+BUILD = (1.0, 0.1, 0.8, 1.3)  # width factor: mean, std, min, max
+# people_colours
+GREY_HAIR_SHARE, DYED_HAIR_SHARE, BALD_SHARE = 0.15, 0.06, 0.06
+NEUTRAL_SHARE = 0.3  # clothing colours that are greys, blacks and whites
+JEANS_SHARE = 0.5  # trousers in denim blues
+_DENIM = np.array([[0.12, 0.16, 0.28], [0.22, 0.3, 0.48], [0.38, 0.48, 0.66], [0.55, 0.62, 0.75]])
+# people_accessories: the chance of each
+ACCESSORY_P = {"backpack": 0.3, "handbag": 0.15, "shoulder_bag": 0.15, "hat": 0.15}
+# people_gait
+STRIDE_SCALE = (0.8, 1.25)  # metres per gait cycle, times STRIDE_CYCLE
+ARM_SWING_SCALE = (0.4, 1.5)  # arm swing, times body.ARM_SWING
+
 
 @dataclass(frozen=True)
 class Appearance:
-    """Looks of P people (rows). Colours are RGB in [0, 1]; heights in metres."""
+    """Looks and gait style of P people (rows). Colours are RGB in [0, 1]; heights in metres.
+
+    ``pattern`` (a :data:`~pvhdet.simulator.patterns.PATTERNS` index, 0 plain), its second
+    colour and its scale (metres) are per person and clothing slot. The gait style turns the
+    walked gait phase ``phase`` into ``phase / stride + phase_offset`` and scales the arm swing.
+    """
 
     person_id: np.ndarray  # P
-    height: np.ndarray  # P, 1.5 .. 1.95
-    build: np.ndarray  # P, width factor ~0.9 .. 1.15
+    height: np.ndarray  # P, 1.5 .. 1.95 (people_shape: 1.1 .. 2.05)
+    build: np.ndarray  # P, width factor ~0.9 .. 1.15 (people_shape: 0.8 .. 1.3)
     colour: np.ndarray  # P x len(SLOTS) x 3
     flag: np.ndarray  # P x len(FLAGS) bool
+    pattern: np.ndarray  # P x len(SLOTS) int
+    pattern_colour: np.ndarray  # P x len(SLOTS) x 3
+    pattern_scale: np.ndarray  # P x len(SLOTS) metres
+    stride: np.ndarray  # P, gait cycle length factor
+    phase_offset: np.ndarray  # P radians
+    arm_swing: np.ndarray  # P, arm swing factor
 
     def rows(self, person_id: np.ndarray) -> np.ndarray:
         """Row of each id in ``person_id`` (all must be known)."""
@@ -66,19 +99,37 @@ def _jitter(rng: np.random.Generator, palette: np.ndarray, sigma: float = 0.03) 
     return np.clip(palette[rng.integers(len(palette))] + rng.normal(0, sigma, 3), 0, 1)
 
 
-def sample_appearance(person_ids: np.ndarray, seed: int) -> Appearance:
-    """Looks of each person id, drawn from an RNG of ``(seed, id)`` (independent of the others)."""
+def _any_colour(rng: np.random.Generator) -> np.ndarray:
+    """A clothing colour of the whole range: ``NEUTRAL_SHARE`` greys, the rest any hue, saturation and value."""
+    if rng.random() < NEUTRAL_SHARE:
+        return np.clip(rng.uniform(0.04, 0.97) + rng.normal(0, 0.015, 3), 0, 1)
+    hsv = np.uint8([[[rng.uniform(0, 180), rng.uniform(0.1, 1.0) * 255, rng.uniform(0.15, 1.0) * 255]]])
+    return cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)[0, 0].astype(np.float64) / 255.0
+
+
+def _blend(rng: np.random.Generator, palette: np.ndarray, sigma: float) -> np.ndarray:
+    """A colour between two neighbouring rows of ``palette`` (a continuous range), jittered."""
+    t = rng.uniform(0, len(palette) - 1)
+    i = min(int(t), len(palette) - 2)
+    return np.clip(palette[i] + (t - i) * (palette[i + 1] - palette[i]) + rng.normal(0, sigma, 3), 0, 1)
+
+
+def sample_appearance(person_ids: np.ndarray, seed: int, randomize: DomainRandomization = NO_RANDOMIZATION) -> Appearance:
+    """Looks of each person id, drawn from an RNG of ``(seed, id)`` (independent of the others);
+    each ``people_*`` switch of ``randomize`` redraws its part from its own stream of ``(seed, id)``."""
     P = len(person_ids)
     height, build = np.zeros(P), np.zeros(P)
     colour = np.zeros((P, len(SLOTS), 3))
     flag = np.zeros((P, len(FLAGS)), bool)
+    pattern, pattern_colour, pattern_scale = np.full((P, len(SLOTS)), PLAIN), np.zeros((P, len(SLOTS), 3)), np.ones((P, len(SLOTS)))
+    stride, phase_offset, arm_swing = np.ones(P), np.zeros(P), np.ones(P)
     for n, pid in enumerate(person_ids):
         rng = np.random.default_rng([seed, 1, int(pid)])
         height[n] = np.clip(rng.normal(1.73, 0.09), 1.5, 1.95)
         build[n] = np.clip(rng.normal(1.0, 0.06), 0.88, 1.15)
         flags = {k: rng.random() < p for k, p in _FLAG_P.items()}
         flags["shorts"] &= not flags["skirt"]
-        flag[n] = [flags[k] for k in FLAGS]
+        flag[n] = [flags.get(k, False) for k in FLAGS]
         shirt = _hsv_colour(rng)
         colour[n] = [
             _jitter(rng, _SKIN, 0.02),
@@ -90,12 +141,52 @@ def sample_appearance(person_ids: np.ndarray, seed: int) -> Appearance:
             _hsv_colour(rng) * 0.6,
             _hsv_colour(rng),
         ]
-    return Appearance(np.asarray(person_ids, np.int64), height, build, colour, flag)
+        if randomize.people_shape:
+            r = stream(seed, "people_shape", pid)
+            mean, std, lo, hi = ADULT_HEIGHT
+            height[n] = r.uniform(*CHILD_HEIGHT) if r.random() < CHILD_SHARE else np.clip(r.normal(mean, std), lo, hi)
+            mean, std, lo, hi = BUILD
+            build[n] = np.clip(r.normal(mean, std), lo, hi)
+        if randomize.people_colours:
+            colour[n], flag[n, FLAGS.index("bald")] = _varied_colours(stream(seed, "people_colours", pid))
+        if randomize.people_accessories:
+            r = stream(seed, "people_accessories", pid)
+            for k, p in ACCESSORY_P.items():
+                flag[n, FLAGS.index(k)] |= r.random() < p
+        if randomize.people_patterns:
+            r = stream(seed, "people_patterns", pid)
+            for s, slot in enumerate(SLOTS):
+                pattern[n, s], pattern_colour[n, s], pattern_scale[n, s] = sample_pattern(r, slot, colour[n, s])
+        if randomize.people_gait:
+            r = stream(seed, "people_gait", pid)
+            stride[n], phase_offset[n], arm_swing[n] = r.uniform(*STRIDE_SCALE), r.uniform(0, 2 * math.pi), r.uniform(*ARM_SWING_SCALE)
+    return Appearance(
+        np.asarray(person_ids, np.int64), height, build, colour, flag, pattern, pattern_colour, pattern_scale, stride, phase_offset, arm_swing
+    )
+
+
+def _varied_colours(rng: np.random.Generator) -> tuple[np.ndarray, bool]:
+    """people_colours: the colour of every slot (len(SLOTS) x 3) and whether the person is bald."""
+    skin = _blend(rng, _SKIN, 0.025)
+    u = rng.random()
+    if u < GREY_HAIR_SHARE:
+        hair = np.clip(rng.uniform(0.35, 0.9) + rng.normal(0, 0.02, 3), 0, 1)
+    elif u < GREY_HAIR_SHARE + DYED_HAIR_SHARE:
+        hair = _hsv_colour(rng)
+    else:
+        hair = _blend(rng, _HAIR, 0.03)
+    shirt = _any_colour(rng)
+    shirt2 = np.clip(1.0 - shirt + rng.normal(0, 0.1, 3), 0, 1) if rng.random() < 0.3 else _any_colour(rng)
+    trousers = _blend(rng, _DENIM, 0.03) if rng.random() < JEANS_SHARE else _any_colour(rng) * rng.uniform(0.5, 1.0)
+    return np.stack([skin, hair, shirt, shirt2, trousers, _any_colour(rng), _any_colour(rng) * 0.7, _any_colour(rng)]), bool(
+        rng.random() < BALD_SHARE
+    )
 
 
 @dataclass(frozen=True)
 class FramePeople:
-    """The people of one frame: ground position on the grid, heading, gait phase and amplitude."""
+    """The people of one frame: ground position on the grid, heading, gait phase and amplitude,
+    and who sits (None: nobody)."""
 
     frame: int
     person_id: np.ndarray  # N
@@ -103,6 +194,7 @@ class FramePeople:
     yaw: np.ndarray  # N radians, heading direction in the ground plane
     phase: np.ndarray  # N radians, gait cycle
     gait: np.ndarray  # N in [0, 1]: 0 standing, 1 full stride
+    sitting: np.ndarray | None = None  # N bool
 
     def __len__(self) -> int:
         return int(self.person_id.shape[0])
@@ -280,4 +372,59 @@ def _separate(pos: np.ndarray, min_dist: float, iterations: int = 3) -> np.ndarr
 
 def snap_people(grid: WorldGrid, people: list[FramePeople]) -> list[FramePeople]:
     """The same people with positions moved onto the nearest positionID grid node."""
-    return [FramePeople(p.frame, p.person_id, snap_to_grid(grid, p.xy), p.yaw, p.phase, p.gait) for p in people]
+    return [FramePeople(p.frame, p.person_id, snap_to_grid(grid, p.xy), p.yaw, p.phase, p.gait, p.sitting) for p in people]
+
+
+# people_postures: the share of a simulated rig's people that stand still or sit all through
+STANDING_SHARE, SITTING_SHARE = 0.1, 0.08
+STANDING_GAIT = 0.12  # a standing person's stance (gait amplitude at a fixed phase)
+STANDING_RADIUS, SITTING_RADIUS = 0.45, 1.0  # their footprints for the walkers (a sitter's bench included)
+
+
+@dataclass(frozen=True)
+class Stationary:
+    """People who stay put: positions N x 2, headings N, stance phases N, sitting N bool."""
+
+    xy: np.ndarray
+    yaw: np.ndarray
+    phase: np.ndarray
+    sitting: np.ndarray
+
+    def obstacles(self) -> list[Obstacle]:
+        return [Obstacle((float(x), float(y)), SITTING_RADIUS if s else STANDING_RADIUS) for (x, y), s in zip(self.xy, self.sitting)]
+
+
+def place_stationary(area, obstacles: list[Obstacle], num_people: int, seed: int) -> Stationary:
+    """people_postures: how many of ``num_people`` stand still (``STANDING_SHARE``) or sit
+    (``SITTING_SHARE``), and where: free points of ``area`` 1.5 m apart, clear of ``obstacles``
+    (a sitter by its bench's footprint)."""
+    rng = stream(seed, "people_postures")
+    n_sit = int(rng.binomial(num_people, SITTING_SHARE))
+    n_stand = int(rng.binomial(num_people - n_sit, STANDING_SHARE))
+    n_stand = min(n_stand, num_people - n_sit - 1)  # at least one walker stays
+    sitting = np.arange(n_sit + n_stand) < n_sit
+    xy = np.zeros((0, 2))
+    for s in sitting:
+        xy = np.vstack([xy, _free_point(rng, area, 1.0, xy, 1.5, obstacles, (SITTING_RADIUS if s else STANDING_RADIUS) + 0.3)])
+    n = len(sitting)
+    return Stationary(xy, rng.uniform(-math.pi, math.pi, n), rng.uniform(0, 2 * math.pi, n), sitting)
+
+
+def join_stationary(walkers: list[FramePeople], still: Stationary) -> list[FramePeople]:
+    """Each frame of ``walkers`` with the ``still`` people added after them (the next person ids)."""
+    n = len(still.xy)
+    out = []
+    for p in walkers:
+        ids = np.concatenate([p.person_id, len(p) + np.arange(n)])
+        out.append(
+            FramePeople(
+                p.frame,
+                ids,
+                np.concatenate([p.xy, still.xy]),
+                np.concatenate([p.yaw, still.yaw]),
+                np.concatenate([p.phase, still.phase]),
+                np.concatenate([p.gait, np.where(still.sitting, 0.0, STANDING_GAIT)]),
+                np.concatenate([np.zeros(len(p), bool), still.sitting]),
+            )
+        )
+    return out

@@ -2,7 +2,8 @@
 
 A :class:`Solid` is the convex hull of its points, its coplanar hull facets merged into convex
 :class:`Face` polygons; boxes, prisms (cylinders) and blobs (bumpy ellipsoids) are the
-primitives the occluders, buildings and ground are made of. World coordinates in metres.
+primitives the occluders, buildings and ground are made of; :class:`ShadowCasters` tests which
+points the sun reaches past them. World coordinates in metres.
 """
 
 from __future__ import annotations
@@ -130,3 +131,50 @@ def blob(centre, radii, albedo, rng: np.random.Generator, points: int = 40) -> S
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     pts = np.asarray(centre) + d * np.asarray(radii) * rng.uniform(0.85, 1.0, (points, 1))
     return convex_solid(pts, np.asarray(albedo, float))
+
+
+@dataclass(frozen=True)
+class ShadowCasters:
+    """The face planes of the shadow-casting solids, for testing which points the sun reaches.
+
+    ``normal[f] . x <= offset[f]`` inside solid ``owner[f]`` (an index into the solids it was
+    built from); a point is in a solid's shadow when its ray towards the sun passes through the
+    solid (the intersection of the half-spaces of its faces).
+    """
+
+    normal: np.ndarray  # F x 3 outward unit normals
+    offset: np.ndarray  # F
+    owner: np.ndarray  # F solid index
+    starts: np.ndarray  # first plane of each caster (F is sorted by owner)
+
+    @classmethod
+    def of(cls, solids: list[Solid]) -> ShadowCasters:
+        normal, offset, owner = [], [], []
+        for i, solid in enumerate(solids):
+            if solid.shadow:
+                for f in solid.faces:
+                    normal.append(f.normal)
+                    offset.append(f.normal @ f.vertices[0])
+                    owner.append(i)
+        owner = np.array(owner, np.int64)
+        starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]]) if len(owner) else np.zeros(0, np.int64)
+        return cls(np.array(normal).reshape(-1, 3), np.array(offset), owner, starts)
+
+    def sunlit(self, points: np.ndarray, sun: np.ndarray, exclude: int | None = None) -> np.ndarray:
+        """M bool: the ray from each point (M x 3) towards ``sun`` (unit) leaves every caster
+        untouched (solid ``exclude``, e.g. the point's own, is not tested)."""
+        points = np.asarray(points, float).reshape(-1, 3)
+        if len(self.owner) == 0:
+            return np.ones(len(points), bool)
+        along = self.normal @ sun  # F: > 0 leaves through the plane, < 0 enters
+        gap = self.offset[None] - points @ self.normal.T  # M x F: >= 0 on the inner side
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = gap / along[None]
+        enter = np.where(along[None] < 0, t, np.where(gap < 0, np.inf, -np.inf))  # outside a plane it does not enter: never inside
+        leave = np.where(along[None] > 0, t, np.inf)
+        t_in = np.maximum.reduceat(enter, self.starts, axis=1)  # M x casters
+        t_out = np.minimum.reduceat(leave, self.starts, axis=1)
+        hit = np.maximum(t_in, 1e-6) < t_out
+        if exclude is not None:
+            hit[:, self.owner[self.starts] == exclude] = False
+        return ~hit.any(1)

@@ -3,7 +3,8 @@
 Each textured face is one ``cv2.warpPerspective`` of its texture by the face plane's
 homography; occluders and buildings are convex faces, back-face culled, with a per-pixel depth
 test; the occluders' soft shadows fall on the ground, and distance haze blends to the horizon
-colour. The layer is rendered at ``supersample`` x the image size and reduced with area
+colour. Given :class:`~pvhdet.solids.ShadowCasters` (domain randomization ``light_shadows``), a
+face whose centre the sun does not reach is lit by the sky only. The layer is rendered at ``supersample`` x the image size and reduced with area
 averaging (anti-aliasing); the per-pixel depth of the nearest occluding surface is kept
 (min-pooled) for the people's occlusion test.
 """
@@ -17,7 +18,7 @@ import numpy as np
 
 from pvhdet.geometry import Camera
 from pvhdet.simulator.raster import NEAR, SHIFT, bgr
-from pvhdet.simulator.solids import Face, Solid
+from pvhdet.simulator.solids import Face, ShadowCasters, Solid
 from pvhdet.simulator.world import Lighting
 
 
@@ -35,13 +36,14 @@ class StaticLayer:
     shadow: np.ndarray  # H x W float32 in [0, 1], static shadows on the ground
     ground: np.ndarray  # H x W float32 in [0, 1], share of the pixel that shows ground
     occluder_depth: np.ndarray  # H x W float32, visible depth of the nearest occluder, inf if none
-    shadow_strength: float
+    shadow_strength: np.ndarray  # 3 (BGR)
 
 
-def shadow_strength(lighting: Lighting) -> float:
-    """Fraction of light a shadow removes from the ground: 1 - ambient / (ambient + direct)."""
-    direct = lighting.diffuse * max(lighting.sun[2], 0.0)
-    return 0.9 * direct / (lighting.ambient + direct)
+def shadow_strength(lighting: Lighting) -> np.ndarray:
+    """Fraction of light a shadow removes from the ground, per channel (RGB): the shadow
+    darkness times direct / (ambient + direct)."""
+    direct = lighting.diffuse * max(lighting.sun[2], 0.0) * lighting.sun_colour
+    return lighting.shadow_darkness * direct / (lighting.ambient * lighting.sky_light + direct)
 
 
 def _camera_rays(camera: Camera) -> np.ndarray:
@@ -101,10 +103,11 @@ def _face_depth(face: Face, camera: Camera, box: tuple[int, int, int, int]) -> n
     return np.where(z > 0, z, np.inf)
 
 
-def _face_colour(face: Face, camera: Camera, box, lighting: Lighting) -> np.ndarray:
-    """Lambert-shaded RGB float32 colour of the face over ``box`` (texture warped by the plane homography)."""
+def _face_colour(face: Face, camera: Camera, box, lighting: Lighting, sunlit: bool = True) -> np.ndarray:
+    """Lambert-shaded RGB float32 colour of the face over ``box`` (texture warped by the plane
+    homography); ``sunlit`` False: the sky's light only."""
     x0, y0, x1, y1 = box
-    shade = lighting.ambient + lighting.diffuse * max(float(face.normal @ lighting.sun), 0.0)
+    shade = lighting.light(lighting.diffuse * max(float(face.normal @ lighting.sun), 0.0) if sunlit else 0.0)
     if face.texture is None:
         return np.broadcast_to((face.albedo * shade).astype(np.float32), (y1 - y0, x1 - x0, 3))
     v = face.vertices
@@ -117,13 +120,13 @@ def _face_colour(face: Face, camera: Camera, box, lighting: Lighting) -> np.ndar
     pix_T_tex[:, 2] += P[:, 3]
     shift = np.array([[1.0, 0, -x0], [0, 1.0, -y0], [0, 0, 1.0]])
     warped = cv2.warpPerspective(face.texture, shift @ pix_T_tex, (x1 - x0, y1 - y0), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
-    return warped.astype(np.float32) * np.float32(shade / 255.0) * face.albedo.astype(np.float32)
+    return warped.astype(np.float32) * (shade / 255.0).astype(np.float32) * face.albedo.astype(np.float32)
 
 
 def _sky(camera: Camera, lighting: Lighting) -> np.ndarray:
     """RGB float32 sky: horizon colour blending to the zenith colour with ray elevation."""
     up = _camera_rays(camera)[..., 2:3].astype(np.float32)
-    t = np.clip(up / 0.45, 0, 1) ** 0.7
+    t = np.clip(up / lighting.sky_height, 0, 1) ** lighting.sky_curve
     return (1 - t) * lighting.sky_horizon.astype(np.float32) + t * lighting.sky_top.astype(np.float32)
 
 
@@ -134,11 +137,12 @@ def _ground_shadow_polygon(points: np.ndarray, sun: np.ndarray) -> np.ndarray:
     return np.column_stack([hull, np.zeros(len(hull))])
 
 
-def render_static(solids: list[Solid], camera: Camera, lighting: Lighting, supersample: int = 2) -> StaticLayer:
+def render_static(solids: list[Solid], camera: Camera, lighting: Lighting, supersample: int = 2, casters: ShadowCasters | None = None) -> StaticLayer:
     """The static layer of ``camera`` (at its ``image_size``) for ``solids``.
 
     Faces that do not occlude (the ground) are painted in list order; occluding faces are
-    depth-tested among themselves and always cover the ground (they stand on it).
+    depth-tested among themselves and always cover the ground (they stand on it). With
+    ``casters`` (built from ``solids``), occluding faces in another solid's shadow get the sky's light only.
     """
     H, W = camera.image_size
     ss = supersample
@@ -147,7 +151,7 @@ def render_static(solids: list[Solid], camera: Camera, lighting: Lighting, super
     ground_depth = np.full((H * ss, W * ss), np.inf, np.float32)
     occ = np.full((H * ss, W * ss), np.inf, np.float32)
     front = cam.centre
-    for solid in solids:
+    for i, solid in enumerate(solids):
         for face in solid.faces:
             if face.normal @ (front - face.vertices[0]) <= 0:
                 continue  # back face
@@ -160,7 +164,8 @@ def render_static(solids: list[Solid], camera: Camera, lighting: Lighting, super
             if face.occludes:
                 write = mask & (depth < occ[y0:y1, x0:x1])
                 occ[y0:y1, x0:x1][write] = depth[write]
-                colour[y0:y1, x0:x1][write] = _face_colour(face, cam, box, lighting)[write]
+                sunlit = casters is None or bool(casters.sunlit(face.vertices.mean(0), lighting.sun, exclude=i)[0])
+                colour[y0:y1, x0:x1][write] = _face_colour(face, cam, box, lighting, sunlit)[write]
             else:
                 on_plane = mask & np.isfinite(depth)
                 ground_depth[y0:y1, x0:x1][on_plane] = depth[on_plane]
@@ -189,7 +194,7 @@ def render_static(solids: list[Solid], camera: Camera, lighting: Lighting, super
         down(shadow_f),
         down(is_ground),
     )
-    k = shadow_strength(lighting)
+    k = bgr(shadow_strength(lighting))
     image = np.clip(lit * (1 - k * shadow_f[..., None]) + haze + 0.5, 0, 255).astype(np.uint8)
     occ_min = occ.reshape(H, ss, W, ss).min(axis=(1, 3))
     return StaticLayer(image, lit.astype(np.float32), haze.astype(np.float32), shadow_f, ground, occ_min, k)

@@ -4,8 +4,9 @@ Each body part is the convex hull of the projected outlines of its spheres (circ
 rings (ellipses), filled with ``cv2.fillConvexPoly`` far-to-near (painter's algorithm) in a
 Lambert-shaded base colour plus a highlight towards the sun. The same polygons fill a label
 buffer; a person pixel is visible where its part is nearer than the static occluders, which
-gives exact occlusion-aware instance masks. Shadows of people are soft blobs cast along the
-sun onto the ground.
+gives exact occlusion-aware instance masks. Clothing patterns (:mod:`.patterns`) are drawn
+inside the label pixels, so they never change a mask. Shadows of people are soft blobs cast
+along the sun onto the ground; a person the sun does not reach (``sunlit``) gets the sky's light only.
 
 Annotation boxes (:func:`amodal_boxes`) are the extent of the full (amodal) projected body:
 ``ymax`` is the sole of the lower foot, ``ymin`` the top of the head.
@@ -34,6 +35,7 @@ from pvhdet.simulator.body import (
     Body,
     PartTable,
 )
+from pvhdet.simulator.patterns import paint_patterns
 from pvhdet.simulator.raster import NEAR, SHIFT, bgr, project
 from pvhdet.simulator.static import StaticLayer
 from pvhdet.simulator.world import Lighting
@@ -95,18 +97,21 @@ def _perpendicular(v: np.ndarray, axis: np.ndarray) -> np.ndarray:
     return _unit(v - (v * axis).sum(-1, keepdims=True) * axis)
 
 
-def part_shading(body: Body, camera: Camera, lighting: Lighting, part_centres: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Lambert factors of each part's base (surface facing the camera) and highlight (turned
-    towards the sun), N x NPART each, and the highlight offset direction per person (N x 3)."""
+def part_shading(
+    body: Body, camera: Camera, lighting: Lighting, part_centres: np.ndarray, sunlit: np.ndarray | float = 1.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """RGB light of each part's base (surface facing the camera) and highlight (turned towards
+    the sun), N x NPART x 3 each, and the highlight offset direction per person (N x 3);
+    ``sunlit`` (N, or one for all) scales each person's direct light."""
     sun = lighting.sun
     view = _unit(camera.centre - part_centres)  # N x NPART x 3
     axes = _part_axes(body)
     n_base = _perpendicular(view, axes)
     s_perp = _unit(sun - (view * sun).sum(-1, keepdims=True) * view)
     n_high = _perpendicular(_unit(n_base + 1.2 * _perpendicular(s_perp, axes)), axes)
-    amb, dif = lighting.ambient, lighting.diffuse
-    base = amb + dif * 0.85 * np.maximum((n_base * sun).sum(-1), 0.0)
-    high = amb + dif * np.maximum((n_high * sun).sum(-1), 0.0)
+    dif, lit = lighting.diffuse, np.asarray(sunlit, float).reshape(-1, 1)
+    base = lighting.light(dif * 0.85 * np.maximum((n_base * sun).sum(-1), 0.0) * lit)
+    high = lighting.light(dif * np.maximum((n_high * sun).sum(-1), 0.0) * lit)
     person_view = _unit(camera.centre - body.centres[:, SPHERE_INDEX["neck"]])
     return base, high, _unit(sun - (person_view * sun).sum(-1, keepdims=True) * person_view)
 
@@ -145,6 +150,26 @@ def _draw_shadows(body: Body, camera: Camera, lighting: Lighting, visible: np.nd
     return image
 
 
+def _paint_patterns(
+    canvas: np.ndarray, labels: np.ndarray, person: np.ndarray, part: np.ndarray, body: Body, table: PartTable, camera: Camera, alb: np.ndarray
+) -> None:
+    """The clothing patterns of the drawn parts (label ``l`` >= 1 is part ``part[l - 1]`` of
+    person ``person[l - 1]``), anchored at each person's projected neck and scaled by its depth."""
+    neck_uv, neck_depth = project(camera, body.centres[:, SPHERE_INDEX["neck"]])  # N x 2, N
+    metre_px = camera.K[1, 1] / np.maximum(neck_depth, 1e-6)  # N pixels per metre at the person
+    rows = body.rows[person]
+    pad = lambda a: np.concatenate([np.zeros((1, *a.shape[1:]), a.dtype), a])  # label 0: no pattern
+    paint_patterns(
+        canvas,
+        labels,
+        pad(table.pattern[rows, part]),
+        pad(alb[person, part]),
+        pad(bgr(table.pattern_colour[rows, part]) * 255.0),
+        pad(table.pattern_scale[rows, part] * metre_px[person]),
+        pad(neck_uv[person]),
+    )
+
+
 @dataclass(frozen=True)
 class ViewResult:
     """The people of one frame drawn in one view."""
@@ -154,8 +179,11 @@ class ViewResult:
     visible_pixels: np.ndarray  # N, visible pixels of each person
 
 
-def render_view(body: Body, table: PartTable, camera: Camera, static: StaticLayer, lighting: Lighting) -> ViewResult:
-    """Draw the people of ``body`` over ``static`` as seen by ``camera`` (at the image size)."""
+def render_view(
+    body: Body, table: PartTable, camera: Camera, static: StaticLayer, lighting: Lighting, sunlit: np.ndarray | float = 1.0
+) -> ViewResult:
+    """Draw the people of ``body`` over ``static`` as seen by ``camera`` (at the image size);
+    ``sunlit`` (N in [0, 1], or one for all) is the share of each person the sun reaches."""
     H, W = camera.image_size
     N = len(body.rows)
     rings = body.ring_points()
@@ -168,15 +196,15 @@ def render_view(body: Body, table: PartTable, camera: Camera, static: StaticLaye
     canvas = _draw_shadows(body, camera, lighting, drawn, static)
     base_image = canvas.copy()
     labels = np.zeros((H, W), np.int32)  # 0 = no person, k = the k-th drawn part
-    lut_person, lut_depth = [-1], [np.inf]
+    lut_person, lut_part, lut_depth = [-1], [0], [np.inf]
     if drawn.any():
         centres_all = np.concatenate([body.centres, body.ring_centre], 1)
         part_c = np.einsum("ks,nsc->nkc", PART_MEMBERS, centres_all)  # N x NPART x 3
         _, part_depth = project(camera, part_c)
         order_depth = part_depth - PART_BIAS
-        base, high, s_dir = part_shading(body, camera, lighting, part_c)
+        base, high, s_dir = part_shading(body, camera, lighting, part_c, sunlit)
         alb = bgr(table.albedo[body.rows]) * 255.0
-        base_col, high_col = alb * base[..., None], alb * high[..., None]
+        base_col, high_col = alb * bgr(base), alb * bgr(high)
         shift = HIGHLIGHT_SHIFT * body.radii[..., None] * s_dir[:, None]
         ring_shift = HIGHLIGHT_SHIFT * body.ring_axes.max(-1)[..., None] * s_dir[:, None]
         hpts, _ = _outline_points(
@@ -201,8 +229,11 @@ def render_view(body: Body, table: PartTable, camera: Camera, static: StaticLaye
                 if shaded:
                     cv2.fillConvexPoly(canvas, cv2.convexHull(fh[n, idx]), high_col[n, k].tolist(), cv2.LINE_AA, SHIFT)
                 lut_person.append(n)
+                lut_part.append(k)
                 lut_depth.append(part_depth[n, k])
                 cv2.fillConvexPoly(labels, poly, len(lut_person) - 1, cv2.LINE_8, SHIFT)
+        if table.pattern[body.rows].any():
+            _paint_patterns(canvas, labels, np.array(lut_person[1:]), np.array(lut_part[1:], np.int64), body, table, camera, alb)
     person_of = np.array(lut_person, np.int64)[labels]
     depth_of = np.array(lut_depth, np.float32)[labels]
     occluded = static.occluder_depth < cv2.erode(depth_of, np.ones((3, 3), np.uint8))

@@ -2,7 +2,8 @@
 
 ::
 
-    <out>/synth.json                                  generator parameters (written first)
+    <out>/synth.json                                  generator parameters (written first; the domain
+                                                      randomization switches when any is on)
     <out>/dataset.yaml                                the rig's Layout (Layout.to_yaml)
     <out>/calibrations/...                            packaged rigs without distortion: their XMLs, byte for
                                                       byte; other rigs: written (zero distortion, see rigs)
@@ -28,8 +29,9 @@ import multiprocessing
 import os
 import shutil
 import time
+from collections.abc import Mapping
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import cv2
@@ -41,6 +43,7 @@ from pvhdet.data.masks import silhouette_path, write_manifest, write_mask_atomic
 from pvhdet.errors import ConfigError, DatasetError
 from pvhdet.resources import resource_path
 from pvhdet.simulator.frames import FrameRenderer, RenderedFrame
+from pvhdet.simulator.randomization import DomainRandomization
 from pvhdet.simulator.rigs import Rig, load_rig
 from pvhdet.simulator.scene import build_scene
 
@@ -65,8 +68,12 @@ def ground_texel(image_scale: float) -> float:
     return min(max(0.005 / image_scale, 0.01), 0.05)
 
 
-def synth_params(rig: Rig, frames: int | None, image_scale: float, seed: int, num_people: int | None, ring_cameras: int) -> dict:
-    """The validated, defaults-resolved parameters that determine every output byte."""
+def synth_params(
+    rig: Rig, frames: int | None, image_scale: float, seed: int, num_people: int | None, ring_cameras: int, randomize: DomainRandomization
+) -> dict:
+    """The validated, defaults-resolved parameters that determine every output byte. Without
+    randomization they are what they were before randomization existed (no ``randomize`` key), so
+    datasets rendered then still match; with it, every switch is recorded."""
     if frames is None:
         frames = rig.default_frames
     if int(frames) != frames or frames < 1:
@@ -84,7 +91,7 @@ def synth_params(rig: Rig, frames: int | None, image_scale: float, seed: int, nu
         num_people = rig.default_people if num_people is None else num_people
         if int(num_people) != num_people or num_people < 1:
             raise ConfigError(f"num_people must be a positive integer, got {num_people!r}")
-    return {
+    params = {
         "generator": GENERATOR,
         "version": FORMAT_VERSION,
         "rig": rig.key,
@@ -95,6 +102,9 @@ def synth_params(rig: Rig, frames: int | None, image_scale: float, seed: int, nu
         "ring_cameras": rig.layout.num_views if rig.key == "ring" or rig.key.startswith("random:") else None,
         "image_size": list(image_size_for(rig.layout.calibration_size, image_scale)),
     }
+    if randomize.any:
+        params["randomize"] = randomize.to_dict()
+    return params
 
 
 # --------------------------------------------------------------------------------------------
@@ -170,15 +180,29 @@ def prepare_output(out: Path, params: dict, overwrite: bool) -> None:
             _remove_owned(out)
         elif existing != params:
             if not overwrite:
-                keys = sorted(k for k in set(existing) | set(params) if existing.get(k) != params.get(k))
-                diff = ", ".join(f"{k}: {existing.get(k)!r} -> {params.get(k)!r}" for k in keys)
                 raise DatasetError(
-                    marker, f"was written with different parameters ({diff}); use another folder, the same parameters, or overwrite=True"
+                    marker,
+                    f"was written with different parameters ({_difference(existing, params)}); use another folder, the same parameters, or overwrite=True",
                 )
             _remove_owned(out)
     out.mkdir(parents=True, exist_ok=True)
     _remove_stale_temporaries(out)
     write_bytes_atomic(marker, _params_bytes(params))
+
+
+def _difference(old: dict, new: dict, shown: int = 6) -> str:
+    """``key: old -> new`` for the parameters that differ (nested ones as ``key.sub``; the first ``shown``)."""
+
+    def flat(d: dict) -> dict:
+        out = {}
+        for k, v in d.items():
+            out.update({f"{k}.{s}": w for s, w in v.items()} if isinstance(v, dict) else {k: v})
+        return out
+
+    a, b = flat(old), flat(new)
+    keys = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+    more = f", and {len(keys) - shown} more" if len(keys) > shown else ""
+    return ", ".join(f"{k}: {a.get(k)!r} -> {b.get(k)!r}" for k in keys[:shown]) + more
 
 
 def write_static_files(out: Path, rig: Rig) -> None:
@@ -255,14 +279,20 @@ def _render_and_write(k: int) -> int:
     return k
 
 
-PARAMETERS = ("rig", "frames", "image_scale", "seed", "num_people", "ring_cameras")  # what fixes the bytes
+PARAMETERS = ("rig", "frames", "image_scale", "seed", "num_people", "ring_cameras", "randomize")  # what fixes the bytes
 
 
 def _rig_and_params(
-    rig: str, frames: int | None = None, image_scale: float = 0.25, seed: int = 0, num_people: int | None = None, ring_cameras: int = 4
+    rig: str,
+    frames: int | None = None,
+    image_scale: float = 0.25,
+    seed: int = 0,
+    num_people: int | None = None,
+    ring_cameras: int = 4,
+    randomize: DomainRandomization | Mapping | str | None = None,
 ) -> tuple[Rig, dict]:
     the_rig = load_rig(rig, ring_cameras, seed)
-    return the_rig, synth_params(the_rig, frames, image_scale, seed, num_people, ring_cameras)
+    return the_rig, synth_params(the_rig, frames, image_scale, seed, num_people, ring_cameras, DomainRandomization.of(randomize))
 
 
 def synthesize(
@@ -276,6 +306,7 @@ def synthesize(
     workers: int = 2,
     overwrite: bool = False,
     progress: bool = True,
+    randomize: DomainRandomization | Mapping | str | None = None,
 ) -> Path:
     """Render the synthetic dataset of ``rig`` into ``out``: "wildtrack", "multiviewx", "ring",
     "random" (a rig drawn from ``seed``) or the path of a rig folder (``dataset.yaml`` +
@@ -284,6 +315,8 @@ def synthesize(
     ``frames``: number of frames (default: 400, ring, random and folders 60; wildtrack takes its
     first annotated frames 0, 5, ...). ``num_people``: simulated walkers (multiviewx 40, the
     others 10; not for wildtrack). ``ring_cameras``: camera count of the ring and random rigs.
+    ``randomize``: domain randomization (:meth:`DomainRandomization.of`: none, full, or a mapping
+    of switches; default none, the base renderer).
     A bad rig folder raises DatasetError naming the file before anything is written. ``workers`` processes render
     frames in parallel (1: in this process). Resumes a partial dataset made with the same
     parameters; raises DatasetError if ``out`` holds anything else, unless ``overwrite`` (which
@@ -292,7 +325,7 @@ def synthesize(
     """
     if int(workers) != workers or workers < 1:
         raise ConfigError(f"workers must be a positive integer, got {workers!r}")
-    the_rig, params = _rig_and_params(rig, frames, image_scale, seed, num_people, ring_cameras)
+    the_rig, params = _rig_and_params(rig, frames, image_scale, seed, num_people, ring_cameras, randomize)
     out = Path(out)
     with exclusive_lock(out.parent / f".{out.name}.lock"):  # a second writer waits, then finds the frames complete
         _write_dataset(the_rig, out, params, overwrite, workers, progress)
@@ -303,7 +336,8 @@ def _write_dataset(rig: Rig, out: Path, params: dict, overwrite: bool, workers: 
     """Write the frames of ``params`` that are not on disk yet, then ``synth.done``."""
     prepare_output(out, params, overwrite)
     write_static_files(out, rig)
-    scene = build_scene(rig, params["frames"], params["seed"], params["num_people"], ground_texel(params["image_scale"]))
+    randomize = DomainRandomization.of(params.get("randomize"))
+    scene = build_scene(rig, params["frames"], params["seed"], params["num_people"], ground_texel(params["image_scale"]), randomize)
     layout = rig.layout
     todo = [k for k, p in enumerate(scene.people) if not annotation_path(out, layout, p.frame).is_file()]
     if todo:
@@ -350,7 +384,8 @@ class SyntheticDataset:
     """A synthetic dataset as a data config names it (``data.synth: {_target_:
     pvhdet.simulator.SyntheticDataset, rig: ..., frames: ...}``): the DataModule's data source.
     :meth:`write` renders (or resumes) it at ``root``; :meth:`wait` waits for the process that does.
-    Fields are :func:`synthesize`'s options."""
+    Fields are :func:`synthesize`'s options (``randomize``: the ``randomize`` config group's
+    DomainRandomization, or a preset name)."""
 
     rig: str
     frames: int | None = None
@@ -360,9 +395,13 @@ class SyntheticDataset:
     ring_cameras: int = 4
     workers: int = 2
     progress: bool = True
+    randomize: DomainRandomization | Mapping | str | None = None
 
     def write(self, root: Path) -> Path:
-        return synthesize(out=root, **asdict(self))
+        return synthesize(out=root, **self._options())
 
     def wait(self, root: Path) -> Path:
-        return wait_for_synthesis(out=root, **asdict(self))
+        return wait_for_synthesis(out=root, **self._options())
+
+    def _options(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
