@@ -20,7 +20,7 @@ import numpy as np
 from pvhdet.simulator.randomization import DomainRandomization, stream
 
 # light_exposure and camera_*: the ranges each camera's settings are drawn from (uniform)
-EXPOSURE = (0.75, 1.3)  # gain of the camera's exposure (the base renderer: 0.94 .. 1.06)
+EXPOSURE = (0.8, 1.3)  # gain of the camera's exposure (the base renderer: 0.94 .. 1.06)
 GAMMA = (0.8, 1.25)  # tone curve out = in ** gamma (on 0..1)
 WHITE_BALANCE = 0.12  # each channel's gain within 1 +- this, then normalised to mean 1
 DEFOCUS = (0.0, 0.9)  # Gaussian blur sigma, pixels (below 0.3: none)
@@ -63,8 +63,8 @@ class Sensor:
         image = cv2.LUT(image, table)
         if self.read_noise > 0:
             r = stream(self.seed, "camera_noise", frame, self.view)
-            sigma = np.sqrt(self.read_noise**2 + self.shot_noise * image.astype(np.float32))
-            image = np.clip(image + r.standard_normal(image.shape, np.float32) * sigma + 0.5, 0, 255).astype(np.uint8)
+            sigma = np.sqrt(self.read_noise**2 + self.shot_noise * np.arange(256, dtype=np.float32))  # per grey level
+            image = np.clip(image + r.standard_normal(image.shape, np.float32) * sigma[image] + 0.5, 0, 255).astype(np.uint8)
         if self.jpeg_quality is not None:
             ok, jpg = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, self.jpeg_quality])
             if not ok:

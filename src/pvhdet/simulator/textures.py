@@ -76,7 +76,7 @@ def _pavers(
     return (tex * 255).astype(np.uint8)
 
 
-WARM_SHARE = 0.75  # of the ground colours have warm hues (reds, browns, beiges, sands)
+WARM_SHARE = 0.75  # of the ground and wall colours have warm hues (reds, browns, beiges, sands)
 
 
 def _muted_colour(rng: np.random.Generator, saturation: tuple[float, float], value: tuple[float, float], warm: float = 0.0) -> np.ndarray:
@@ -137,14 +137,14 @@ def asphalt_texture(size: int, texel: float, rng: np.random.Generator) -> np.nda
     return (np.clip(np.where(grass, green, grey), 0, 1) * 255).astype(np.uint8)
 
 
-FACADE_TEXEL = 0.05  # metres per texel of the random facades
+FACADE_TEXEL = 0.08  # metres per texel of the random facades
 
 
 def random_facade_texture(width_m: float, height_m: float, rng: np.random.Generator, texel: float = FACADE_TEXEL) -> np.ndarray:
     """scene_textures: a facade of plaster, brick or panels in any muted colour, with a grid of
     framed windows (or none), an optional shop front and cornices, row 0 at the top."""
     h, w = max(2, int(height_m / texel)), max(2, int(width_m / texel))
-    wall = _muted_colour(rng, (0.0, 0.45), (0.35, 0.92))
+    wall = _muted_colour(rng, (0.0, 0.35), (0.35, 0.92), WARM_SHARE)
     material = rng.integers(3)
     if material == 0:  # plaster
         tex = (
@@ -172,7 +172,7 @@ def random_facade_texture(width_m: float, height_m: float, rng: np.random.Genera
         sill = rng.uniform(0.6, max(0.7, floor_h - win_h - 0.2))
         glass = _muted_colour(rng, (0.0, 0.4), (0.1, 0.75))
         frame = rng.choice([0.95, 0.15, 1.0]) * (wall if rng.random() < 0.3 else np.ones(3))
-        edge = 0.08
+        edge = 0.1
         in_row = (in_floor > sill) & (in_floor < sill + win_h) & (y < height_m - 0.6) & (level >= 1)
         u = (x - 0.5 * pitch) % pitch
         in_col = u < win_w

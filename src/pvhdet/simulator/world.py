@@ -269,7 +269,8 @@ def _facades(size, rng: np.random.Generator, random: bool) -> dict[int, tuple[np
 
 
 # scene_buildings: buildings on a rectangle BUILDING_MARGIN beyond the area and the cameras
-BUILDING_MARGIN = (3.0, 12.0)  # metres, per side
+BUILDING_MARGIN = (3.0, 25.0)  # metres, per side
+GAP_SHARE = 0.25  # of the building plots are left open (sky and far ground show through)
 BUILDING_WIDTH, BUILDING_DEPTH, BUILDING_HEIGHT = (6.0, 24.0), (8.0, 16.0), (5.0, 28.0)
 TOWER_SHARE, TOWER_HEIGHT = 0.1, (30.0, 50.0)
 GABLE_SHARE, GABLE_HEIGHT = 0.4, (2.0, 5.0)
@@ -296,10 +297,12 @@ def random_buildings(rig: Rig, seed: int, textures: bool) -> list[Solid]:
                 c[axis] = edge[axis] + sign * (depth / 2 + rng.uniform(*SETBACK))
                 size = (width, depth, height) if axis == 1 else (depth, width, height)
                 wall = np.clip(rng.uniform(0.85, 1.1) + rng.normal(0, 0.03, 3), 0, 1.2)
+                t += width + rng.uniform(0, 4)
+                if rng.random() < GAP_SHARE:
+                    continue
                 solids.append(box(c, 0.0, size, wall, textures=_facades(size, facades, textures)))
                 if height < 15 and rng.random() < GABLE_SHARE:
                     solids.append(_gable(c, size, rng.uniform(*GABLE_HEIGHT), _ROOFS[rng.integers(len(_ROOFS))] * rng.uniform(0.8, 1.2)))
-                t += width + rng.uniform(0, 4)
     return solids
 
 
@@ -367,7 +370,7 @@ class Lighting:
 
 # light_sun, light_sky, light_shadows: the ranges randomization draws from (uniform)
 SUN_ELEVATION = (15.0, 75.0)  # degrees
-AMBIENT = (0.3, 0.6)
+AMBIENT = (0.35, 0.6)
 SUN_WARMTH = (0.0, 1.0)  # 0 white .. 1 warm (the green and blue of the sun's light times 0.92, 0.8)
 SKY_BLUENESS = (0.0, 1.0)  # 0 white .. 1 bluish (the sky's light red, green, blue times 0.9, 0.97, 1.1)
 SKY_TOPS = np.array([[0.16, 0.36, 0.82], [0.3, 0.52, 0.9], [0.5, 0.68, 0.92], [0.72, 0.75, 0.8]])  # deep blue .. overcast
