@@ -38,6 +38,18 @@ def multiviewx_root(tmp_path_factory) -> Path:
     return synthesize("multiviewx", out, frames=2, image_scale=SCALE, num_people=12, workers=1, progress=False)
 
 
+@pytest.fixture(scope="module")
+def ring_dr_root(tmp_path_factory) -> Path:
+    """The ring rig with every domain randomization component on (people who stand and sit included)."""
+    return synthesize("ring", tmp_path_factory.mktemp("ring_dr") / "ds", randomize="full", **{**RING, "num_people": 12})
+
+
+@pytest.fixture(scope="module")
+def multiviewx_dr_root(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("mvx_dr") / "ds"
+    return synthesize("multiviewx", out, frames=2, image_scale=SCALE, num_people=20, workers=1, progress=False, randomize="full")
+
+
 def _tree(root: Path) -> dict[str, bytes]:
     return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
 
@@ -106,7 +118,7 @@ def test_wildtrack_is_read_by_the_public_layout_and_keeps_the_real_people(wildtr
         assert sorted(zip(ann.person_id.tolist(), ann.position_id.tolist())) == sorted((p, q) for g, p, q in real if g == f)
 
 
-@pytest.mark.parametrize("name", ["ring", "wildtrack", "multiviewx"])
+@pytest.mark.parametrize("name", ["ring", "wildtrack", "multiviewx", "ring_dr", "multiviewx_dr"])
 def test_box_bottoms_sit_on_the_projected_ground_positions(name, request):
     root = request.getfixturevalue(f"{name}_root")
     index = load_index(root, resolve_layout(root, "generic"))
@@ -127,7 +139,7 @@ def test_box_bottoms_sit_on_the_projected_ground_positions(name, request):
     assert np.mean(inside) > 0.98
 
 
-@pytest.mark.parametrize("name", ["ring", "wildtrack"])
+@pytest.mark.parametrize("name", ["ring", "wildtrack", "ring_dr", "multiviewx_dr"])
 def test_silhouettes_cover_the_visible_feet_and_stay_inside_the_boxes(name, request):
     root = request.getfixturevalue(f"{name}_root")
     index = load_index(root, resolve_layout(root, "generic"))

@@ -178,9 +178,8 @@ def _varied_colours(rng: np.random.Generator) -> tuple[np.ndarray, bool]:
     shirt = _any_colour(rng)
     shirt2 = np.clip(1.0 - shirt + rng.normal(0, 0.1, 3), 0, 1) if rng.random() < 0.3 else _any_colour(rng)
     trousers = _blend(rng, _DENIM, 0.03) if rng.random() < JEANS_SHARE else _any_colour(rng) * rng.uniform(0.5, 1.0)
-    return np.stack([skin, hair, shirt, shirt2, trousers, _any_colour(rng), _any_colour(rng) * 0.7, _any_colour(rng)]), bool(
-        rng.random() < BALD_SHARE
-    )
+    shoes, bag, hat = _any_colour(rng), _any_colour(rng) * 0.7, _any_colour(rng)
+    return np.stack([skin, hair, shirt, shirt2, trousers, shoes, bag, hat]), bool(rng.random() < BALD_SHARE)
 
 
 @dataclass(frozen=True)

@@ -3,8 +3,9 @@
 Each textured face is one ``cv2.warpPerspective`` of its texture by the face plane's
 homography; occluders and buildings are convex faces, back-face culled, with a per-pixel depth
 test; the occluders' soft shadows fall on the ground, and distance haze blends to the horizon
-colour. Given :class:`~pvhdet.solids.ShadowCasters` (domain randomization ``light_shadows``), a
-face whose centre the sun does not reach is lit by the sky only. The layer is rendered at ``supersample`` x the image size and reduced with area
+colour. Given :class:`~pvhdet.simulator.solids.ShadowCasters` (domain randomization
+``light_shadows``), a face whose centre the sun does not reach is lit by the sky only. The
+layer is rendered at ``supersample`` x the image size and reduced with area
 averaging (anti-aliasing); the per-pixel depth of the nearest occluding surface is kept
 (min-pooled) for the people's occlusion test.
 """

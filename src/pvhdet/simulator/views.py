@@ -5,7 +5,7 @@ rings (ellipses), filled with ``cv2.fillConvexPoly`` far-to-near (painter's algo
 Lambert-shaded base colour plus a highlight towards the sun. The same polygons fill a label
 buffer; a person pixel is visible where its part is nearer than the static occluders, which
 gives exact occlusion-aware instance masks. Clothing patterns (:mod:`.patterns`) are drawn
-inside the label pixels, so they never change a mask. Shadows of people are soft blobs cast
+on the visible person pixels only, so they never change a mask. Shadows of people are soft blobs cast
 along the sun onto the ground; a person the sun does not reach (``sunlit``) gets the sky's light only.
 
 Annotation boxes (:func:`amodal_boxes`) are the extent of the full (amodal) projected body:
@@ -232,12 +232,12 @@ def render_view(
                 lut_part.append(k)
                 lut_depth.append(part_depth[n, k])
                 cv2.fillConvexPoly(labels, poly, len(lut_person) - 1, cv2.LINE_8, SHIFT)
-        if table.pattern[body.rows].any():
-            _paint_patterns(canvas, labels, np.array(lut_person[1:]), np.array(lut_part[1:], np.int64), body, table, camera, alb)
     person_of = np.array(lut_person, np.int64)[labels]
     depth_of = np.array(lut_depth, np.float32)[labels]
+    visible = (labels > 0) & (depth_of < static.occluder_depth)
+    if drawn.any() and table.pattern[body.rows].any():  # inside the silhouettes only
+        _paint_patterns(canvas, np.where(visible, labels, 0), np.array(lut_person[1:]), np.array(lut_part[1:], np.int64), body, table, camera, alb)
     occluded = static.occluder_depth < cv2.erode(depth_of, np.ones((3, 3), np.uint8))
     np.copyto(canvas, base_image, where=occluded[..., None])
-    visible = (labels > 0) & (depth_of < static.occluder_depth)
     counts = np.bincount(person_of[visible], minlength=N)[:N]
     return ViewResult(canvas, visible.astype(np.uint8) * 255, counts)
