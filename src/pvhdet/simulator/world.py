@@ -83,9 +83,9 @@ def make_occluder(kind: str, xy: np.ndarray, rng: np.random.Generator) -> tuple[
     if kind == "street_lamp":
         h, arm = rng.uniform(5.0, 8.0), rng.uniform(0.8, 1.6)
         grey = np.array([0.3, 0.31, 0.33]) * rng.uniform(0.5, 1.4)
-        head = xy + arm * along
-        return [prism(xy, 0.09, 0.0, h, grey, sides=8, top_radius=0.06), box(xy + arm / 2 * along, yaw, (arm, 0.08, 0.08), grey, z0=h - 0.1),
-                box(head, yaw, (0.5, 0.25, 0.15), grey * 0.8, z0=h - 0.25)], 0.25  # fmt: skip
+        pole = prism(xy, 0.09, 0.0, h, grey, sides=8, top_radius=0.06)
+        bracket = box(xy + arm / 2 * along, yaw, (arm, 0.08, 0.08), grey, z0=h - 0.1)
+        return [pole, bracket, box(xy + arm * along, yaw, (0.5, 0.25, 0.15), grey * 0.8, z0=h - 0.25)], 0.25
     if kind == "sign":
         h, w = rng.uniform(2.2, 2.8), rng.uniform(0.45, 0.8)
         panel = np.array([[0.75, 0.1, 0.1], [0.1, 0.25, 0.65], [0.9, 0.9, 0.88], [0.9, 0.75, 0.1], [0.1, 0.45, 0.2]])[rng.integers(5)]
@@ -96,9 +96,9 @@ def make_occluder(kind: str, xy: np.ndarray, rng: np.random.Generator) -> tuple[
     if kind == "car":
         L, W = rng.uniform(3.8, 4.9), rng.uniform(1.65, 1.9)
         paint = _car_colour(rng)
-        return [box(xy, yaw, (L - 0.5, W - 0.1, 0.35), np.array([0.06, 0.06, 0.06])),  # wheels
-                box(xy, yaw, (L, W, 0.6), paint, z0=0.3),
-                box(xy - rng.uniform(0.0, 0.4) * along, yaw, (L * rng.uniform(0.45, 0.6), W * 0.88, rng.uniform(0.45, 0.6)), paint * 0.55, z0=0.9)], L / 2  # fmt: skip
+        wheels = box(xy, yaw, (L - 0.5, W - 0.1, 0.35), np.array([0.06, 0.06, 0.06]))
+        cabin = (L * rng.uniform(0.45, 0.6), W * 0.88, rng.uniform(0.45, 0.6))
+        return [wheels, box(xy, yaw, (L, W, 0.6), paint, z0=0.3), box(xy - rng.uniform(0.0, 0.4) * along, yaw, cabin, paint * 0.55, z0=0.9)], L / 2
     if kind == "parasol":
         r, h = rng.uniform(1.1, 1.7), rng.uniform(2.2, 2.5)
         cloth = np.array([[0.92, 0.9, 0.85], [0.8, 0.72, 0.55], [0.7, 0.15, 0.12], [0.2, 0.35, 0.25]])[rng.integers(4)]
@@ -106,8 +106,8 @@ def make_occluder(kind: str, xy: np.ndarray, rng: np.random.Generator) -> tuple[
     if kind == "column":
         h = rng.uniform(3.5, 6.0)
         stone = np.array([0.8, 0.8, 0.78]) * rng.uniform(0.7, 1.1)
-        return [box(xy, yaw, (0.9, 0.9, 1.0), stone), prism(xy, 0.28, 1.0, h, stone, sides=12, top_radius=0.22),
-                box(xy, yaw, (1.0, 1.0, 1.0), stone, z0=h)], 0.65  # fmt: skip
+        shaft = prism(xy, 0.28, 1.0, h, stone, sides=12, top_radius=0.22)
+        return [box(xy, yaw, (0.9, 0.9, 1.0), stone), shaft, box(xy, yaw, (1.0, 1.0, 1.0), stone, z0=h)], 0.65
     if kind == "big_tree":
         h = rng.uniform(2.6, 4.0)
         trunk = prism(xy, rng.uniform(0.15, 0.28), 0.0, h + 1.0, np.array([0.3, 0.22, 0.15]) * rng.uniform(0.6, 1.2), sides=8, top_radius=0.12)
