@@ -4,13 +4,9 @@ Renders (or reuses, in ``--data``) the rig's first 30 frames at image scale 0.25
 480 x 270), runs the ``background`` source with today's offline method (``mog2``: a warm-up
 pass over all frames, then every frame classified against the frozen model) and with the
 online method (:class:`~pvhdet.silhouettes.background.OnlineBackgroundSubtractor`, one frame at
-a time), and compares every mask with the rendered one (255 = visible person):
+a time), and compares every mask with the rendered one (255 = visible person), by the IoUs of
+:mod:`pvhdet.silhouettes.quality` (pooled, pooled from the second frame on, per image):
 
-- ``IoU pooled``: per camera, summed intersections over summed unions of its frames; then the
-  mean over the cameras. ``IoU pooled, frames 2+`` is the same without each camera's first frame
-  (which an online method cannot segment: it has seen nothing else yet).
-- ``IoU per image``: the mean over all (camera, frame) images of the image's IoU (images where
-  both masks are empty are left out).
 - ``online, empty-scene plate``: the online method started from an image of the empty scene per
   camera (``pvhdet video background.plates=<folder>``): here the simulator's static layer of
   each camera (the scene without people, as a photo of the empty square would be).
@@ -39,8 +35,9 @@ from rich.table import Table
 
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
 from pvhdet.data.images import read_image
-from pvhdet.data.masks import mask_size, silhouette_path
+from pvhdet.data.masks import mask_size
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks
+from pvhdet.silhouettes.quality import iou_scores, read_source_masks
 from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, load_rig, synthesize
 
 RESULTS = Path(__file__).parent / "results" / "background.json"
@@ -55,37 +52,6 @@ def pin_to_one_core() -> str:
     cpu = min(os.sched_getaffinity(0))
     os.sched_setaffinity(0, {cpu})
     return f"cpu {cpu}"
-
-
-def rendered_masks(index: DatasetIndex) -> dict[tuple[int, int], np.ndarray]:
-    """{(view, frame): bool H x W} of the ``rendered`` source."""
-    size = mask_size(index)
-    masks = {}
-    for view in range(index.layout.num_views):
-        for frame in index.frames:
-            path = silhouette_path(index.root, index.layout, "rendered", view, frame)
-            mask = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-            if mask is None or mask.shape != size:
-                raise RuntimeError(f"{path}: missing or not a {size[1]}x{size[0]} mask")
-            masks[(view, frame)] = mask > 127
-    return masks
-
-
-def iou_scores(predicted: dict, truth: dict, frames: list[int], views: int) -> dict:
-    """The IoU definitions of the module docstring; masks are bool H x W keyed by (view, frame)."""
-    per_camera, per_camera_late, per_image = [], [], []
-    for view in range(views):
-        inter = np.array([(predicted[(view, f)] & truth[(view, f)]).sum() for f in frames], float)
-        union = np.array([(predicted[(view, f)] | truth[(view, f)]).sum() for f in frames], float)
-        per_camera.append(inter.sum() / union.sum())
-        per_camera_late.append(inter[1:].sum() / union[1:].sum())
-        per_image += [i / u for i, u in zip(inter, union) if u > 0]
-    return {
-        "iou_pooled": float(np.mean(per_camera)),
-        "iou_pooled_frames_2plus": float(np.mean(per_camera_late)),
-        "iou_per_image": float(np.mean(per_image)),
-        "iou_pooled_per_camera": [float(x) for x in per_camera],
-    }
 
 
 def run_source(index: DatasetIndex, method: str) -> tuple[dict, float]:
@@ -144,7 +110,7 @@ def main() -> None:
     data = args.data or DATA / f"wildtrack30-seed{args.seed}"
     synthesize("wildtrack", data, frames=FRAMES, image_scale=IMAGE_SCALE, seed=args.seed, workers=1, progress=False)
     index = load_index(data, resolve_layout(data, "wildtrack"))
-    truth = rendered_masks(index)
+    truth = read_source_masks(index, "rendered")
     views = index.layout.num_views
     rows = {}
     for name, method in (("offline mog2 (today)", "mog2"), ("online", "online")):

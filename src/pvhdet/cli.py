@@ -58,7 +58,7 @@ COMMANDS: dict[str, Command] = {
     "evaluate": Command("evaluate", "pvhdet.commands.evaluate:main", "score reference-format files: pred=<file> gt=<file> [frames=<file>]"),
     "synth": Command("synth", "pvhdet.commands.synth:main", "render a synthetic dataset: rig=<wildtrack|multiviewx|ring> out=<dir>"),
     "data-check": Command("data_check", "pvhdet.commands.data_check:main", "validate a dataset: data=<wildtrack|multiviewx|generic> data.root=<dir>"),
-    "silhouettes": Command("silhouettes", "pvhdet.commands.silhouettes:main", "precompute masks: source=<maskrcnn|background|boxes>"),
+    "silhouettes": Command("silhouettes", "pvhdet.commands.silhouettes:main", "precompute masks: source=<maskrcnn|background|boxes|learned>"),
     "demo": Command("demo", "pvhdet.commands.demo:main", "synthetic data, CPU training of baseline and PVH, table and figures"),
     "collect": Command(
         "collect", "pvhdet.commands.collect:main", "a sweep's jobs as tables with seed statistics: pvhdet collect <sweep dir>", positional="dir"

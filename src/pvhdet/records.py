@@ -21,8 +21,9 @@ from torch import Tensor
 
 class Batch(TypedDict, total=False):
     """A collated batch. Always present: the views, the BEV targets, the ground truth and frame;
-    ``silhouettes`` only when the model builds an occupancy volume; the image targets only where
-    the dataset draws them (training data, the image heads)."""
+    ``silhouettes`` only when the model builds an occupancy volume; ``target_img_silhouette``
+    only for a model with a silhouette head; the image targets only where the dataset draws them
+    (training data, the image heads)."""
 
     # the views
     images: Tensor  # B x V x 3 x H x W float32 in [0, 1]
@@ -38,6 +39,7 @@ class Batch(TypedDict, total=False):
     target_mask: Tensor  # B x M bool, True for the entries that hold a person
     target_img_center: Tensor  # B x V x 1 x h x w box-centre Gaussians
     target_img_foot: Tensor  # B x V x 1 x h x w foot (bottom-centre) Gaussians
+    target_img_silhouette: Tensor  # B x V x 1 x h x w share of each feature pixel that is person (silhouette head)
     # ground truth
     world_xy: Tensor  # B x M x 2 annotated positions, metres
     world_mask: Tensor  # B x M bool
@@ -46,10 +48,12 @@ class Batch(TypedDict, total=False):
 
 class DetectorOutputs(TypedDict, total=False):
     """What :class:`pvhdet.models.MultiviewDetector` returns: always ``center`` and ``offset``;
-    ``img_center``/``img_foot`` with image heads; ``occupancy`` when a volume is built."""
+    ``img_center``/``img_foot`` with image heads; ``img_silhouette`` with a silhouette head;
+    ``occupancy`` when a volume is built."""
 
     center: Tensor  # B x 1 x Y x X BEV centre logits
     offset: Tensor  # B x 2 x Y x X sub-cell offsets (dx, dy) of every cell
     img_center: Tensor  # B*V x 1 x h x w box-centre logits
     img_foot: Tensor  # B*V x 1 x h x w foot logits
+    img_silhouette: Tensor  # B*V x 1 x h x w person-mask logits (silhouette head)
     occupancy: Tensor  # B x 1 x Z x Y x X occupancy volume in [0, 1]

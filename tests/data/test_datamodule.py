@@ -4,9 +4,14 @@ from __future__ import annotations
 
 import json
 
+import cv2
 import pytest
+import torch
+import torch.nn.functional as F
 
 from pvhdet.data.datamodule import MultiviewDataModule, split_frames
+from pvhdet.data.masks import read_mask, silhouette_path
+from pvhdet.data.photometric import PRESETS
 from pvhdet.errors import ConfigError, DatasetError
 from pvhdet.simulator import SyntheticDataset
 from tests.helpers import module_for
@@ -20,8 +25,9 @@ def test_split_is_ordered_and_disjoint():
     assert val == [] and len(train) == 360
 
 
-def ring_datamodule(root) -> MultiviewDataModule:
-    """A 3-camera ring dataset of 10 frames rendered at ``root`` (its rendered silhouettes configured)."""
+def ring_datamodule(root, **options) -> MultiviewDataModule:
+    """A 3-camera ring dataset of 10 frames rendered at ``root`` (its rendered silhouettes
+    configured), with the DataModule ``options``."""
     dm = MultiviewDataModule(
         root=str(root),
         format="generic",
@@ -30,6 +36,7 @@ def ring_datamodule(root) -> MultiviewDataModule:
         bev_cell=0.4,
         silhouettes="rendered",
         synth=SyntheticDataset("ring", frames=10, image_scale=0.1, ring_cameras=3, workers=1, progress=False),
+        **options,
     )
     dm.prepare_data()
     return dm
@@ -72,3 +79,35 @@ def test_a_soft_source_recorded_at_another_threshold_is_refused(tmp_path):
     with pytest.raises(DatasetError, match=r"source\.json: soft masks recorded for threshold 0\.7, but the occupancy binarises at 0\.5"):
         dm.serve(module_for(["occupancy=pvh"]).net)
     assert dm.serve(module_for(["occupancy=pvh", "occupancy.mask_threshold=0.7"]).net).silhouettes == "rendered"
+
+
+def test_a_silhouette_head_is_served_its_mask_targets_whatever_its_occupancy(tmp_path):
+    """A baseline with a silhouette head reads no occupancy silhouettes but the rendered masks as
+    its targets: the share of each 4 x 4 block of the network-size mask that is person (checked
+    against OpenCV's resize and torch's average pooling); without data.mask_targets it is refused."""
+    dm = ring_datamodule(tmp_path / "ring")
+    served = dm.serve(module_for(["occupancy=none", "fusion=none", "model.silhouette_head=true"]).net)
+    assert served.silhouettes is None and served.mask_targets == "rendered"
+    dm.setup("fit")
+    sample = dm.datasets["test"][0]
+    assert "silhouettes" not in sample and sample["target_img_silhouette"].shape == (3, 1, 16, 28)
+    index, frame = dm.index, dm.splits()["test"][0]
+    for v in range(3):
+        stored = read_mask(silhouette_path(index.root, index.layout, "rendered", v, frame), index.image_size)
+        network = cv2.resize(stored, (112, 64), interpolation=cv2.INTER_AREA)
+        expected = F.avg_pool2d(torch.from_numpy(network)[None, None], 4)[0]
+        torch.testing.assert_close(sample["target_img_silhouette"][v], expected, atol=1e-6, rtol=0)
+    assert sample["target_img_silhouette"].max() == 1.0  # someone is fully in view
+    assert dm.serve(module_for(["occupancy=none", "fusion=none"]).net).mask_targets is None
+    with pytest.raises(ConfigError, match="model.silhouette_head=true needs data.mask_targets"):
+        ring_datamodule(tmp_path / "ring", mask_targets=None).serve(module_for(["model.silhouette_head=true"]).net)
+
+
+def test_photometric_augmentation_is_for_the_training_frames_only(tmp_path):
+    dm = ring_datamodule(tmp_path / "ring", photometric="strong")
+    dm.serve(module_for(["occupancy=none", "fusion=none"]).net)
+    dm.setup("fit")
+    assert dm.datasets["train"].photometric == PRESETS["strong"]
+    assert dm.datasets["val"].photometric is None and dm.datasets["test"].photometric is None
+    with pytest.raises(ConfigError, match="data.photometric: unknown preset"):
+        ring_datamodule(tmp_path / "ring", photometric="extreme")

@@ -97,6 +97,24 @@ def test_points_and_boxes_undistort_to_the_pinhole_projection():
     assert max_displacement(cam) > 20 and max_displacement(cam.undistorted()) == 0.0
 
 
+@pytest.mark.parametrize("stored", [SIZE, (176, 320)])
+def test_distorting_puts_a_blob_of_the_undistorted_image_back_where_opencv_draws_it(stored):
+    """The way back (masks computed on undistorted images, stored in raw pixels): a blob at the
+    pinhole projection of a foot lands, after ``distort``, where OpenCV's distortion model puts
+    that foot in the raw image."""
+    cam = distorted_camera()
+    scale = stored[1] / SIZE[1]
+    raw_uv = (opencv_pixels(cam, feet()) + 0.5) * scale - 0.5
+    pin_uv = cam.resized(*stored).project(feet())[0]
+    keep = visible(cam.resized(*stored), raw_uv) & visible(cam.resized(*stored), pin_uv)
+    undistorter = Undistorter([cam])
+    found = np.array([blob_centre(undistorter.distort(0, blob_image(p[None], stored)), r) for r, p in zip(raw_uv[keep], pin_uv[keep])])
+    err = np.linalg.norm(found - raw_uv[keep], axis=1)
+    assert err.max() < 1.0, err
+    image = np.arange(SIZE[0] * SIZE[1], dtype=np.uint8).reshape(SIZE)
+    assert Undistorter([cam.undistorted()]).distort(0, image) is image
+
+
 def test_cameras_without_distortion_pass_images_through():
     cam = distorted_camera().undistorted()
     image = np.arange(SIZE[0] * SIZE[1], dtype=np.uint8).reshape(SIZE)

@@ -1,4 +1,6 @@
-"""``pvhdet data-check``: print the dataset report; structural problems exit non-zero."""
+"""``pvhdet data-check``: print the dataset report; structural problems exit non-zero. With
+``masks=<source>``, also the quality of those silhouettes (:mod:`pvhdet.silhouettes.quality`):
+IoU against ``mask_reference`` (where its masks exist) and the annotated boxes they cover."""
 
 from __future__ import annotations
 
@@ -6,10 +8,16 @@ from omegaconf import DictConfig
 
 from pvhdet.data.check import check_dataset
 from pvhdet.data.formats import resolve_layout
+from pvhdet.silhouettes.quality import quality_table
 
 
 def main(cfg: DictConfig) -> dict:
     layout = resolve_layout(cfg.data.root, cfg.data.format)
     report = check_dataset(cfg.data.root, layout, num_views=cfg.data.get("num_views"))
     print(report.table())
-    return {c.name: c.median_px for c in report.cameras}
+    result = {c.name: c.median_px for c in report.cameras}
+    if cfg.get("masks"):
+        table, quality = quality_table(report.index, cfg.masks, cfg.get("mask_reference"), cfg.min_cover)
+        print(table)
+        result["masks"] = quality
+    return result

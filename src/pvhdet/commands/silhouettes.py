@@ -1,4 +1,4 @@
-"""``pvhdet silhouettes source=<maskrcnn|background|boxes> data=<...> data.root=<dir>``."""
+"""``pvhdet silhouettes source=<maskrcnn|background|boxes|learned> data=<...> data.root=<dir>``."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ from pvhdet.silhouettes.compute import compute_silhouettes
 def main(cfg: DictConfig) -> int:
     index = load_index(cfg.data.root, resolve_layout(cfg.data.root, cfg.data.format), num_views=cfg.data.get("num_views"))
     options = OmegaConf.to_container(cfg.options, resolve=True) if cfg.get("options") else {}
+    options = {k: v for k, v in options.items() if v is not None}  # null: the source's default
     written = compute_silhouettes(index, cfg.source, batch_size=cfg.batch_size, progress=True, **options)
     print(f"{written} '{cfg.source}' masks written under {index.root / 'silhouettes' / cfg.source}")
     return written

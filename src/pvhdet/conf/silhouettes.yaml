@@ -1,5 +1,5 @@
-# `pvhdet silhouettes source=<maskrcnn|background|boxes> data=<wildtrack|multiviewx|generic> data.root=<dir>`
-# Resumable: masks already on disk are kept; writes are atomic.
+# `pvhdet silhouettes source=<maskrcnn|background|boxes|learned> data=<wildtrack|multiviewx|generic> data.root=<dir>`
+# Resumable: masks already on disk are kept (refused when written with other options); writes are atomic.
 defaults:
   - _self_
   - paths: default
@@ -9,8 +9,16 @@ defaults:
 task_name: silhouettes
 source: maskrcnn
 batch_size: 4
-# Source options, e.g. maskrcnn: {weights: coco | /path/maskrcnn.pth, device: cuda, score_threshold: 0.5}
-#                      background: {method: mog2 | knn}
-options: {}
+# The source's options (null: the source's default; `+options.<name>=` for any other option):
+#   maskrcnn: weights (coco | /path/maskrcnn.pth), device, score_threshold
+#   background: method (online | mog2 | knn)
+#   learned: ckpt_path (a checkpoint trained with model.silhouette_head=true), threshold (0.5), device
+options:
+  ckpt_path: null
+  threshold: null
+  device: null
+  weights: null
+  score_threshold: null
+  method: null
 hydra:
   output_subdir: null

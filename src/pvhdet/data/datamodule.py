@@ -27,6 +27,7 @@ from pvhdet.data.dataset import MultiviewFrames, TargetSpec
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
 from pvhdet.data.mask_errors import MaskErrorModel
 from pvhdet.data.masks import check_threshold
+from pvhdet.data.photometric import Photometric
 from pvhdet.data.sampling import EpochSampler, ResumableLoader
 from pvhdet.errors import ConfigError
 from pvhdet.geometry import WorldGrid
@@ -55,11 +56,13 @@ def split_frames(frames: list[int], train_fraction: float, val_fraction: float) 
 @dataclass(frozen=True)
 class ServedModel:
     """What the data serves a built detector (:meth:`MultiviewDataModule.serve`): image targets drawn
-    at ``image_stride`` (its encoder's), and the silhouette source loaded (None: it builds no
-    occupancy volume, so none is read)."""
+    at ``image_stride`` (its encoder's), the silhouette source loaded as its occupancy's input
+    (None: it builds no occupancy volume, so none is read), and the source whose masks are its
+    silhouette head's targets (None: it has no such head)."""
 
     image_stride: int
     silhouettes: str | None
+    mask_targets: str | None = None
 
 
 class DataSource(Protocol):
@@ -94,6 +97,8 @@ class MultiviewDataModule(L.LightningDataModule):
         augment: bool = True,
         silhouettes: str | None = None,
         mask_errors: str | dict | None = None,
+        mask_targets: str | None = "rendered",
+        photometric: bool | str | dict | None = None,
         bev_sigma_cells: float = 1.0,
         image_sigma: float = 1.0,
         max_objects: int = 128,
@@ -115,6 +120,8 @@ class MultiviewDataModule(L.LightningDataModule):
         self.scale_range, self.world_shift_cells, self.augment = tuple(scale_range), world_shift_cells, augment
         self.silhouettes = silhouettes
         self.mask_errors = mask_errors
+        self.mask_targets = mask_targets
+        self.photometric = Photometric.from_config(photometric)  # refused here when malformed
         self.bev_sigma_cells, self.image_sigma, self.max_objects = bev_sigma_cells, image_sigma, max_objects
         self.seed = seed
         self.synth = synth
@@ -158,15 +165,19 @@ class MultiviewDataModule(L.LightningDataModule):
     def serve(self, net) -> ServedModel:
         """Wire the built detector ``net`` to this data, once, before :meth:`setup`: image targets
         at its image stride, silhouettes only when it builds an occupancy volume (a baseline loads
-        none), and the stored silhouettes' recorded threshold checked against the one its
-        occupancy binarises them at (refused where they differ). The configured options are left
+        none), the stored silhouettes' recorded threshold checked against the one its
+        occupancy binarises them at (refused where they differ), and the ``mask_targets`` masks
+        when it has a silhouette head (whatever its occupancy). The configured options are left
         as they are; what is served is :attr:`served`."""
         source = self.silhouettes if net.needs_silhouettes else None
         if self.silhouettes and source is None:
             log.info("the model builds no occupancy volume: not loading silhouettes '%s'", self.silhouettes)
         if source is not None:
             check_threshold(self.root, source, net.mask_threshold)
-        self.served = ServedModel(image_stride=net.image_stride, silhouettes=source)
+        if net.has_silhouette_head and not self.mask_targets:
+            raise ConfigError("model.silhouette_head=true needs data.mask_targets=<silhouette source> (rendered: the simulator's exact masks)")
+        targets = self.mask_targets if net.has_silhouette_head else None
+        self.served = ServedModel(image_stride=net.image_stride, silhouettes=source, mask_targets=targets)
         return self.served
 
     @property
@@ -213,6 +224,8 @@ class MultiviewDataModule(L.LightningDataModule):
                 silhouette_source=self.served.silhouettes,
                 mask_errors=mask_errors,
                 seed=self.seed,
+                mask_targets=self.served.mask_targets,
+                photometric=self.photometric if name == "train" else None,
             )
             for name, frames in splits.items()
             if frames

@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -16,7 +16,8 @@ from pvhdet.data.box_pixels import scale_boxes
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.data.images import read_image
 from pvhdet.data.masks import read_mask, silhouette_path
-from pvhdet.data.targets import encode_bev_targets, encode_image_targets
+from pvhdet.data.photometric import Photometric, view_generator
+from pvhdet.data.targets import encode_bev_targets, encode_image_targets, encode_silhouette_target
 from pvhdet.data.undistort import Undistorter, undistort_boxes
 from pvhdet.errors import DatasetError
 from pvhdet.geometry import Camera, WorldGrid
@@ -66,6 +67,9 @@ class MultiviewFrames(Dataset):
 
     ``mask_errors`` (e.g. a :class:`~pvhdet.data.mask_errors.MaskErrorModel`) degrades each
     stored silhouette given the people's boxes in mask pixels before the view transform.
+    ``mask_targets``: the source whose clean masks become ``target_img_silhouette`` (the
+    silhouette head's; None: not drawn). ``photometric`` changes each view's image after its
+    geometric transform (:mod:`pvhdet.data.photometric`), nothing else.
 
     Cameras with lens distortion: their stored images, silhouettes and annotation boxes (all in
     the raw images' pixels) are undistorted first (:mod:`pvhdet.data.undistort`, maps built once
@@ -82,6 +86,8 @@ class MultiviewFrames(Dataset):
         silhouette_source: str | None = None,
         mask_errors: Callable[[np.ndarray, np.ndarray, np.random.Generator], np.ndarray] | None = None,
         seed: int = 0,
+        mask_targets: str | None = None,
+        photometric: Photometric | None = None,
     ) -> None:
         if index.image_paths is None:
             raise DatasetError(index.root / "Image_subsets", "this dataset has no images; training and inference need them")
@@ -95,14 +101,14 @@ class MultiviewFrames(Dataset):
         self.silhouette_source = silhouette_source
         self.mask_errors = mask_errors
         self.seed = seed
+        self.mask_targets = mask_targets
+        self.photometric = photometric
         self.undistort = Undistorter(index.cameras)
-        if silhouette_source is not None:
-            missing = silhouette_path(index.root, index.layout, silhouette_source, 0, self.frames[0])
+        self.mask_sources = sorted({silhouette_source, mask_targets} - {None})  # the masks each view reads
+        for source in self.mask_sources:
+            missing = silhouette_path(index.root, index.layout, source, 0, self.frames[0])
             if not missing.is_file():
-                raise DatasetError(
-                    missing,
-                    f"silhouettes '{silhouette_source}' are missing; run `pvhdet silhouettes source={silhouette_source}` first",
-                )
+                raise DatasetError(missing, f"silhouettes '{source}' are missing; run `pvhdet silhouettes source={source}` first")
 
     def __len__(self) -> int:
         return len(self.frames)
@@ -110,7 +116,8 @@ class MultiviewFrames(Dataset):
     def __getitem__(self, key: int | tuple[int, int]) -> Batch:
         """Sample ``key`` = index, or ``(index, epoch)`` as :class:`~pvhdet.data.sampling.EpochSampler`
         yields: the augmentation and mask-error randomness is a function of (seed, epoch, frame)
-        alone, so a resumed or repeated run draws the same samples."""
+        alone (the photometric one of (seed, epoch, frame, view)), so a resumed or repeated run
+        draws the same samples."""
         i, epoch = key if isinstance(key, tuple) else (key, 0)
         frame = self.frames[i]
         rng = np.random.default_rng([self.seed, epoch, frame])
@@ -118,19 +125,26 @@ class MultiviewFrames(Dataset):
         ann = index.annotation(frame)
         calib_size = index.layout.calibration_size
         shift = self.augmentation.sample_shift(rng) if self.augmentation else NO_SHIFT
-        views, sils, centers, feet = [], [], [], []
+        views, sils, mask_targets, centers, feet = [], [], [], [], []
         for v, path in enumerate(index.image_paths[frame]):
             image = self.undistort.image(v, read_image(path, index.image_size))
             camera = index.cameras[v]
             calib_boxes = undistort_boxes(camera, ann.boxes[:, v])  # N x 4 undistorted calibration pixels
             tf = self.augmentation.sample(self.input_size, rng) if self.augmentation else identity_transform(self.input_size)
-            views.append(network_view(image, shift.apply_camera(camera.undistorted()), tf))
+            view = network_view(image, shift.apply_camera(camera.undistorted()), tf)
+            if self.photometric is not None:
+                view = replace(view, image=self.photometric.apply(view.image, view.content, view_generator(self.seed, epoch, frame, v)))
+            views.append(view)
             boxes = tf.apply_boxes(calib_boxes, calib_size)  # N x 4 network pixels, NaN = not visible
             img_t = encode_image_targets(boxes, self.input_size, spec.image_stride, spec.image_sigma)
             centers.append(img_t["target_img_center"])
             feet.append(img_t["target_img_foot"])
+            masks = {source: self._mask(source, v, frame, image.shape[:2]) for source in self.mask_sources}  # H x W each
             if self.silhouette_source is not None:
-                sils.append(self._silhouette(v, frame, image.shape[:2], tf, calib_boxes, rng))
+                sils.append(self._silhouette(masks[self.silhouette_source], calib_boxes, tf, rng))
+            if self.mask_targets is not None:
+                clean = tf.apply_image(masks[self.mask_targets], interpolation=cv2.INTER_AREA)  # input H x W
+                mask_targets.append(encode_silhouette_target(clean, spec.image_stride))
         sample = {
             **stack_views(views),
             "target_img_center": torch.stack(centers),
@@ -139,6 +153,8 @@ class MultiviewFrames(Dataset):
         }
         if sils:
             sample["silhouettes"] = torch.from_numpy(np.stack(sils))[:, None].float()
+        if mask_targets:
+            sample["target_img_silhouette"] = torch.stack(mask_targets)  # V x 1 x h x w
         xy = shift.apply_points(ann.xy)  # N x 2 metres in the (shifted) frame of the cameras
         inside = spec.bev.contains(xy)
         sample.update(encode_bev_targets(xy[inside], spec.bev, spec.bev_sigma_cells, spec.max_objects))
@@ -150,13 +166,14 @@ class MultiviewFrames(Dataset):
         sample["world_mask"] = torch.from_numpy(mask)
         return sample
 
-    def _silhouette(
-        self, view: int, frame: int, stored_size: tuple[int, int], tf: ViewTransform, calib_boxes: np.ndarray, rng: np.random.Generator
-    ) -> np.ndarray:
-        """The view's mask (H x W float in [0, 1]) with the mask-error model applied, then transformed."""
+    def _mask(self, source: str, view: int, frame: int, stored_size: tuple[int, int]) -> np.ndarray:
+        """The stored ``source`` mask of ``(view, frame)``, undistorted: float32 H x W in [0, 1]."""
         index = self.index
-        mask = read_mask(silhouette_path(index.root, index.layout, self.silhouette_source, view, frame), stored_size)
-        mask = self.undistort.mask(view, mask)
+        return self.undistort.mask(view, read_mask(silhouette_path(index.root, index.layout, source, view, frame), stored_size))
+
+    def _silhouette(self, mask: np.ndarray, calib_boxes: np.ndarray, tf: ViewTransform, rng: np.random.Generator) -> np.ndarray:
+        """The view's stored mask (H x W float in [0, 1]) with the mask-error model applied, then transformed."""
         if self.mask_errors is not None:
-            mask = self.mask_errors(mask, scale_boxes(calib_boxes, index.layout.calibration_size, stored_size), rng)
+            size = mask.shape
+            mask = self.mask_errors(mask, scale_boxes(calib_boxes, self.index.layout.calibration_size, size), rng)
         return tf.apply_image(mask.astype(np.float32), interpolation=cv2.INTER_AREA)

@@ -15,7 +15,7 @@ strictly between 0 and 1).
 
 Masks are written through :mod:`pvhdet.atomic` (a temporary file in the same folder renamed into
 place), so a mask file is either complete or absent. The producers are :mod:`pvhdet.silhouettes`
-(``maskrcnn``, ``background``, ``boxes``) and the simulator (``rendered``).
+(``maskrcnn``, ``background``, ``boxes``, ``learned``) and the simulator (``rendered``).
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from pvhdet.atomic import write_bytes_atomic
 from pvhdet.data.formats import DatasetIndex, Layout
 from pvhdet.errors import DatasetError
 
-SOURCES = ("maskrcnn", "background", "boxes", "rendered")
+SOURCES = ("maskrcnn", "background", "boxes", "learned", "rendered")
 SOFT_SOURCES = ("maskrcnn",)  # store probabilities; the rest store binary masks
 MANIFEST = "source.json"
 

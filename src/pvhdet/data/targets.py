@@ -7,7 +7,9 @@ exactly 1.0 is drawn at the centre cell (:func:`gaussian_heatmap`); decoding inv
 ``bev.world_from_cell(floor_cell + offset)`` (see :func:`pvhdet.models.decode.decode_bev`).
 
 Image view: Gaussians at each box's centre and at its foot, the bottom centre
-``((xmin + xmax) / 2, ymax)`` (``ymax`` is the foot; EarlyBird's ``ymin`` is the head).
+``((xmin + xmax) / 2, ymax)`` (``ymax`` is the foot; EarlyBird's ``ymin`` is the head); and the
+person mask averaged over each feature pixel's ``stride x stride`` input pixels (the silhouette
+head's target, :func:`encode_silhouette_target`).
 """
 
 from __future__ import annotations
@@ -118,3 +120,14 @@ def encode_image_targets(boxes: np.ndarray, image_size: tuple[int, int], stride:
         on_map = (cells[:, 0] >= 0) & (cells[:, 0] < wf) & (cells[:, 1] >= 0) & (cells[:, 1] < hf)
         out[name] = torch.from_numpy(gaussian_heatmap((hf, wf), cells[on_map], sigma))[None]  # 1 x H/s x W/s
     return out
+
+
+def encode_silhouette_target(mask: np.ndarray, stride: int) -> Tensor:
+    """A view's person mask at the input size (float H x W in [0, 1], H and W multiples of
+    ``stride``) -> 1 x H/stride x W/stride float32: the mean of each feature pixel's
+    ``stride x stride`` input pixels (the share of it that is person)."""
+    mask = np.asarray(mask, dtype=np.float32)
+    if mask.ndim != 2 or mask.shape[0] % stride or mask.shape[1] % stride:
+        raise ValueError(f"mask must be H x W with H and W multiples of the stride {stride}, got shape {mask.shape}")
+    h, w = mask.shape[0] // stride, mask.shape[1] // stride
+    return torch.from_numpy(mask.reshape(h, stride, w, stride).mean(axis=(1, 3)))[None]

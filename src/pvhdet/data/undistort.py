@@ -11,7 +11,9 @@ them as image content, as the released undistorted Wildtrack frames do.
 Images may be stored at any scale of the calibration size: the maps are built for the camera
 resized to the stored size (the coefficients act on normalized coordinates and do not change),
 once per camera and size, with ``cv2.initUndistortRectifyMap``; every image is then one
-``cv2.remap``. Cameras without distortion pass images through untouched (no copy).
+``cv2.remap``. Cameras without distortion pass images through untouched (no copy). The way back
+(:meth:`Undistorter.distort`, for masks computed on undistorted images and stored in raw pixels)
+samples the undistorted image at each raw pixel's undistorted position.
 """
 
 from __future__ import annotations
@@ -28,6 +30,16 @@ def undistortion_maps(camera: Camera, size: tuple[int, int]) -> tuple[np.ndarray
     cam = camera.resized(*size)
     H, W = size
     return cv2.initUndistortRectifyMap(cam.K, cam.dist, None, cam.K, (W, H), cv2.CV_32FC1)
+
+
+def distortion_maps(camera: Camera, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """``(map_x, map_y)``, float32 H x W: raw pixel ``(u, v)`` of ``camera``'s images stored at
+    ``size`` = (H, W) reads undistorted pixel ``(map_x[v, u], map_y[v, u])`` (the inverse of
+    :func:`undistortion_maps`)."""
+    H, W = size
+    u, v = np.meshgrid(np.arange(W, dtype=np.float64), np.arange(H, dtype=np.float64))
+    undistorted = undistort_pixels(camera.resized(*size), np.stack([u.ravel(), v.ravel()], axis=1))  # HW x 2
+    return undistorted[:, 0].reshape(H, W).astype(np.float32), undistorted[:, 1].reshape(H, W).astype(np.float32)
 
 
 def undistort_pixels(camera: Camera, uv: np.ndarray) -> np.ndarray:
@@ -78,6 +90,7 @@ class Undistorter:
     def __init__(self, cameras: list[Camera]) -> None:
         self.cameras = list(cameras)
         self._maps: dict[tuple[int, tuple[int, int]], tuple[np.ndarray, np.ndarray]] = {}
+        self._inverse_maps: dict[tuple[int, tuple[int, int]], tuple[np.ndarray, np.ndarray]] = {}
 
     @property
     def active(self) -> bool:
@@ -94,6 +107,18 @@ class Undistorter:
         if key not in self._maps:
             self._maps[key] = undistortion_maps(camera, key[1])
         map_x, map_y = self._maps[key]
+        return cv2.remap(image, map_x, map_y, interpolation, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+
+    def distort(self, view: int, image: np.ndarray, interpolation: int = cv2.INTER_LINEAR) -> np.ndarray:
+        """The inverse of :meth:`image`: an undistorted ``image`` of camera ``view`` in the raw
+        pixels of the same size (raw pixels whose undistorted position is outside it are zero)."""
+        camera = self.cameras[view]
+        if not camera.distorted:
+            return image
+        key = (view, tuple(image.shape[:2]))
+        if key not in self._inverse_maps:
+            self._inverse_maps[key] = distortion_maps(camera, key[1])
+        map_x, map_y = self._inverse_maps[key]
         return cv2.remap(image, map_x, map_y, interpolation, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
 
     def mask(self, view: int, mask: np.ndarray) -> np.ndarray:

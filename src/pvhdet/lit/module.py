@@ -5,7 +5,8 @@ The detector is built from the Hydra configs of its parts (``net``) by
 from ``_partial_`` configs; all are stored as hyper-parameters so
 ``DetectorLitModule.load_from_checkpoint(path)`` needs nothing else. Logs ``train/*`` and ``val/*``
 losses and ``val/moda``, ``val/modp``, ``val/precision``, ``val/recall`` (the MODA metric drives
-checkpointing). A test leaves its per-frame results in :attr:`DetectorLitModule.test_results`; the
+checkpointing) and, with a silhouette head, ``val/mask_iou`` and ``test/mask_iou``: the pooled IoU
+of its masks at the encoder's stride (logits > 0) with the targets' (share of person >= 0.5). A test leaves its per-frame results in :attr:`DetectorLitModule.test_results`; the
 result files are written from there by :class:`~pvhdet.lit.callbacks.TestResultFiles`.
 """
 
@@ -23,6 +24,7 @@ import lightning as L
 import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
+from torchmetrics.classification import BinaryJaccardIndex
 
 from pvhdet.errors import ConfigError
 from pvhdet.geometry import VoxelGrid, WorldGrid
@@ -92,6 +94,7 @@ class DetectorLitModule(L.LightningModule):
         self.decode_cfg = dict(self.hparams.decode or {})
         self.val_moda = MODA(threshold_m=threshold_m)
         self.test_moda = MODA(threshold_m=threshold_m)
+        self.mask_iou = torch.nn.ModuleDict({"val": BinaryJaccardIndex(), "test": BinaryJaccardIndex()} if self.net.has_silhouette_head else {})
         self.test_results: TestResults | None = None  # the last test's, for the result-file callback
         self._test_rows: list[tuple[int, torch.Tensor, torch.Tensor, torch.Tensor]] = []  # frame, xy, score, gt
         self._forward = torch.compile(self.net) if compile else self.net
@@ -124,6 +127,10 @@ class DetectorLitModule(L.LightningModule):
         # epoch means over every process (one all-reduce per term; a no-op in one process)
         self.log_dict(terms, on_step=stage == "train", on_epoch=True, batch_size=bs, sync_dist=True)
         self.log(f"{stage}/loss", losses["loss"], on_step=stage == "train", on_epoch=True, batch_size=bs, prog_bar=True, sync_dist=True)
+        if stage in self.mask_iou and "target_img_silhouette" in batch:
+            metric = self.mask_iou[stage]
+            metric.update(torch.sigmoid(outputs["img_silhouette"].float()), batch["target_img_silhouette"].flatten(0, 1) >= 0.5)
+            self.log(f"{stage}/mask_iou", metric, on_step=False, on_epoch=True, batch_size=bs)
         return outputs, losses
 
     def training_step(self, batch: Batch, batch_idx: int) -> torch.Tensor:

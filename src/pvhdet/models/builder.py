@@ -5,8 +5,8 @@ A part is given as the name of a packaged config option (``occupancy="pvh_min2"`
 option (``encoder={"out_channels": 64}``), or as a whole config with its ``_target_`` (what Hydra
 composes, and what a checkpoint stores). Every option the Hydra groups offer is therefore reachable
 from Python and the other way round, and the defaults are stated once, in those YAML files (the
-detector's own, ``bev_channels``, ``image_heads`` and the heads' ``head_channels``/``head_norm``, in
-``conf/model/default.yaml``; the default
+detector's own, ``bev_channels``, ``image_heads``, ``silhouette_head`` and the heads'
+``head_channels``/``head_norm``, in ``conf/model/default.yaml``; the default
 option of each group in ``conf/config.yaml``). The
 LightningModule builds its detector through this function too.
 
@@ -26,7 +26,13 @@ from pvhdet.geometry import VoxelGrid, WorldGrid
 from pvhdet.models.detector import MultiviewDetector
 
 PARTS = ("encoder", "lifter", "occupancy", "fusion", "decoder")  # the config groups of the parts
-DETECTOR_OPTIONS = ("bev_channels", "image_heads", "head_channels", "head_norm")  # the detector's own options, in conf/model/default.yaml
+DETECTOR_OPTIONS = (
+    "bev_channels",
+    "image_heads",
+    "head_channels",
+    "head_norm",
+    "silhouette_head",
+)  # the detector's own options, in conf/model/default.yaml
 
 PartSpec = str | dict[str, Any] | None
 
@@ -96,6 +102,7 @@ def build_detector(
     image_heads: bool | None = None,
     head_channels: int | None = None,
     head_norm: str | None = None,
+    silhouette_head: bool | None = None,
 ) -> MultiviewDetector:
     """The detector on the voxel grid ``grid`` (over the data's BEV grid, e.g.
     ``voxel_grid(dm.bev_grid, nz=2)``), its parts
@@ -106,7 +113,13 @@ def build_detector(
         raise TypeError(f"grid must be a pvhdet.geometry.VoxelGrid (voxel_grid(bev) builds one over a BEV grid), got {type(grid).__name__}")
     specs = {"encoder": encoder, "lifter": lifter, "occupancy": occupancy, "fusion": fusion, "decoder": decoder}
     configs = {group: part_config(group, spec) for group, spec in specs.items()}
-    given = {"bev_channels": bev_channels, "image_heads": image_heads, "head_channels": head_channels, "head_norm": head_norm}
+    given = {
+        "bev_channels": bev_channels,
+        "image_heads": image_heads,
+        "head_channels": head_channels,
+        "head_norm": head_norm,
+        "silhouette_head": silhouette_head,
+    }
     options = {k: detector_defaults()[k] if v is None else v for k, v in given.items()}
     return MultiviewDetector(
         encoder=hydra.utils.instantiate(configs["encoder"]),

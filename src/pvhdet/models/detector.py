@@ -1,4 +1,5 @@
-"""The multi-view detector: wires encoder -> lifter -> occupancy -> fusion -> BEV -> decoder -> heads.
+"""The multi-view detector: wires encoder -> lifter -> occupancy -> fusion -> BEV -> decoder -> heads
+(and, optionally, a per-view silhouette head on the encoder's features).
 
 It only composes parts (their roles and contracts: :mod:`pvhdet.models.parts`) and sizes each
 from what the previous one declares: the fusion from the encoder's and the occupancy's channels,
@@ -18,7 +19,7 @@ from torch.profiler import record_function
 
 from pvhdet.geometry import stack_projections
 from pvhdet.models.bev import ZCompressor
-from pvhdet.models.heads import DetectionHeads
+from pvhdet.models.heads import DetectionHeads, SilhouetteHead
 from pvhdet.models.occupancy import NoOccupancy
 from pvhdet.models.parts import Decoder, Encoder, Fusion, Lifter, Occupancy
 from pvhdet.models.plan import SamplingPlan
@@ -32,7 +33,8 @@ def _check_role(part: object, role: type, name: str) -> None:
 
 class MultiviewDetector(nn.Module):
     """``forward(batch: Batch) -> DetectorOutputs`` (:mod:`pvhdet.records`: ``center``,
-    ``offset``, the image heads' ``img_center``/``img_foot`` and the ``occupancy`` volume).
+    ``offset``, the image heads' ``img_center``/``img_foot``, the silhouette head's
+    ``img_silhouette`` and the ``occupancy`` volume).
 
     ``fusion`` and ``decoder`` are factories: ``fusion(feature_channels=, occupancy_channels=)``
     and ``decoder(in_channels=)`` (Hydra ``_partial_`` configs, or classes). Build it with
@@ -50,6 +52,7 @@ class MultiviewDetector(nn.Module):
         image_heads: bool,
         head_channels: int,
         head_norm: str,
+        silhouette_head: bool = False,
     ) -> None:
         super().__init__()
         _check_role(encoder, Encoder, "encoder")
@@ -67,6 +70,7 @@ class MultiviewDetector(nn.Module):
         self.decoder = decoder(in_channels=self.z_compressor.out_channels)
         _check_role(self.decoder, Decoder, "decoder")
         self.heads = DetectionHeads(self.decoder.out_channels, encoder.out_channels if image_heads else None, head_channels, head_norm)
+        self.silhouette_head = SilhouetteHead(encoder.out_channels, head_channels, head_norm) if silhouette_head else None
 
     @property
     def needs_silhouettes(self) -> bool:
@@ -77,6 +81,19 @@ class MultiviewDetector(nn.Module):
     def mask_threshold(self) -> float | None:
         """The threshold the occupancy binarises silhouettes at (None without an occupancy volume)."""
         return self.occupancy.mask_threshold if self.needs_silhouettes else None
+
+    @property
+    def has_silhouette_head(self) -> bool:
+        """Whether it predicts ``img_silhouette`` (so the data must serve ``target_img_silhouette``)."""
+        return self.silhouette_head is not None
+
+    def segment(self, images: torch.Tensor, size: tuple[int, int] | None = None) -> torch.Tensor:
+        """Person probabilities of views ``images`` N x 3 x H x W in [0, 1] -> N x 1 x H x W (or at
+        ``size``, the logits upsampled to it) from the encoder and the silhouette head alone
+        (ValueError without the head)."""
+        if self.silhouette_head is None:
+            raise ValueError("this detector has no silhouette head (build it with silhouette_head=True)")
+        return self.silhouette_head.probabilities(self.silhouette_head(self.encoder(images)), size or tuple(images.shape[-2:]))
 
     @property
     def image_stride(self) -> int:
@@ -114,6 +131,8 @@ class MultiviewDetector(nn.Module):
             out = self.heads.forward_bev(decoded)
             if self.heads.has_image_heads:
                 out.update(self.heads.forward_image(feat))
+            if self.silhouette_head is not None:
+                out["img_silhouette"] = self.silhouette_head(feat)  # B*V x 1 x h x w
         if occupancy is not None:
             out["occupancy"] = occupancy
         return out

@@ -1,7 +1,10 @@
-"""CenterNet-style prediction heads for the BEV map and the per-view image features."""
+"""CenterNet-style prediction heads for the BEV map and the per-view image features, and the
+per-view person-mask head (:class:`SilhouetteHead`)."""
 
 from __future__ import annotations
 
+import torch
+import torch.nn.functional as F
 from torch import Tensor, nn
 
 HEATMAP_BIAS = -2.19  # sigmoid(-2.19) ~ 0.1: the CenterNet prior for a sparse heatmap
@@ -56,3 +59,20 @@ class DetectionHeads(nn.Module):
         if not self.has_image_heads:
             raise ValueError("DetectionHeads was built with image_channels=None: it has no image heads")
         return {"img_center": self.img_center(feat), "img_foot": self.img_foot(feat)}
+
+
+class SilhouetteHead(CenterNetHead):
+    """Person-mask logits of each view from its image features: BV x C x h x w -> BV x 1 x h x w
+    (output ``img_silhouette``, at the encoder's stride; trained against the stored masks
+    averaged over each feature pixel, :func:`pvhdet.data.targets.encode_silhouette_target`). Its
+    bias starts at :data:`HEATMAP_BIAS` (people cover a small part of a view)."""
+
+    def __init__(self, in_channels: int, hidden: int, norm: str) -> None:
+        super().__init__(in_channels, 1, hidden, norm, bias=HEATMAP_BIAS)
+
+    @staticmethod
+    def probabilities(logits: Tensor, size: tuple[int, int]) -> Tensor:
+        """Logits N x 1 x h x w -> person probabilities N x 1 x H x W at ``size`` (the input's, or
+        any size of its aspect: bilinear upsampling of the logits, pixel centres aligned as the
+        view transform's resize aligns them, then the sigmoid)."""
+        return torch.sigmoid(F.interpolate(logits.float(), size=size, mode="bilinear", align_corners=False))

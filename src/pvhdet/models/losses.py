@@ -1,4 +1,5 @@
-"""CenterNet losses: penalty-reduced focal loss on heatmaps, L1 on sub-cell offsets."""
+"""CenterNet losses: penalty-reduced focal loss on heatmaps, L1 on sub-cell offsets; binary
+cross-entropy plus soft Dice on the silhouette head's person masks."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from pvhdet.records import Batch, DetectorOutputs
 FOCAL_ALPHA = 2
 FOCAL_BETA = 4
 PROB_EPS = 1e-4  # probabilities are clamped to [eps, 1 - eps], as CenterNet does
+DICE_SMOOTH = 1.0  # added to the Dice numerator and denominator: an empty view with an empty prediction costs 0
 
 
 def focal_loss(logits: Tensor, target: Tensor) -> Tensor:
@@ -34,6 +36,21 @@ def focal_loss(logits: Tensor, target: Tensor) -> Tensor:
     neg_loss = (1 - target).pow(FOCAL_BETA) * p.pow(FOCAL_ALPHA) * log_1mp
     total = torch.where(pos, pos_loss, neg_loss).sum()
     return -total / pos.sum().clamp(min=1)
+
+
+def silhouette_loss(logits: Tensor, target: Tensor) -> Tensor:
+    """Person-mask loss of logits N x 1 x h x w against soft targets in [0, 1] of the same shape:
+    the binary cross-entropy averaged over every pixel plus the soft Dice loss averaged over the
+    N maps, ``1 - (2 sum(p t) + s) / (sum p + sum t + s)`` with ``p = sigmoid(logits)`` and
+    ``s`` = :data:`DICE_SMOOTH`. Computed in float32."""
+    if logits.shape != target.shape:
+        raise ValueError(f"silhouette_loss: logits {tuple(logits.shape)} and target {tuple(target.shape)} differ in shape")
+    logits, target = logits.float(), target.float()
+    bce = F.binary_cross_entropy_with_logits(logits, target)
+    p = torch.sigmoid(logits).flatten(1)  # N x hw
+    t = target.flatten(1)
+    dice = 1 - (2 * (p * t).sum(1) + DICE_SMOOTH) / (p.sum(1) + t.sum(1) + DICE_SMOOTH)  # N
+    return bce + dice.mean()
 
 
 OFFSET_AXES = ("mean", "sum")
@@ -66,7 +83,8 @@ def offset_l1(pred: Tensor, target: Tensor, index: Tensor, mask: Tensor, axes: s
 
 class DetectionLoss(nn.Module):
     """Weighted sum of the BEV centre focal loss, the offset L1 and, when present, the image
-    centre and foot focal losses.
+    centre and foot focal losses and the silhouette loss (:func:`silhouette_loss`, not divided
+    by V: it is a mean over the views already).
 
     ``outputs`` (:class:`~pvhdet.records.DetectorOutputs`) and the targets of ``batch``
     (:class:`~pvhdet.records.Batch`): the term of output ``<name>`` compares it with
@@ -90,13 +108,20 @@ class DetectionLoss(nn.Module):
         w_offset: float = 1.0,
         w_img_center: float = 1.0,
         w_img_foot: float = 1.0,
+        w_img_silhouette: float = 1.0,
         learned_uncertainty: bool = False,
         image_per_view: bool = False,
         offset_axes: str = "mean",
     ) -> None:
         super().__init__()
         self.offset_axes = offset_axes
-        self.weights = {"center": w_center, "offset": w_offset, "img_center": w_img_center, "img_foot": w_img_foot}
+        self.weights = {
+            "center": w_center,
+            "offset": w_offset,
+            "img_center": w_img_center,
+            "img_foot": w_img_foot,
+            "img_silhouette": w_img_silhouette,
+        }
         self.image_per_view = image_per_view
         self.log_variance = nn.ParameterDict({name: nn.Parameter(torch.zeros(())) for name in self.BEV_TERMS} if learned_uncertainty else {})
 
@@ -109,6 +134,8 @@ class DetectionLoss(nn.Module):
         for name in self.IMAGE_TERMS:
             if name in outputs and f"target_{name}" in batch:
                 terms[name] = focal_loss(outputs[name], batch[f"target_{name}"].flatten(0, 1)) / views  # BV x 1 x h x w
+        if "img_silhouette" in outputs and "target_img_silhouette" in batch:
+            terms["img_silhouette"] = silhouette_loss(outputs["img_silhouette"], batch["target_img_silhouette"].flatten(0, 1))
         total = outputs["center"].new_zeros((), dtype=torch.float32)
         for name, value in terms.items():
             if name in self.log_variance:

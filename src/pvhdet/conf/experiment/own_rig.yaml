@@ -6,7 +6,8 @@
 # The CPU configuration's model (64 channels, 20 cm BEV cells); set data.input_size to your
 # cameras' aspect ratio (multiples of 16; 144 x 256 is 16:9). Silhouettes: the rendered masks
 # with Mask R-CNN-like errors, so the PVH learns from imperfect masks like the online background
-# masks `pvhdet video` gives it.
+# masks `pvhdet video` gives it. Images: per-view photometric augmentation (exposure, colour,
+# blur, noise, JPEG; data.photometric), since real cameras differ from the renderer and each other.
 defaults:
   - override /data: generic
 
@@ -17,6 +18,7 @@ data:
   num_workers: 1
   silhouettes: rendered
   mask_errors: maskrcnn_like
+  photometric: default
   synth: {_target_: pvhdet.simulator.SyntheticDataset, rig: "${rig}", frames: 60, image_scale: 0.25, seed: 0, num_people: null, workers: 2, progress: true}
 encoder: {out_channels: 64}
 grid: {cell: 0.2, nz: 4}

@@ -3,7 +3,8 @@ bev_channels: 128   # the Z compressor's output: the BEV map the decoder reads
 image_heads: true
 head_channels: 64   # hidden width of every CenterNet head (TrackTacular: 128)
 head_norm: none     # none | instance (TrackTacular: InstanceNorm after the heads' 3x3 conv)
-loss: {w_center: 1.0, w_offset: 1.0, w_img_center: 1.0, w_img_foot: 1.0, learned_uncertainty: false, image_per_view: false, offset_axes: mean}
+silhouette_head: false  # a per-view person-mask head (img_silhouette) trained on data.mask_targets: the `learned` silhouette source
+loss: {w_center: 1.0, w_offset: 1.0, w_img_center: 1.0, w_img_foot: 1.0, w_img_silhouette: 1.0, learned_uncertainty: false, image_per_view: false, offset_axes: mean}
 optimizer:          # built over the module's parameters
   _target_: torch.optim.Adam
   _partial_: true
