@@ -99,6 +99,12 @@ def test_a_silhouette_head_is_served_its_mask_targets_whatever_its_occupancy(tmp
         torch.testing.assert_close(sample["target_img_silhouette"][v], expected, atol=1e-6, rtol=0)
     assert sample["target_img_silhouette"].max() == 1.0  # someone is fully in view
     assert dm.serve(module_for(["occupancy=none", "fusion=none"]).net).mask_targets is None
+    elsewhere = ring_datamodule(tmp_path / "ring", mask_targets="boxes")  # masks this dataset does not have
+    elsewhere.serve(module_for(["occupancy=none", "fusion=none", "model.silhouette_head=true"]).net)
+    elsewhere.setup("test")  # a test is only not scored on them
+    assert "target_img_silhouette" not in elsewhere.datasets["test"][0]
+    with pytest.raises(DatasetError, match="silhouettes 'boxes' are missing"):
+        elsewhere.setup("fit")
     with pytest.raises(ConfigError, match="model.silhouette_head=true needs data.mask_targets"):
         ring_datamodule(tmp_path / "ring", mask_targets=None).serve(module_for(["model.silhouette_head=true"]).net)
 

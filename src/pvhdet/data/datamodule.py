@@ -26,7 +26,7 @@ from pvhdet.data.augment import Augmentation
 from pvhdet.data.dataset import MultiviewFrames, TargetSpec
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
 from pvhdet.data.mask_errors import MaskErrorModel
-from pvhdet.data.masks import check_threshold
+from pvhdet.data.masks import check_threshold, silhouette_path
 from pvhdet.data.photometric import Photometric
 from pvhdet.data.sampling import EpochSampler, ResumableLoader
 from pvhdet.errors import ConfigError
@@ -167,8 +167,9 @@ class MultiviewDataModule(L.LightningDataModule):
         at its image stride, silhouettes only when it builds an occupancy volume (a baseline loads
         none), the stored silhouettes' recorded threshold checked against the one its
         occupancy binarises them at (refused where they differ), and the ``mask_targets`` masks
-        when it has a silhouette head (whatever its occupancy). The configured options are left
-        as they are; what is served is :attr:`served`."""
+        when it has a silhouette head (whatever its occupancy; fit needs them, the other stages
+        read them where the dataset has them). The configured options are left as they are;
+        what is served is :attr:`served`."""
         source = self.silhouettes if net.needs_silhouettes else None
         if self.silhouettes and source is None:
             log.info("the model builds no occupancy volume: not loading silhouettes '%s'", self.silhouettes)
@@ -214,6 +215,10 @@ class MultiviewDataModule(L.LightningDataModule):
         mask_errors = self.mask_error_model()
         augmentation = self.augmentation()
         splits = {"predict": self.frames()} if stage == "predict" else self.splits()
+        mask_targets = self.served.mask_targets
+        if mask_targets and stage != "fit" and not silhouette_path(self.root, index.layout, mask_targets, 0, index.frames[0]).is_file():
+            log.info("no '%s' masks in %s: the silhouette head is not scored (only fit needs them)", mask_targets, self.root)
+            mask_targets = None
         self.datasets = {
             name: MultiviewFrames(
                 index,
@@ -224,7 +229,7 @@ class MultiviewDataModule(L.LightningDataModule):
                 silhouette_source=self.served.silhouettes,
                 mask_errors=mask_errors,
                 seed=self.seed,
-                mask_targets=self.served.mask_targets,
+                mask_targets=mask_targets,
                 photometric=self.photometric if name == "train" else None,
             )
             for name, frames in splits.items()

@@ -111,5 +111,6 @@ def quality_table(index: DatasetIndex, source: str, reference: str | None, min_c
         lines.append(f"{camera.name:<10} {iou_text:>10} {c.people:>7d} {c.mean_share:>10.3f} {c.covered:>14.1%}")
     people = sum(c.people for c in coverage)
     covered = sum(c.covered * c.people for c in coverage if c.people) / max(people, 1)
-    lines.append(f"{'all':<10} {iou['iou_pooled'] if iou else float('nan'):>10.3f} {people:>7d} {'':>10} {covered:>14.1%}")
+    iou_text = f"{iou['iou_pooled']:.3f}" if iou else "-"
+    lines.append(f"{'all':<10} {iou_text:>10} {people:>7d} {'':>10} {covered:>14.1%}")
     return "\n".join(lines), {"iou": iou, "people": people, "covered": covered}
