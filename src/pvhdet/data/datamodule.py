@@ -37,7 +37,8 @@ from pvhdet.data.dataset import MultiviewFrames, TargetSpec
 from pvhdet.data.folders import MAX_FOLDERS, ConcatFrames, check_alike, folder_frame, frame_id
 from pvhdet.data.formats import DatasetIndex, Layout, load_index, resolve_layout
 from pvhdet.data.mask_errors import MaskErrorModel
-from pvhdet.data.masks import check_threshold
+from pvhdet.data.masks import check_threshold, silhouette_path
+from pvhdet.data.photometric import Photometric
 from pvhdet.data.sampling import EpochSampler, ResumableLoader
 from pvhdet.errors import ConfigError
 from pvhdet.geometry import WorldGrid
@@ -87,11 +88,13 @@ def held_out_folders(test_folders: list[int], count: int) -> list[int]:
 @dataclass(frozen=True)
 class ServedModel:
     """What the data serves a built detector (:meth:`MultiviewDataModule.serve`): image targets drawn
-    at ``image_stride`` (its encoder's), and the silhouette source loaded (None: it builds no
-    occupancy volume, so none is read)."""
+    at ``image_stride`` (its encoder's), the silhouette source loaded as its occupancy's input
+    (None: it builds no occupancy volume, so none is read), and the source whose masks are its
+    silhouette head's targets (None: it has no such head)."""
 
     image_stride: int
     silhouettes: str | None
+    mask_targets: str | None = None
 
 
 class DataSource(Protocol):
@@ -131,6 +134,8 @@ class MultiviewDataModule(L.LightningDataModule):
         augment: bool = True,
         silhouettes: str | None = None,
         mask_errors: str | dict | None = None,
+        mask_targets: str | None = "rendered",
+        photometric: bool | str | dict | None = None,
         bev_sigma_cells: float = 1.0,
         image_sigma: float = 1.0,
         max_objects: int = 128,
@@ -159,6 +164,8 @@ class MultiviewDataModule(L.LightningDataModule):
         self.scale_range, self.world_shift_cells, self.augment = tuple(scale_range), world_shift_cells, augment
         self.silhouettes = silhouettes
         self.mask_errors = mask_errors
+        self.mask_targets = mask_targets
+        self.photometric = Photometric.from_config(photometric)  # refused here when malformed
         self.bev_sigma_cells, self.image_sigma, self.max_objects = bev_sigma_cells, image_sigma, max_objects
         self.seed = seed
         self.synth = synth
@@ -224,15 +231,20 @@ class MultiviewDataModule(L.LightningDataModule):
     def serve(self, net) -> ServedModel:
         """Wire the built detector ``net`` to this data, once, before :meth:`setup`: image targets
         at its image stride, silhouettes only when it builds an occupancy volume (a baseline loads
-        none), and the stored silhouettes' recorded threshold checked against the one its
-        occupancy binarises them at (refused where they differ). The configured options are left
-        as they are; what is served is :attr:`served`."""
+        none), the stored silhouettes' recorded threshold checked against the one its
+        occupancy binarises them at (refused where they differ), and the ``mask_targets`` masks
+        when it has a silhouette head (whatever its occupancy; fit needs them, the other stages
+        read them where the dataset has them). The configured options are left as they are;
+        what is served is :attr:`served`."""
         source = self.silhouettes if net.needs_silhouettes else None
         if self.silhouettes and source is None:
             log.info("the model builds no occupancy volume: not loading silhouettes '%s'", self.silhouettes)
         for folder in self.folders if source is not None else ():
             check_threshold(folder, source, net.mask_threshold)
-        self.served = ServedModel(image_stride=net.image_stride, silhouettes=source)
+        if net.has_silhouette_head and not self.mask_targets:
+            raise ConfigError("model.silhouette_head=true needs data.mask_targets=<silhouette source> (rendered: the simulator's exact masks)")
+        targets = self.mask_targets if net.has_silhouette_head else None
+        self.served = ServedModel(image_stride=net.image_stride, silhouettes=source, mask_targets=targets)
         return self.served
 
     @property
@@ -280,6 +292,7 @@ class MultiviewDataModule(L.LightningDataModule):
         mask_errors = [self.mask_error_model(index) for index in indexes]
         augmentation = self.augmentation()
         splits = {"predict": self.frames()} if stage == "predict" else self.splits()
+        mask_targets = [self.mask_targets_of(index, stage) for index in indexes]
         self.datasets = {}
         for name, ids in splits.items():
             frames = [[] for _ in indexes]  # each folder's frame numbers, in the order of ids
@@ -296,12 +309,24 @@ class MultiviewDataModule(L.LightningDataModule):
                     mask_errors=errors,
                     seed=self.seed,
                     frame_offset=frame_id(k, 0),
+                    mask_targets=targets,
+                    photometric=self.photometric if name == "train" else None,
                 )
-                for k, (index, fs, errors) in enumerate(zip(indexes, frames, mask_errors))
+                for k, (index, fs, errors, targets) in enumerate(zip(indexes, frames, mask_errors, mask_targets))
                 if fs
             ]
             if parts:
                 self.datasets[name] = parts[0] if len(indexes) == 1 else ConcatFrames(parts)
+
+    def mask_targets_of(self, index: DatasetIndex, stage: str | None) -> str | None:
+        """The silhouette head's mask targets read from one folder: the served source, or None
+        outside fit where the folder has none of those masks (a test on real frames: the head is
+        not scored there; fit needs them, and the dataset refuses to train without them)."""
+        source = self.served.mask_targets
+        if source and stage != "fit" and not silhouette_path(index.root, index.layout, source, 0, index.frames[0]).is_file():
+            log.info("no '%s' masks in %s: the silhouette head is not scored (only fit needs them)", source, index.root)
+            return None
+        return source
 
     def warn_people_outside(self, index: DatasetIndex, frames: list[int]) -> int:
         """Log how many annotated people of ``frames`` (of ``index``) lie outside the BEV grid
