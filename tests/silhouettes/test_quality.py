@@ -56,9 +56,11 @@ def test_an_inscribed_ellipse_covers_a_quarter_pi_of_its_box(one_person):
     assert [c.people for c in coverage] == [3, 3]
     for c in coverage:
         assert c.mean_share == pytest.approx(math.pi / 4, abs=0.08)
-        assert c.covered == 1.0
+        assert c.covered == 1.0 and c.in_boxes > 0.95  # the ellipses lie in their boxes (to a rounded pixel)
     assert all(c.covered == 0.0 for c in box_coverage(index, ellipses, index.frames, min_cover=0.95))
     assert all(c.mean_share == 1.0 for c in box_coverage(index, read_source_masks(index, "boxes"), index.frames))
+    shifted = {key: np.roll(mask, 40, axis=1) for key, mask in ellipses.items()}  # the ellipses moved off their boxes
+    assert all(c.in_boxes < 0.2 and c.covered == 0.0 for c in box_coverage(index, shifted, index.frames))
     text, numbers = quality_table(index, "boxes", "rendered")
     assert numbers["iou"]["iou_pooled"] == pytest.approx(math.pi / 4, abs=0.08)  # ellipse inside its box
     assert numbers["people"] == 6 and numbers["covered"] == 1.0 and "CamA" in text

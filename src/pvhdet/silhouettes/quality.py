@@ -8,8 +8,10 @@
   empty are left out).
 - **Box coverage** (:func:`box_coverage`): per visible annotated person (a finite box), the share
   of its box's pixels (the box scaled to the mask size, :mod:`pvhdet.data.box_pixels`) that the
-  mask marks as person; a person is *covered* when that share is at least ``min_cover``. Needs
-  no reference masks, so it also measures a source on real annotated frames.
+  mask marks as person; a person is *covered* when that share is at least ``min_cover``; and the
+  share of the marked pixels that lie inside some annotated box (``in_boxes``: low for a source
+  that marks much else, which the coverage alone would reward). Needs no reference masks, so it
+  also measures a source on real annotated frames.
 
 Masks are binarised as the occupancy does (``> threshold``, the threshold ``source.json``
 records; 0.5 without one).
@@ -21,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pvhdet.data.box_pixels import box_slices, scale_boxes
+from pvhdet.data.box_pixels import box_slices, fill_boxes, scale_boxes
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.data.masks import mask_size, read_manifest, read_mask, silhouette_path
 from pvhdet.errors import DatasetError
@@ -66,11 +68,13 @@ def iou_scores(predicted: Masks, truth: Masks, frames: list[int], views: int) ->
 @dataclass(frozen=True)
 class Coverage:
     """Box coverage of one camera: ``people`` visible annotated boxes, their ``mean_share`` of
-    box pixels marked person, and the share ``covered`` with at least ``min_cover`` marked."""
+    box pixels marked person, the share ``covered`` with at least ``min_cover`` marked, and the
+    share ``in_boxes`` of all its marked pixels that lie inside a box (NaN: none marked)."""
 
     people: int
     mean_share: float
     covered: float
+    in_boxes: float
 
 
 def box_coverage(index: DatasetIndex, masks: Masks, frames: list[int], min_cover: float = MIN_COVER) -> list[Coverage]:
@@ -78,23 +82,36 @@ def box_coverage(index: DatasetIndex, masks: Masks, frames: list[int], min_cover
     if not 0.0 < min_cover <= 1.0:
         raise ValueError(f"min_cover must be in (0, 1], got {min_cover}")
     size = mask_size(index)
-    shares: list[list[float]] = [[] for _ in range(index.layout.num_views)]
+    views = index.layout.num_views
+    shares: list[list[float]] = [[] for _ in range(views)]
+    marked, inside = np.zeros(views), np.zeros(views)
     for frame in frames:
         extents = scale_boxes(index.annotation(frame).boxes, index.layout.calibration_size, size)  # N x V x 4
         for view, per_view in enumerate(shares):
+            mask = masks[(view, frame)]
             for extent in extents[:, view]:
                 region = box_slices(extent, size)
                 if region is not None:
-                    per_view.append(float(masks[(view, frame)][region].mean()))
+                    per_view.append(float(mask[region].mean()))
+            marked[view] += mask.sum()
+            inside[view] += (mask & (fill_boxes(extents[:, view], size) > 0)).sum()
+    nan = float("nan")
     return [
-        Coverage(len(s), float(np.mean(s)) if s else float("nan"), float(np.mean(np.array(s) >= min_cover)) if s else float("nan")) for s in shares
+        Coverage(
+            len(s),
+            float(np.mean(s)) if s else nan,
+            float(np.mean(np.array(s) >= min_cover)) if s else nan,
+            float(inside[v] / marked[v]) if marked[v] else nan,
+        )
+        for v, s in enumerate(shares)
     ]
 
 
 def quality_table(index: DatasetIndex, source: str, reference: str | None, min_cover: float = MIN_COVER) -> tuple[str, dict]:
     """A plain-text table, one row per camera, of ``source`` against ``reference`` masks (IoU,
     where those exist; None: none) and against the annotation boxes, and the numbers as a dict
-    (``iou``: :func:`iou_scores` or None; ``people``, ``covered``: pooled over the cameras)."""
+    (``iou``: :func:`iou_scores` or None; ``people``, ``covered``: pooled over the cameras;
+    ``in_boxes``: the cameras' mean)."""
     frames = list(index.frames)
     masks = read_source_masks(index, source, frames)
     views = index.layout.num_views
@@ -104,13 +121,14 @@ def quality_table(index: DatasetIndex, source: str, reference: str | None, min_c
     lines = [
         f"silhouettes '{source}' of {index.root}: {views} cameras x {len(frames)} frames"
         + (f", IoU against '{reference}'" if iou else f" (no '{reference}' masks: no IoU)" if reference else ""),
-        f"{'camera':<10} {'IoU pooled':>10} {'people':>7} {'box share':>10} {f'covered >= {min_cover:g}':>14}",
+        f"{'camera':<10} {'IoU pooled':>10} {'people':>7} {'box share':>10} {f'covered >= {min_cover:g}':>14} {'in boxes':>9}",
     ]
     for view, (camera, c) in enumerate(zip(index.cameras, coverage)):
         iou_text = f"{iou['iou_pooled_per_camera'][view]:.3f}" if iou else "-"
-        lines.append(f"{camera.name:<10} {iou_text:>10} {c.people:>7d} {c.mean_share:>10.3f} {c.covered:>14.1%}")
+        lines.append(f"{camera.name:<10} {iou_text:>10} {c.people:>7d} {c.mean_share:>10.3f} {c.covered:>14.1%} {c.in_boxes:>9.1%}")
     people = sum(c.people for c in coverage)
     covered = sum(c.covered * c.people for c in coverage if c.people) / max(people, 1)
+    in_boxes = float(np.nanmean([c.in_boxes for c in coverage]))
     iou_text = f"{iou['iou_pooled']:.3f}" if iou else "-"
-    lines.append(f"{'all':<10} {iou_text:>10} {people:>7d} {'':>10} {covered:>14.1%}")
-    return "\n".join(lines), {"iou": iou, "people": people, "covered": covered}
+    lines.append(f"{'all':<10} {iou_text:>10} {people:>7d} {'':>10} {covered:>14.1%} {in_boxes:>9.1%}")
+    return "\n".join(lines), {"iou": iou, "people": people, "covered": covered, "in_boxes": in_boxes}
