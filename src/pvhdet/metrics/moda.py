@@ -170,21 +170,31 @@ class MODA(Metric):
         return out | {name: torch.tensor(value, dtype=torch.int64) for name, value in counts.items()}
 
 
+def scores_of_sums(sums: np.ndarray) -> dict[str, np.ndarray]:
+    """MODA, MODP, precision and recall (percent) of per-frame rows summed over frames: ``sums`` is
+    ... x 7 (the columns of :data:`FRAME` .. :data:`N_PRED`, any leading shape, e.g. one sum per
+    bootstrap draw), each score an array of the leading shape. Undefined values as in :class:`MODA`:
+    NaN MODA and recall without ground truth, 0 MODP without matches, 0 precision without predictions."""
+    tp, fp, fn, n_gt, dist_ratio = (sums[..., c] for c in (TP, FP, FN, N_GT, DIST_RATIO))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return {
+            "moda": np.where(n_gt > 0, 100.0 * (1.0 - (fp + fn) / n_gt), math.nan),
+            "modp": np.where(tp > 0, 100.0 * dist_ratio / tp, 0.0),
+            "precision": np.where(tp + fp > 0, 100.0 * tp / (tp + fp), 0.0),
+            "recall": np.where(n_gt > 0, 100.0 * tp / n_gt, math.nan),
+        }
+
+
 def scores_of_rows(rows: np.ndarray, clip: bool = False) -> tuple[dict[str, float], dict[str, int]]:
     """MODA, MODP, precision, recall (percent) and the TP/FP/FN/N_gt totals of per-frame rows
     (F x 7, the columns of :data:`FRAME` .. :data:`N_PRED`); ``clip``: the reference tools'
-    ``x if x > 0 else 0``. Undefined values as in :class:`MODA`."""
-    tp, fp, fn, n_gt = (int(round(rows[:, c].sum())) for c in (TP, FP, FN, N_GT))
-    dist_ratio = float(rows[:, DIST_RATIO].sum())
-    scores = {
-        "moda": 100.0 * (1.0 - (fp + fn) / n_gt) if n_gt else math.nan,
-        "modp": 100.0 * dist_ratio / tp if tp else 0.0,
-        "precision": 100.0 * tp / (tp + fp) if tp + fp else 0.0,
-        "recall": 100.0 * tp / n_gt if n_gt else math.nan,
-    }
+    ``x if x > 0 else 0``. Undefined values as in :class:`MODA` (:func:`scores_of_sums`)."""
+    sums = np.asarray(rows, dtype=np.float64).sum(axis=0)
+    sums[[TP, FP, FN, N_GT]] = np.round(sums[[TP, FP, FN, N_GT]])
+    scores = {name: float(value) for name, value in scores_of_sums(sums).items()}
     if clip:
         scores = {name: value if value > 0 else 0.0 for name, value in scores.items()}
-    return scores, {"tp": tp, "fp": fp, "fn": fn, "n_gt": n_gt}
+    return scores, {"tp": int(sums[TP]), "fp": int(sums[FP]), "fn": int(sums[FN]), "n_gt": int(sums[N_GT])}
 
 
 def _unique_frames(rows: np.ndarray) -> np.ndarray:
