@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pvhdet.data.test_scenes import SCENE_STRIDE
+from pvhdet.data.folders import FOLDER_STRIDE
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ class Study:
     def draw(self, rng: np.random.Generator) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
         """Per-frame rows (``per_frame.csv`` columns) of both configurations, keyed by seed label."""
         n_frames = self.scenes * self.frames
-        ids = np.array([(k + 1) * SCENE_STRIDE + f for k in range(self.scenes) for f in range(self.frames)], dtype=np.float64)
+        ids = np.array([(k + 1) * FOLDER_STRIDE + f for k in range(self.scenes) for f in range(self.frames)], dtype=np.float64)
         piece = np.array([k * self.frames + f // self.correlated for k in range(self.scenes) for f in range(self.frames)])
         v = rng.uniform(-self.frame_range, self.frame_range, piece.max() + 1)[piece]
         h = rng.uniform(-self.gain_range, self.gain_range, piece.max() + 1)[piece]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pvhdet.data.test_scenes import SCENE_STRIDE
+from pvhdet.data.folders import FOLDER_STRIDE
 from pvhdet.metrics import mean_std, paired_difference
 from pvhdet.metrics.statistics import frame_blocks, hierarchical_difference
 from tests.metrics.simulated import Study
@@ -60,7 +60,7 @@ def rows_of(*frames: tuple[int, int, int, int]) -> np.ndarray:
 
 
 def test_frame_blocks_run_within_a_scene():
-    frames = np.array([0, 1, 2, 3, 4, SCENE_STRIDE, SCENE_STRIDE + 1, SCENE_STRIDE + 2])
+    frames = np.array([0, 1, 2, 3, 4, FOLDER_STRIDE, FOLDER_STRIDE + 1, FOLDER_STRIDE + 2])
     assert frame_blocks(frames, 2).tolist() == [0, 0, 1, 1, 2, 3, 3, 4]
     assert frame_blocks(frames, 10).tolist() == [0, 0, 0, 0, 0, 1, 1, 1]  # one block per scene
     assert frame_blocks(frames, 1).tolist() == list(range(8))
@@ -95,7 +95,7 @@ def test_hierarchical_interval_resamples_blocks_of_consecutive_frames():
     single = hierarchical_difference(runs, reference, "moda", resamples=4000, block_frames=1)
     assert (single["ci_low"], single["ci_high"]) == pytest.approx((-500 / 60, -100 / 60))
     # The same frames as two test scenes of three: a block of 10 stops at the scene's end.
-    scenes = lambda rows: np.column_stack([np.where(rows[:, 0] < 3, rows[:, 0], SCENE_STRIDE + rows[:, 0] - 3), rows[:, 1:]])
+    scenes = lambda rows: np.column_stack([np.where(rows[:, 0] < 3, rows[:, 0], FOLDER_STRIDE + rows[:, 0] - 3), rows[:, 1:]])
     split = hierarchical_difference({s: scenes(r) for s, r in runs.items()}, {s: scenes(r) for s, r in reference.items()}, "moda", 4000, 10)
     assert (split["ci_low"], split["ci_high"]) == pytest.approx((-10.0, 0.0)) and split["scenes"] == 2
 

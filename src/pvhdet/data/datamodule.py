@@ -20,6 +20,8 @@ Splits (``split``):
   held-out rig.
 
 ``predict`` always runs on every frame, whatever the split.
+
+``views`` keeps a subset of the rig's cameras in every folder (:mod:`pvhdet.data.views`).
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ from pvhdet.data.formats import DatasetIndex, Layout, load_index, resolve_layout
 from pvhdet.data.mask_errors import MaskErrorModel
 from pvhdet.data.masks import check_threshold
 from pvhdet.data.sampling import EpochSampler, ResumableLoader
+from pvhdet.data.views import select_views
 from pvhdet.errors import ConfigError
 from pvhdet.geometry import WorldGrid
 
@@ -136,6 +139,7 @@ class MultiviewDataModule(L.LightningDataModule):
         max_objects: int = 128,
         seed: int = 0,
         synth: DataSource | None = None,
+        views: list[int] | None = None,
     ) -> None:
         super().__init__()
         several = not isinstance(root, (str, Path))
@@ -162,6 +166,7 @@ class MultiviewDataModule(L.LightningDataModule):
         self.bev_sigma_cells, self.image_sigma, self.max_objects = bev_sigma_cells, image_sigma, max_objects
         self.seed = seed
         self.synth = synth
+        self.views = views
         self.served: ServedModel | None = None  # what the built model needs: serve(net), before setup()
         self._indexes: list[DatasetIndex] | None = None
         self.datasets: dict[str, MultiviewFrames | ConcatFrames] = {}
@@ -173,6 +178,7 @@ class MultiviewDataModule(L.LightningDataModule):
         and logs the others (unpaired frames, people off the BEV grid)."""
         if self._indexes is None:
             indexes = [load_index(f, resolve_layout(f, self.format), num_views=self.num_views) for f in self.folders]
+            indexes = indexes if self.views is None else [select_views(index, self.views) for index in indexes]
             check_alike(indexes)
             self._indexes = indexes
             for index in indexes:

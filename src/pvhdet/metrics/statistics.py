@@ -15,7 +15,8 @@ of ``resamples`` draws are the 95 % interval. Two intervals:
   replacement (by seed label for both configurations together when they have the same seeds, as
   a sweep's rows do; else each configuration's own), and draws the test frames in blocks of
   ``block_frames`` consecutive frames of one test scene (:func:`frame_blocks`; a block never
-  spans two scenes), since consecutive frames of a clip show the same people and are not
+  spans two scenes, i.e. two dataset folders, whose frame ids :mod:`pvhdet.data.folders` numbers
+  apart: held-out test scenes are folders), since consecutive frames of a clip show the same people and are not
   independent. Seeds and frames are crossed, not nested (every seed is tested on the same
   frames), so one frame draw serves all drawn seeds: a frame where one configuration is better
   counts for every seed, as it does in the estimate. Setting ``block_frames`` to a scene's
@@ -29,7 +30,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from pvhdet.data.test_scenes import scene_of
+from pvhdet.data import folders  # the module, not its names: pvhdet.data.folders imports the metrics
 from pvhdet.metrics.moda import FRAME, scores_of_sums
 
 BLOCK_FRAMES = 10  # default block of the hierarchical bootstrap: 5 s at the MultiviewX rate of 2 frames/s
@@ -63,10 +64,15 @@ def by_frame(runs: Sequence[np.ndarray], frames: np.ndarray) -> np.ndarray:
     return np.stack(out)
 
 
+def scene_of(frames) -> np.ndarray:
+    """The test scene (dataset folder) of each frame id."""
+    return np.asarray(frames, dtype=np.int64) // folders.FOLDER_STRIDE
+
+
 def frame_blocks(frames: np.ndarray, block_frames: int) -> np.ndarray:
     """The block number of each of the sorted frame ids ``frames``: runs of ``block_frames``
-    consecutive test frames of one test scene (:func:`pvhdet.data.test_scenes.scene_of`), the last
-    block of a scene shorter when its frames do not divide evenly."""
+    consecutive test frames of one test scene (one dataset folder: ``frame // FOLDER_STRIDE``), the
+    last block of a scene shorter when its frames do not divide evenly."""
     if int(block_frames) != block_frames or block_frames < 1:
         raise ValueError(f"block_frames must be a positive integer, got {block_frames!r}")
     _, first, counts = np.unique(scene_of(frames), return_index=True, return_counts=True)  # sorted ids: scenes are contiguous

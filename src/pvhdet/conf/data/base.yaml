@@ -23,3 +23,4 @@ image_sigma: 1.0           # image-view target Gaussians, feature pixels
 max_objects: 128
 seed: ${seed}
 synth: null                # synthetic data: the `pvhdet synth` options that render root (count: K datasets root/rig_000..)
+views: null                # a subset of the rig's cameras, e.g. [1, 3, 5] (null: all; see conf/cameras)
