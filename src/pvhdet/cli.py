@@ -63,6 +63,12 @@ COMMANDS: dict[str, Command] = {
     "collect": Command(
         "collect", "pvhdet.commands.collect:main", "a sweep's jobs as tables with seed statistics: pvhdet collect <sweep dir>", positional="dir"
     ),
+    "power": Command(
+        "power",
+        "pvhdet.commands.power:main",
+        "seeds and test frames for an interval half-width: pvhdet power <pilot sweep> | assume={...}",
+        positional="dir",
+    ),
     "video": Command(
         "video", "pvhdet.commands.video:main", "a model on your rig's videos: ckpt_path=<file> rig=<dir> videos=<dir> -> detections, tracks, bev.mp4"
     ),

@@ -1,9 +1,12 @@
-"""Every packaged experiment and every option of every config group composes."""
+"""Every packaged experiment, every option of every config group and every job of every sweep composes."""
 
 from __future__ import annotations
 
 import pytest
+from hydra.types import RunMode
+from omegaconf import OmegaConf
 
+from pvhdet.commands.jobs import NOT_RESULTS
 from tests.helpers import CONF, compose_cfg
 
 EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
@@ -22,3 +25,58 @@ def test_every_group_option_composes(group):
     for option in sorted(p.stem for p in (CONF / group).glob("*.yaml")):
         cfg = compose_cfg([f"{group}={option}"])
         assert cfg[group] is not None
+
+
+def sweep_jobs(sweep: str, experiment: str) -> list[list[str]]:
+    """The overrides of every job of ``+sweep=<sweep>`` (its sweeper params' cartesian product)."""
+    params = OmegaConf.load(CONF / "sweep" / f"{sweep}.yaml").hydra.sweeper.params
+    jobs = [[f"experiment={experiment}", f"+sweep={sweep}"]]
+    for key, values in params.items():
+        jobs = [[*job, f"{key}={value}"] for job in jobs for value in str(values).split(",")]
+    return jobs
+
+
+SWEEPS = sorted(p.stem for p in (CONF / "sweep").glob("*.yaml") if p.stem != "base")
+
+
+@pytest.mark.parametrize("sweep", SWEEPS)
+def test_every_sweep_job_composes_named_by_what_changes_results(sweep):
+    for job in sweep_jobs(sweep, "evidence_multiviewx"):
+        cfg = compose_cfg(job)
+        assert cfg.hydra.sweep.subdir == cfg.hydra.job.override_dirname and cfg.hydra.mode == RunMode.MULTIRUN
+        # The keys left out of job folder names are those the job record ignores too.
+        excluded = set(cfg.hydra.job.config.override_dirname.exclude_keys) - {"sweep"}
+        assert all(any(k == n or k.startswith(f"{n}.") for n in NOT_RESULTS) for k in excluded), excluded
+
+
+def test_the_condition_sweeps_change_what_they_name():
+    for job in sweep_jobs("density", "evidence_multiviewx"):
+        cfg = compose_cfg(job)
+        people = cfg.data.synth.num_people
+        # Each density is rendered into its own folders, training data and test scenes alike.
+        assert cfg.data.root.endswith(f"synthetic_multiviewx_{people}people") and cfg.data.test_scenes.synth.num_people == people
+        assert cfg.data.test_scenes.root == f"{cfg.data.root}_test_scenes"
+    views = {job[-1]: compose_cfg(job).data.views for job in sweep_jobs("cameras", "evidence_multiviewx")}
+    assert set(views) == {"+cameras=half", "+cameras=two"}
+    assert len(views["+cameras=half"]) == 3 and set(views["+cameras=two"]) < set(views["+cameras=half"]) < set(range(6))
+    masks = {job[-1]: compose_cfg(job).data for job in sweep_jobs("masks", "evidence_multiviewx")}
+    assert (masks["+masks=rendered"].silhouettes, masks["+masks=rendered"].mask_errors) == ("rendered", None)
+    assert (masks["+masks=background"].silhouettes, masks["+masks=background"].mask_errors) == ("background", None)
+    default = compose_cfg(["experiment=evidence_multiviewx"])  # the default condition: every camera, maskrcnn_like, 40 walkers
+    assert (default.data.views, default.data.mask_errors, default.data.synth.num_people) == (None, "maskrcnn_like", 40)
+    assert set(default.data.test_scenes.seeds).isdisjoint({default.data.synth.seed})
+
+
+def test_a_sweep_composes_with_the_submitit_slurm_launcher():
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher", reason="hydra-submitit-launcher is not installed (pip install 'pvhdet[slurm]')")
+    cfg = compose_cfg(
+        [
+            *sweep_jobs("fusion", "evidence_multiviewx")[0],
+            "hydra/launcher=submitit_slurm",
+            "hydra.launcher.partition=gpu",
+            "hydra.launcher.gpus_per_node=1",
+        ]
+    )
+    assert cfg.hydra.launcher._target_ == "hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher"
+    assert cfg.hydra.launcher.partition == "gpu" and cfg.hydra.launcher.gpus_per_node == 1
+    assert compose_cfg(["+sweep=fusion"]).hydra.launcher._target_ == "hydra._internal.core_plugins.basic_launcher.BasicLauncher"  # the default

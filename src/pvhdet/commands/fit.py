@@ -2,17 +2,18 @@
 MODA, or the last one when there is no validation split; returns the test metrics.
 
 In a multirun (a sweep) each job folder is resumable, so a sweep rerun into the same folder
-(``hydra.sweep.dir=<it>``) finishes what is left: a job whose folder holds ``metrics.json`` is
-done and skipped; one with checkpoints continues from its newest last checkpoint (training is
-deterministic, so it ends as an uninterrupted run would); the others start. A job another
-process is running (a lock in its folder) is skipped too, so two processes, or machines with a
-shared folder, can run one sweep together. A finished job writes ``job.json``: its overrides, its
-wall time (of the last sitting, ``resumed`` says whether there were others) and the machine.
+(``hydra.sweep.dir=<it>``) finishes what is left: a job whose folder holds its result files
+(``job.json``, ``metrics.json``, ``per_frame.csv``; :mod:`pvhdet.commands.jobs`) recorded with
+the config it would run now is done and skipped (another config there is an error); one with
+checkpoints continues from its newest last checkpoint (training is deterministic, so it ends as
+an uninterrupted run would); the others start. A job another process is running (a lock in its
+folder) is skipped too, so two processes, or machines with a shared folder, can run one sweep
+together; a folder of result files copied from elsewhere (a repository, another machine) is
+finished the same way. A finished job writes ``job.json`` last.
 """
 
 from __future__ import annotations
 
-import json
 import logging
 import time
 
@@ -24,30 +25,24 @@ from omegaconf import DictConfig, open_dict
 
 from pvhdet.atomic import exclusive_lock
 from pvhdet.commands.build import build_datamodule, build_module, build_trainer, output_dir, read_metrics, resolve_ckpt
-from pvhdet.errors import ConfigError
+from pvhdet.commands.jobs import RESULT_FILES, finished, job_record, write_job
 from pvhdet.hardware import describe
 
 log = logging.getLogger(__name__)
-
-
-JOB = "job.json"  # a finished sweep job: its overrides (sorted, without +sweep=), wall time, machine
 
 
 def main(cfg: DictConfig) -> dict[str, float]:
     if not HydraConfig.initialized() or HydraConfig.get().mode != RunMode.MULTIRUN:
         return train_and_test(cfg)
     out = output_dir(cfg)
-    overrides = sorted(o for o in HydraConfig.get().overrides.task if not o.lstrip("+~").startswith("sweep="))
-    if (out / "metrics.json").is_file():
-        recorded = json.loads((out / JOB).read_text())["overrides"] if (out / JOB).is_file() else overrides
-        if recorded != overrides:
-            raise ConfigError(f"{out} holds a finished job of another sweep ({' '.join(recorded)}); use another hydra.sweep.dir")
-        log.info("%s: finished before (metrics.json): skipped", out)
-        return read_metrics(out)
+    record = job_record(cfg)
     with exclusive_lock(out / ".job.lock", wait=False) as mine:
         if not mine:
             log.info("%s: another process is running this job: skipped", out)
             return {}
+        if finished(out, record):
+            log.info("%s: finished before (%s match its config): skipped", out, ", ".join(RESULT_FILES))
+            return read_metrics(out)
         resumed = cfg.get("ckpt_path") is None and any((out / "checkpoints").glob("last*.ckpt"))
         if resumed:
             log.info("%s: resuming the interrupted job from its last checkpoint", out)
@@ -56,8 +51,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
         start = time.perf_counter()
         metrics = train_and_test(cfg)
         device = "cuda" if cfg.trainer.get("accelerator") != "cpu" and torch.cuda.is_available() else "cpu"
-        job = {"overrides": overrides, "wall_s": round(time.perf_counter() - start, 1), "resumed": resumed, "machine": describe(device)}
-        (out / JOB).write_text(json.dumps(job, indent=2) + "\n")
+        write_job(out, record, time.perf_counter() - start, resumed, describe(device))
         return metrics
 
 

@@ -3,7 +3,7 @@
 Figures are drawn on ``matplotlib.figure.Figure`` objects and saved as PNG; importing this
 package never selects a matplotlib backend for the caller (a notebook keeps its own)."""
 
-from pvhdet.viz.ablation import ablation_figure
+from pvhdet.viz.ablation import ablation_figure, conditions_figure
 from pvhdet.viz.bev import comparison_figure, ground_truth_map, localisation_map
 from pvhdet.viz.occupancy import occupancy_figure
 from pvhdet.viz.tracks import trajectories, trajectories_figure
@@ -12,6 +12,7 @@ from pvhdet.viz.views import views_figure
 __all__ = [
     "ablation_figure",
     "comparison_figure",
+    "conditions_figure",
     "ground_truth_map",
     "localisation_map",
     "occupancy_figure",

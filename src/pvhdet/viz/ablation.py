@@ -1,4 +1,5 @@
-"""An ablation's rows as a figure: MODA mean ± standard deviation over seeds, the paper's number beside it."""
+"""An ablation's rows as figures: MODA mean ± standard deviation over seeds with the paper's number
+beside it, and the treatment-minus-control MODA difference per condition with its intervals."""
 
 from __future__ import annotations
 
@@ -25,5 +26,27 @@ def ablation_figure(rows: Sequence[dict], path: Path, title: str) -> None:
     ax.set_ylabel("MODA (%)")
     ax.set_title(title, fontsize=9)
     ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=7)
+    save_figure(fig, path, dpi=120)
+
+
+def conditions_figure(conditions: Sequence[dict], path: Path, title: str) -> None:
+    """``conditions``: dicts as :func:`pvhdet.commands.collect.conditions_of` returns them. One row
+    per condition: the MODA difference with its interval over seeds and frames (thick) and its
+    frame-only interval (thin), and a line at 0."""
+    fig = Figure(figsize=(6.0, 1.0 + 0.45 * len(conditions)))
+    ax = fig.subplots()
+    ys = list(range(len(conditions)))[::-1]
+    for y, c in zip(ys, conditions):
+        f, h = c["frame_only"], c["hierarchical"]
+        ax.plot([f["ci_low"], f["ci_high"]], [y, y], color="tab:gray", linewidth=1, label="frame-only" if y == ys[0] else None)
+        if h is not None:
+            ax.plot([h["ci_low"], h["ci_high"]], [y, y], color="tab:blue", linewidth=4, alpha=0.6, label="seeds + frames" if y == ys[0] else None)
+        ax.plot([f["difference"]], [y], "o", color="black")
+    ax.axvline(0.0, color="tab:red", linewidth=0.8)
+    ax.set_yticks(ys, [f"{c['condition']}\n({len(c['treatment_seeds'])} / {len(c['control_seeds'])} seeds)" for c in conditions], fontsize=7)
+    ax.set_xlabel("Δ MODA (points), 95 % intervals")
+    ax.set_title(title, fontsize=9)
+    ax.grid(axis="x", alpha=0.3)
     ax.legend(fontsize=7)
     save_figure(fig, path, dpi=120)

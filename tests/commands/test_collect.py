@@ -1,0 +1,81 @@
+"""`pvhdet collect` on hand-written job folders (the files a finished job leaves, written with the
+job writer) whose differences are worked by hand: rows compare within their condition, and the
+conditions table says where the hull helps beyond the interval over seeds and frames."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from omegaconf import OmegaConf
+
+from pvhdet.commands.collect import collect, main
+from pvhdet.commands.jobs import write_job
+from tests.helpers import CONF
+
+PERFECT, ONE_MISS, TWO_MISSES = (10, 0, 0), (9, 0, 1), (8, 0, 2)  # (tp, fp, fn) of a frame of 10 people
+
+
+def job(sweep, fusion: str, seed: int, frames: list[tuple[int, int, int]], moda: float, **condition: str) -> None:
+    """A finished job folder: job.json by the job writer, metrics.json with the hand-worked MODA,
+    per_frame.csv of ``frames`` (frames 0, 1, ... of 10 people)."""
+    extra = {"cameras": "+cameras", "masks": "+masks", "people": "data.synth.num_people"}
+    overrides = sorted([f"fusion={fusion}", "occupancy=pvh", f"seed={seed}"] + [f"{extra[k]}={v}" for k, v in condition.items()])
+    name = ",".join(o.lstrip("+") for o in overrides)
+    folder = sweep / name
+    folder.mkdir(parents=True)
+    choices = {"fusion": fusion, "occupancy": "pvh"} | {k: v for k, v in condition.items() if k in ("cameras", "masks")}
+    write_job(folder, {"overrides": overrides, "choices": choices, "config": {}}, wall_s=60.0, resumed=False, machine={"cpu": "test"})
+    (folder / "metrics.json").write_text(json.dumps({"moda": moda, "modp": 80.0, "precision": 95.0, "recall": 90.0}))
+    rows = "".join(f"{f},{tp},{fp},{fn},{tp + fn},0.0,{tp + fp}\n" for f, (tp, fp, fn) in enumerate(frames))
+    (folder / "per_frame.csv").write_text("frame,tp,fp,fn,n_gt,modp_sum,n_pred\n" + rows)
+
+
+@pytest.fixture
+def sweep(tmp_path):
+    s = tmp_path / "sweep"
+    for seed in (0, 1):
+        # Default condition: baseline 90 (one miss a frame), PVH 100 in both seeds: +10 in every draw.
+        job(s, "none", seed, [ONE_MISS, ONE_MISS], 90.0)
+        job(s, "mult_concat", seed, [PERFECT, PERFECT], 100.0)
+        # cameras=half: baseline 100; PVH 100 (seed 0) and 80 (seed 1): -10 pooled; the seed draws
+        # {0,0} 0, {0,1} -10, {1,1} -20 -> [-20, 0]; each frame draw keeps the seeds: frame-only [-10, -10].
+        job(s, "none", seed, [PERFECT, PERFECT], 100.0, cameras="half")
+        job(s, "mult_concat", seed, [PERFECT, PERFECT] if seed == 0 else [TWO_MISSES, TWO_MISSES], 100.0 if seed == 0 else 80.0, cameras="half")
+        # masks=rendered, PVH only (the baseline reads no masks): 95 against the default baseline's 90.
+        job(s, "mult_concat", seed, [ONE_MISS, PERFECT], 95.0, masks="rendered")
+        # 20 people, PVH only: no baseline under that condition, so no condition row.
+        job(s, "mult_concat", seed, [PERFECT, PERFECT], 100.0, people="20")
+    (s / "unfinished" / ".hydra").mkdir(parents=True)
+    (s / "unfinished" / ".hydra" / "hydra.yaml").write_text("hydra: {}\n")
+    return s
+
+
+def test_conditions_compare_within_their_condition_and_say_whether_the_hull_helps(sweep):
+    result = collect(sweep, resamples=2000, block_frames=10)
+    conditions = {c["condition"]: c for c in result["conditions"]}
+    assert set(conditions) == {"default", "cameras=half", "masks=rendered"}
+    expected = {"default": (10.0, 10.0, 10.0), "cameras=half": (-10.0, -20.0, 0.0), "masks=rendered": (5.0, 5.0, 5.0)}
+    for name, (diff, low, high) in expected.items():
+        h = conditions[name]["hierarchical"]
+        assert (h["difference"], h["ci_low"], h["ci_high"]) == pytest.approx((diff, low, high)), name
+    assert (conditions["cameras=half"]["frame_only"]["ci_low"], conditions["cameras=half"]["frame_only"]["ci_high"]) == pytest.approx((-10, -10))
+    assert conditions["default"]["verdict"].startswith("the hull helps: +10.00")
+    assert conditions["cameras=half"]["verdict"].startswith("not resolved: -10.00 [-20.00, +0.00] includes 0")
+    assert conditions["masks=rendered"]["control_moda"] == 90.0  # the default baseline stands in
+    # The main table: each row against the baseline of its own condition.
+    rows = {r["label"]: r for r in result["rows"]}
+    assert rows["Mult & Concat PVH, cameras=half"]["vs"]["fusion=none"]["frame_only"]["difference"] == pytest.approx(-10.0)
+    assert rows["Mult & Concat PVH, masks=rendered"]["vs"]["fusion=none"]["frame_only"]["difference"] == pytest.approx(5.0)
+    assert rows["Mult & Concat PVH, data.synth.num_people=20"]["vs"]["fusion=none"] == "-"
+    assert result["unfinished"] == ["unfinished"]
+
+
+def test_collect_writes_the_tables_the_method_and_the_figures(sweep, tmp_path):
+    out = tmp_path / "out"
+    main(OmegaConf.merge(OmegaConf.load(CONF / "collect.yaml"), {"dir": str(sweep), "out": str(out), "resamples": 500}))  # the command's config
+    text = (out / "results.md").read_text()
+    assert "500 resamples each" in text and "blocks of 10 consecutive frames" in text
+    assert "- **cameras=half**: not resolved: -10.00 [-20.00, +0.00]" in text
+    assert (out / "conditions.png").stat().st_size > 0 and (out / "results.png").stat().st_size > 0
+    assert len(list((out / "jobs").glob("*/per_frame.csv"))) == 12  # the finished jobs' files, for committing
