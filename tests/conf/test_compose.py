@@ -53,9 +53,8 @@ def test_the_condition_sweeps_change_what_they_name():
     for job in sweep_jobs("density", "evidence_multiviewx"):
         cfg = compose_cfg(job)
         people = cfg.data.synth.num_people
-        # Each density is rendered into its own folders, training data and test scenes alike.
-        assert cfg.data.root.endswith(f"synthetic_multiviewx_{people}people") and cfg.data.test_scenes.synth.num_people == people
-        assert cfg.data.test_scenes.root == f"{cfg.data.root}_test_scenes"
+        # Each density is rendered into its own folder (and its test scenes beside it, pvhdet.simulator.held_out).
+        assert cfg.data.root.endswith(f"synthetic_multiviewx_{people}people")
     views = {job[-1]: compose_cfg(job).data.views for job in sweep_jobs("cameras", "evidence_multiviewx")}
     assert set(views) == {"+cameras=half", "+cameras=two"}
     assert len(views["+cameras=half"]) == 3 and set(views["+cameras=two"]) < set(views["+cameras=half"]) < set(range(6))
@@ -64,7 +63,10 @@ def test_the_condition_sweeps_change_what_they_name():
     assert (masks["+masks=background"].silhouettes, masks["+masks=background"].mask_errors) == ("background", None)
     default = compose_cfg(["experiment=evidence_multiviewx"])  # the default condition: every camera, maskrcnn_like, 40 walkers
     assert (default.data.views, default.data.mask_errors, default.data.synth.num_people) == (None, "maskrcnn_like", 40)
-    assert set(default.data.test_scenes.seeds).isdisjoint({default.data.synth.seed})
+    # Trained on folder 0 (the seed-0 clip's first 360 frames), tested on every held-out scene.
+    assert default.data.split == "folders" and default.data.max_frames == 360
+    assert default.data.test_folders == list(range(1, len(default.data.synth.test_seeds) + 1))
+    assert default.data.synth.seed not in default.data.synth.test_seeds
 
 
 def test_a_sweep_composes_with_the_submitit_slurm_launcher():

@@ -35,7 +35,6 @@ RESULT_FILES = (JOB, "metrics.json", "per_frame.csv")
 # leave the same keys out of job folder names.
 NOT_RESULTS = (
     "paths", "ckpt_path", "data.root", "data.num_workers", "data.synth.workers", "data.synth.progress",
-    "data.test_scenes.root", "data.test_scenes.synth.workers", "data.test_scenes.synth.progress",
     "trainer.enable_progress_bar", "callbacks.progress",
 )  # fmt: skip
 

@@ -32,7 +32,9 @@ class HeldOutScenes(SyntheticDataset):
         super().__post_init__()
         seeds = list(self.test_seeds)
         if self.count is not None:
-            raise ConfigError("data.synth: test scenes are held out from one dataset; synth.count (several datasets) does not combine with test_seeds")
+            raise ConfigError(
+                "data.synth: test scenes are held out from one dataset; synth.count (several datasets) does not combine with test_seeds"
+            )
         if not seeds or len(set(seeds)) != len(seeds) or any(int(s) != s or s < 0 for s in seeds):
             raise ConfigError(f"data.synth.test_seeds must be distinct non-negative scene seeds, got {seeds}")
         if self.seed in seeds:
@@ -40,12 +42,18 @@ class HeldOutScenes(SyntheticDataset):
         if int(self.test_frames) != self.test_frames or self.test_frames < 1:
             raise ConfigError(f"data.synth.test_frames must be a positive integer, got {self.test_frames!r}")
         if self.rig == "random":
-            raise ConfigError("data.synth: rig=random draws its cameras from the seed, so its test scenes would be other rigs (a held-out rig is synth.count with data.split=folders)")
+            raise ConfigError(
+                "data.synth: rig=random draws its cameras from the seed, so its test scenes would be other rigs (a held-out rig is synth.count with data.split=folders)"
+            )
         if load_rig(self.rig, self.ring_cameras, self.seed, self.random_area).default_people is None:
-            raise ConfigError(f"data.synth: the {self.rig} rig's people are its real annotated ones, so its test scenes would repeat the training walkers' paths")
+            raise ConfigError(
+                f"data.synth: the {self.rig} rig's people are its real annotated ones, so its test scenes would repeat the training walkers' paths"
+            )
 
     def parts(self, root: Path | str) -> list[tuple[Path, dict]]:
         """The dataset at ``root``, then each test scene, with the :func:`~pvhdet.simulator.synthesize` options that write it."""
         options = {k: v for k, v in asdict(self).items() if k not in ("count", "test_seeds", "test_frames")}
         scenes = Path(f"{root}_test_scenes")
-        return [(Path(root), options)] + [(scenes / f"scene_{s}", options | {"seed": int(s), "frames": int(self.test_frames)}) for s in self.test_seeds]
+        return [(Path(root), options)] + [
+            (scenes / f"scene_{s}", options | {"seed": int(s), "frames": int(self.test_frames)}) for s in self.test_seeds
+        ]
