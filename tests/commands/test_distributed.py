@@ -60,7 +60,12 @@ def launch(launcher: str, args: list[str], port: int) -> None:
         assert p.returncode == 0, f"{launcher}: exit {p.returncode}\n{out[-4000:]}"
 
 
-@pytest.mark.parametrize("launcher,port", [("lightning", 29611), ("torchrun", 29612), ("srun", 29613)])
+# Lightning's own launcher (what `trainer=ddp` runs) is in the default suite; torchrun and srun
+# (the same training, started by another launcher: about a minute each on 2 cores) run in `make test-all`.
+@pytest.mark.parametrize(
+    "launcher,port",
+    [("lightning", 29611), pytest.param("torchrun", 29612, marks=pytest.mark.slow), pytest.param("srun", 29613, marks=pytest.mark.slow)],
+)
 def test_ddp_test_metric_equals_single_process(launcher, port, data_dir, tmp_path):
     args = common(data_dir, f"ddp_{launcher}")
     launch(launcher, ["fit", *args, f"hydra.run.dir={tmp_path / 'ddp'}"], port)

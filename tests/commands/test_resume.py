@@ -55,6 +55,7 @@ def whole_run(data_dir, tmp_path_factory) -> Path:
     return out
 
 
+@pytest.mark.slow  # the kill-and-resume test below compares against the same uninterrupted run
 def test_two_runs_with_one_seed_are_identical(whole_run, data_dir, tmp_path):
     run(["fit", *common(data_dir), f"hydra.run.dir={tmp_path / 'b'}"])
     assert_same_run(whole_run, tmp_path / "b")

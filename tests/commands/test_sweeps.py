@@ -31,6 +31,7 @@ def sweep_args(data_dir: Path, sweep: Path) -> list[str]:
     ]
 
 
+@pytest.mark.slow  # about 2 minutes on 2 cores: five smoke jobs; collect, skipping and sweep composition have fast tests
 def test_sweep_resumes_after_a_kill_and_collects_seed_statistics(data_dir, tmp_path):
     sweep = tmp_path / "sweep"
     proc = subprocess.Popen([sys.executable, "-m", "pvhdet.cli", *sweep_args(data_dir, sweep)], cwd=REPO, start_new_session=True,
