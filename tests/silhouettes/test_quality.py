@@ -1,4 +1,4 @@
-"""Silhouette quality: IoU and box coverage on hand-worked masks, and through `pvhdet data-check masks=`."""
+"""Silhouette quality: IoU and box coverage on hand-worked masks, and through `pvhdet data-check source=`."""
 
 from __future__ import annotations
 
@@ -68,7 +68,7 @@ def test_an_inscribed_ellipse_covers_a_quarter_pi_of_its_box(one_person):
 
 def test_data_check_reports_the_quality_of_a_source(one_person, capsys):
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose("data_check", overrides=["data=generic", f"data.root={one_person.root}", "masks=boxes"])
+        cfg = compose("data_check", overrides=["data=generic", f"data.root={one_person.root}", "source=boxes"])
     result = data_check.main(cfg)
     out = capsys.readouterr().out
     assert result["masks"]["people"] == 6

@@ -1,5 +1,5 @@
 """``pvhdet data-check``: print the dataset report; structural problems exit non-zero. With
-``masks=<source>``, also the quality of those silhouettes (:mod:`pvhdet.silhouettes.quality`):
+``source=<silhouette source>``, also the quality of those silhouettes (:mod:`pvhdet.silhouettes.quality`):
 IoU against ``mask_reference`` (where its masks exist) and the annotated boxes they cover."""
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ def main(cfg: DictConfig) -> dict:
     report = check_dataset(root, resolve_layout(root, cfg.data.format), num_views=cfg.data.get("num_views"))
     print(report.table())
     result = {c.name: c.median_px for c in report.cameras}
-    if cfg.get("masks"):
-        table, quality = quality_table(report.index, cfg.masks, cfg.get("mask_reference"), cfg.min_cover)
+    if cfg.get("source"):
+        table, quality = quality_table(report.index, cfg.source, cfg.get("mask_reference"), cfg.min_cover)
         print(table)
         result["masks"] = quality
     return result
