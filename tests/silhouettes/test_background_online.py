@@ -17,7 +17,7 @@ import pytest
 
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
 from pvhdet.data.masks import silhouette_path
-from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks
+from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks, estimate_plate
 from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, load_rig, synthesize
 
 RING = dict(frames=12, seed=0, workers=1, progress=False)
@@ -38,11 +38,14 @@ def videos(index: DatasetIndex) -> list[list[np.ndarray]]:
     return [[cv2.imread(str(index.image_paths[f][v])) for f in index.frames] for v in range(index.layout.num_views)]
 
 
-def online(index: DatasetIndex, **options) -> dict[tuple[int, int], np.ndarray]:
-    """{(view, frame): mask} from feeding each camera's frames one by one to a fresh subtractor."""
+def online(index: DatasetIndex, warm_up: bool = False, **options) -> dict[tuple[int, int], np.ndarray]:
+    """{(view, frame): mask} from feeding each camera's frames one by one to a fresh subtractor
+    (first warmed up on all of them with ``warm_up``)."""
     masks = {}
     for view, video in enumerate(videos(index)):
         subtractor = OnlineBackgroundSubtractor(**options)
+        if warm_up:
+            subtractor.warm_up(video)
         for frame, image in zip(index.frames, video):
             masks[(view, frame)] = subtractor.apply(image)
     return masks
@@ -74,16 +77,41 @@ def test_online_masks_beat_plain_mog2(ring):
     assert baseline < 0.35  # measured 0.228: the floor is not reached by subtraction as such
 
 
-def test_source_is_the_subtractor_fed_frame_by_frame_and_resumes(ring):
-    expected = online(ring)
+@pytest.mark.parametrize("warmup_frames", [12, 0])  # 12: all of the ring's frames
+def test_source_is_the_subtractor_fed_frame_by_frame_and_resumes(ring, warmup_frames):
+    expected = online(ring, warm_up=warmup_frames > 0)
     todo = list(expected)
-    assert {(v, f): m for v, f, m in background_masks(ring, todo)}.keys() == expected.keys()
-    for view, frame, mask in background_masks(ring, todo):
+    assert {(v, f): m for v, f, m in background_masks(ring, todo, warmup_frames=warmup_frames)}.keys() == expected.keys()
+    for view, frame, mask in background_masks(ring, todo, warmup_frames=warmup_frames):
         assert mask.dtype == np.uint8 and set(np.unique(mask)) <= {0, 255}
         assert np.array_equal(mask, expected[(view, frame)])
     late = [(1, f) for f in ring.frames[6:]]  # a resumed run asks for the missing masks only
-    for view, frame, mask in background_masks(ring, late):
+    for view, frame, mask in background_masks(ring, late, warmup_frames=warmup_frames):
         assert np.array_equal(mask, expected[(view, frame)])
+
+
+def test_warm_up_beats_starting_from_the_first_frame(ring):
+    """On real renders the warm-up (a look-ahead over the sequence) segments the people that the
+    first frame would make background."""
+    warmed, plain = pooled_iou(ring, online(ring, warm_up=True)), pooled_iou(ring, online(ring))
+    first = replace(ring, frames=ring.frames[:1])
+    print(f"\nring rig, 12 frames: pooled IoU {warmed:.3f} warmed up, {plain:.3f} from the first frame")
+    assert warmed > plain + 0.05
+    assert pooled_iou(first, online(ring, warm_up=True)) > 0.4  # without a warm-up the first mask is empty
+
+
+def test_bad_warm_up_requests_are_refused(ring):
+    frames = videos(ring)[0]
+    with pytest.raises(ValueError, match="warmup_frames must be >= 0"):
+        next(background_masks(ring, [(0, ring.frames[0])], warmup_frames=-1))
+    started = OnlineBackgroundSubtractor()
+    started.apply(frames[0])
+    with pytest.raises(ValueError, match="before the first frame"):
+        started.warm_up(frames)
+    with pytest.raises(ValueError, match="one size"):
+        estimate_plate([frames[0], frames[1][:-2]])
+    with pytest.raises(ValueError, match="at least one frame"):
+        estimate_plate([])
 
 
 def test_a_frame_mask_does_not_depend_on_later_frames(ring, tmp_path):
@@ -96,8 +124,8 @@ def test_a_frame_mask_does_not_depend_on_later_frames(ring, tmp_path):
             for path in changed.image_paths[frame]:
                 cv2.imwrite(str(path), (cv2.imread(str(path))[:, ::-1] * 0.5).astype(np.uint8))
     todo = [(v, f) for v in range(ring.layout.num_views) for f in ring.frames]
-    original = {(v, f): m for v, f, m in background_masks(ring, todo)}
-    altered = {(v, f): m for v, f, m in background_masks(changed, todo)}
+    original = {(v, f): m for v, f, m in background_masks(ring, todo, warmup_frames=0)}  # truly online
+    altered = {(v, f): m for v, f, m in background_masks(changed, todo, warmup_frames=0)}
     same = {key: np.array_equal(original[key], altered[key]) for key in todo}
     assert all(same[key] for key in todo if key[1] < cut)
     assert not any(same[key] for key in todo if key[1] >= cut)  # the change does reach the later masks
@@ -170,3 +198,52 @@ def test_an_empty_scene_plate_segments_the_people_of_the_first_frames(ring):
     print(f"\nring rig, 12 frames: pooled IoU {with_plate:.3f} from the empty-scene plate, {without:.3f} without; first frame {first_with:.3f}")
     assert first_with > 0.5  # without a plate the first frame's mask is empty (IoU 0)
     assert with_plate > without + 0.05
+
+
+def moving_square_video(rng: np.random.Generator, frames: int = 10) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """A static textured scene under a changing exposure with a 40 x 40 square (BGR 40, 40, 220)
+    that is there from frame 0 and moves 25 pixels right per frame: the uint8 frames and the
+    square's bool masks."""
+    background = textured_background(rng)
+    images, truths = [], []
+    for f in range(frames):
+        frame = background * (1.0 + 0.06 * np.sin(f))  # the exposure changes by up to 6 %
+        truth = np.zeros(frame.shape[:2], bool)
+        truth[70:110, 20 + 25 * f : 60 + 25 * f] = True
+        frame[truth] = (40, 40, 220)
+        images.append(np.clip(frame + rng.normal(0, 1.5, frame.shape), 0, 255).astype(np.uint8))
+        truths.append(truth)
+    return images, truths
+
+
+def test_warm_up_finds_an_object_present_from_the_first_frame():
+    """Without a look-ahead the square of frame 0 is background (its mask is empty) and leaves a
+    ghost; warmed up on the sequence, the subtractor finds it from frame 0 and nothing else."""
+    images, truths = moving_square_video(np.random.default_rng(1))
+    warmed, plain = OnlineBackgroundSubtractor(), OnlineBackgroundSubtractor()
+    warmed.warm_up(images)
+    for f, (image, truth) in enumerate(zip(images, truths)):
+        mask, without = warmed.apply(image) > 0, plain.apply(image) > 0
+        iou = (mask & truth).sum() / (mask | truth).sum()
+        assert iou > 0.9, f"frame {f}: IoU {iou:.3f}"
+        if f == 0:
+            assert not without.any()
+
+
+def test_the_plate_is_the_most_seen_colour_not_the_median():
+    """Per pixel of a region the background is seen in 4 of 10 frames, two dark objects (levels
+    20 and 45) in 3 each: the median there is an object's, the plate is the background, at the
+    frames' common exposure (the frames' gains vary by up to 8 %)."""
+    rng = np.random.default_rng(2)
+    background = textured_background(rng, (60, 80))
+    gains = 1.0 + 0.08 * np.sin(np.arange(10))
+    frames = []
+    for f, gain in enumerate(gains):
+        frame = background.copy()
+        frame[:, 50:] = {1: 20.0, 2: 45.0}.get(f % 3, frame[:, 50:])  # frames 0, 3, 6, 9 see the background
+        frames.append(np.clip(frame * gain + rng.normal(0, 1.5, frame.shape), 0, 255).astype(np.uint8))
+    plate = estimate_plate(frames).astype(np.float32)
+    median = np.median(np.stack(frames).astype(np.float32) / gains[:, None, None, None], axis=0)
+    reference = background * np.median(gains)  # the common exposure: the median frame's
+    assert np.abs(plate - reference).max() < 6
+    assert np.abs(median[:, 50:] - background[:, 50:]).max(axis=2).mean() > 12  # a median would be wrong

@@ -11,7 +11,8 @@ the calibration's K holds for the undistorted image), then each view is resized 
 input size, the PVH's silhouettes come from one online background subtractor per camera
 (:class:`pvhdet.silhouettes.background.OnlineBackgroundSubtractor`, run at most
 ``background.max_width`` pixels wide, started from an image of the empty scene per camera with
-``background.plates=<folder>``; or masks stored in the rig folder: ``silhouettes=<source>``), the model runs with its sampling plan fixed for the rig
+``background.plates=<folder>``, else warmed up on ``background.warmup_frames`` frames spread over
+each video; or masks stored in the rig folder: ``silhouettes=<source>``), the model runs with its sampling plan fixed for the rig
 (:class:`pvhdet.models.fixed_rig.FixedRigDetector`), the heatmap is decoded and the tracker
 (``tracker`` group) steps online. Writes to the run folder (or ``out``): ``detections.json``,
 ``detections.csv``, ``frame_rate.txt``, ``frames.txt``, ``tracks.csv``, ``tracks.json``, ``bev.mp4`` (the occupancy
@@ -58,27 +59,44 @@ def background_size(image_size: tuple[int, int], max_width: int) -> tuple[int, i
     return max(1, int(round(h * scale))), max(1, int(round(w * scale)))
 
 
-def silhouette_reader(cfg: DictConfig, layout: Layout, undistort: Undistorter) -> Callable[[SyncedFrame], list[np.ndarray]]:
+def silhouette_reader(
+    cfg: DictConfig, layout: Layout, undistort: Undistorter, streams: SynchronizedStreams
+) -> Callable[[SyncedFrame], list[np.ndarray]]:
     """``frame -> [float32 H x W mask in [0, 1] per camera]`` for a frame of undistorted images.
     ``silhouettes=background``: one online subtractor per camera, fed every (undistorted) frame in
     order, after the camera's background plate (an image of the empty scene, ``background.plates``)
-    when there is one; any other value names masks stored in the rig folder (``pvhdet silhouettes
-    source=<name>`` run on its raw images), read by frame number and undistorted like the images."""
+    when there is one, else after a warm-up on ``background.warmup_frames`` of its frames spread
+    over the video (the first ``max_frames``), undistorted and resized as in the run (0: none, the
+    first frame starts the model); any other value names masks stored in the rig folder
+    (``pvhdet silhouettes source=<name>`` run on its raw images), read by frame number and
+    undistorted like the images. Plates and warm-up are read before the first frame."""
     if cfg.silhouettes == "background":
-        options = {k: v for k, v in OmegaConf.to_container(cfg.background).items() if k not in ("max_width", "plates")}
+        settings = OmegaConf.to_container(cfg.background)
+        options = {k: v for k, v in settings.items() if k not in ("max_width", "plates", "warmup_frames")}
         subtractors = [OnlineBackgroundSubtractor(**options) for _ in range(layout.num_views)]
+        warmup = settings.get("warmup_frames") or 0
+        if not isinstance(warmup, int) or warmup < 0:
+            raise ConfigError(f"background.warmup_frames must be a whole number >= 0 (0: no warm-up), got {warmup!r}")
+
+        def resized(image: np.ndarray, like: np.ndarray) -> np.ndarray:
+            """``image`` at the size the subtractor runs at for frames like ``like``."""
+            h, w = background_size(like.shape[:2], cfg.background.max_width)
+            return cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA)
+
         plates = None
         if cfg.background.get("plates"):  # read (and checked) now, before any frame
             plates = read_plates(cfg.background.plates, layout.image_dirs, layout.camera_names, layout.calibration_size)
             plates = [undistort.image(v, plate) for v, plate in enumerate(plates)]
+        elif warmup:
+            for v, (stream, subtractor) in enumerate(zip(streams.streams, subtractors)):
+                subtractor.warm_up([resized(undistort.image(v, image), image) for image in stream.sample(warmup, cfg.max_frames)])
 
         def subtract(synced: SyncedFrame) -> list[np.ndarray]:
             masks = []
             for v, (image, subtractor) in enumerate(zip(synced.images, subtractors)):
-                h, w = background_size(image.shape[:2], cfg.background.max_width)
                 if plates is not None and subtractor.background is None:  # the empty scene is its first frame
-                    subtractor.apply(cv2.resize(plates[v], (w, h), interpolation=cv2.INTER_AREA))
-                masks.append(subtractor.apply(cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA)).astype(np.float32) / 255.0)
+                    subtractor.apply(resized(plates[v], image))
+                masks.append(subtractor.apply(resized(image, image)).astype(np.float32) / 255.0)
             return masks
 
         return subtract
@@ -104,7 +122,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
     cameras = [c.undistorted() for c in cameras]  # the cameras of the undistorted images
     detector, _ = rig_detector(module, cameras)
     tf = identity_transform(detector.image_size)
-    silhouette_masks = silhouette_reader(cfg, layout, undistort) if detector.needs_silhouettes else None
+    silhouette_masks = silhouette_reader(cfg, layout, undistort, streams) if detector.needs_silhouettes else None
     tracker = hydra.utils.instantiate(cfg.tracker)
     if not tracker.online:
         log.warning(

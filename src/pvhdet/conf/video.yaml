@@ -17,7 +17,9 @@ silhouettes: background  # the PVH's masks: background (online, below), or a sou
 background:           # the online subtractor of the PVH's silhouettes (OnlineBackgroundSubtractor options)
   max_width: 480      # it runs at most this many pixels wide
   plates: null        # a folder with one image of the empty scene per camera (C1.png or <camera>.png): the subtractor
-                      # starts from it, so people present from the first frame are segmented too (null: from frame 1)
+                      # starts from it, so people present from the first frame are segmented too (null: warm-up below)
+  warmup_frames: 30   # without plates: learn the background first from this many frames spread over each video
+                      # (a look-ahead; 0: truly online, the first frame starts the model and its people are background)
 bev_video: true       # write bev.mp4
 views: true           # and tile the camera views beside the map
 progress: true

@@ -10,7 +10,8 @@ Frames are decoded one at a time (never all in memory) and kept in sync by frame
 
 Every problem is a warning naming the camera's file; :attr:`SynchronizedStreams.problems` keeps
 them (the caller reports how many frames were skipped). :func:`read_plates` reads an optional
-image of the empty scene per camera (the background subtractor's start).
+image of the empty scene per camera (the background subtractor's start);
+:meth:`CameraStream.sample` reads frames spread over a camera's video (its warm-up instead).
 """
 
 from __future__ import annotations
@@ -28,6 +29,12 @@ from pvhdet.data.formats import IMAGE_EXTENSIONS, check_image_size
 from pvhdet.errors import DatasetError
 
 log = logging.getLogger(__name__)
+
+
+def evenly_spaced(length: int, count: int) -> list[int]:
+    """``min(count, length)`` distinct positions in ``range(length)`` (``count`` >= 0), spread
+    evenly, the first and (for ``count`` > 1) the last included."""
+    return sorted({int(i) for i in np.linspace(0, length - 1, min(count, length)).round()}) if length else []
 
 
 @dataclass(frozen=True)
@@ -61,13 +68,41 @@ class CameraStream:
         else:
             raise DatasetError(self.source, "no such video file or image folder")
 
+    def sample(self, count: int, within: int | None = None) -> list[np.ndarray]:
+        """``count`` BGR images spread evenly over the camera's first ``within`` frames (None: all),
+        first and last included, in time order: the background subtractor's warm-up. A video
+        whose length is unknown gives its first ``count`` frames."""
+        if self.files is not None:
+            paths = list(self.files.values())[:within]
+            return [self._read(paths[i]) for i in evenly_spaced(len(paths), count)]
+        length = self.frame_count if within is None or self.frame_count is None else min(within, self.frame_count)
+        capture = cv2.VideoCapture(str(self.source))
+        try:
+            images = []
+            for i in evenly_spaced(length, count) if length else range(count):
+                if length:
+                    capture.set(cv2.CAP_PROP_POS_FRAMES, i)
+                ok, image = capture.read()
+                if not ok:
+                    break
+                images.append(image)
+        finally:
+            capture.release()
+        if not images:
+            raise DatasetError(self.source, "no frame could be read")
+        return images
+
+    @staticmethod
+    def _read(path: Path) -> np.ndarray:
+        image = cv2.imread(str(path), cv2.IMREAD_COLOR)
+        if image is None:
+            raise DatasetError(path, "not a readable image")
+        return image
+
     def __iter__(self) -> Iterator[tuple[int, np.ndarray]]:
         if self.files is not None:
             for index, path in self.files.items():
-                image = cv2.imread(str(path), cv2.IMREAD_COLOR)
-                if image is None:
-                    raise DatasetError(path, "not a readable image")
-                yield index, image
+                yield index, self._read(path)
             return
         capture = cv2.VideoCapture(str(self.source))
         try:

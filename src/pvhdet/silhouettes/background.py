@@ -40,6 +40,7 @@ import numpy as np
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.data.images import read_image
 from pvhdet.data.masks import mask_size
+from pvhdet.data.video import evenly_spaced
 from pvhdet.errors import DatasetError
 
 DEFAULT_THRESHOLD = {"mog2": 16.0, "knn": 400.0}  # OpenCV's varThreshold / dist2Threshold defaults
@@ -65,6 +66,55 @@ def colour_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Largest per-channel absolute difference of two float32 H x W x 3 images, H x W."""
     d = cv2.absdiff(a, b)
     return np.maximum(np.maximum(d[..., 0], d[..., 1]), d[..., 2])
+
+
+def exposure_gain(frame: np.ndarray, reference: np.ndarray, step: int) -> np.ndarray:
+    """Per-channel gain of float32 H x W x 3 ``frame`` over ``reference``: the median ratio on a grid of ``step``, float32 3."""
+    ratio = (frame[::step, ::step] + 1.0) / (reference[::step, ::step] + 1.0)
+    return np.median(ratio.reshape(-1, 3), axis=0).astype(np.float32)
+
+
+def sample_step(rows: int) -> int:
+    """The grid step of :func:`exposure_gain` for ``rows``-row images: about 64 x 114 pixels at 16:9."""
+    return max(1, rows // 64)
+
+
+def estimate_plate(frames: Sequence[np.ndarray], threshold: float = 12.0) -> np.ndarray:
+    """An image of the empty scene (uint8 H x W x 3) from frames of one static camera (uint8 H x W x 3 each).
+
+    The frames are brought to a common exposure (each divided by its per-channel gain over the
+    per-pixel median of all of them). Per pixel, the colour that the most frames agree with
+    (largest per-channel difference at most ``threshold``; ties go to the earlier frame) seeds
+    the background, whose value is the mean of the frames that agree with that seed: the
+    background is the colour seen most often, not only when it is seen in over half the frames
+    (where a median would find it). A person who stands on a pixel in more of the frames than
+    any other colour is seen there is in the plate; spreading the frames over the video keeps
+    that rare.
+    """
+    if len(frames) < 1:
+        raise ValueError("estimate_plate needs at least one frame")
+    shapes = {f.shape for f in frames}
+    if len(shapes) > 1 or any(f.dtype != np.uint8 or f.ndim != 3 or f.shape[2] != 3 for f in frames):
+        raise ValueError(f"frames must be uint8 H x W x 3 BGR of one size, got shapes {sorted(shapes)}")
+    stack = np.stack(frames).astype(np.float32)  # N x H x W x 3
+    step = sample_step(stack.shape[1])
+    median = np.median(stack, axis=0)
+    for frame in stack:
+        frame /= exposure_gain(frame, median, step)
+    agree = np.zeros(stack.shape[:3], np.int32)  # N x H x W: frames that agree with frame i, itself included
+    for i in range(len(stack)):
+        agree[i] += 1
+        for j in range(i + 1, len(stack)):
+            close = colour_distance(stack[i], stack[j]) <= threshold
+            agree[i] += close
+            agree[j] += close
+    seed = np.take_along_axis(stack, agree.argmax(0)[None, ..., None], axis=0)[0]  # H x W x 3
+    total, count = np.zeros_like(seed), np.zeros(seed.shape[:2], np.float32)
+    for frame in stack:
+        member = colour_distance(frame, seed) <= threshold  # the seed's own frame always is
+        total += frame * member[..., None]
+        count += member
+    return np.clip(np.rint(total / count[..., None]), 0, 255).astype(np.uint8)
 
 
 def shadow_like(colour: np.ndarray, model: np.ndarray, min_ratio: float, chroma: float) -> np.ndarray:
@@ -168,12 +218,27 @@ class OnlineBackgroundSubtractor:
         self.close_kernel = _ellipse(scaled_px(close, rows))
         self.band_px = scaled_px(band, rows, minimum=3)
         self.protect_kernel = _ellipse(scaled_px(protect, rows))
-        self.sample_step = max(1, rows // 64)  # exposure from about 64 x 114 pixels at 16:9
+        self.sample_step = sample_step(rows)
         self.background = frame.copy()
         self.background_support = np.ones(frame.shape[:2], np.float32)
         self.candidate = frame.copy()
         self.candidate_support = np.zeros(frame.shape[:2], np.float32)
         self.protected = np.zeros(frame.shape[:2], bool)
+
+    def warm_up(self, frames: Sequence[np.ndarray]) -> None:
+        """Learn the background from ``frames`` (uint8 H x W x 3 BGR, a sample of the video in time
+        order) before the first :meth:`apply`: a look-ahead that replaces the background plate.
+
+        The model starts from :func:`estimate_plate` of the frames, then takes every frame as in
+        :meth:`apply` (a person in the plate who moves away later in the sample is a ghost there,
+        and is absorbed); of that only the background is kept (support 1, as a plate fed first).
+        """
+        if self.background is not None:
+            raise ValueError("warm_up must come before the first frame")
+        self.apply(estimate_plate(frames, self.threshold))
+        for image in frames:
+            self.apply(image)
+        self._start(self.background)
 
     def apply(self, image: np.ndarray) -> np.ndarray:
         """Take the next uint8 H x W x 3 BGR frame; return its uint8 H x W mask (255 = person)."""
@@ -194,10 +259,7 @@ class OnlineBackgroundSubtractor:
 
     def _correct_exposure(self, frame: np.ndarray) -> np.ndarray:
         """``frame`` divided by its per-channel gain over the background (median ratio on a grid)."""
-        s = self.sample_step
-        ratio = (frame[::s, ::s] + 1.0) / (self.background[::s, ::s] + 1.0)
-        gain = np.median(ratio.reshape(-1, 3), axis=0).astype(np.float32)
-        return frame / gain
+        return frame / exposure_gain(frame, self.background, self.sample_step)
 
     def _learn(self, frame: np.ndarray) -> np.ndarray:
         """Update both hypotheses with ``frame``; return where it differs from the background (bool H x W)."""
@@ -240,19 +302,33 @@ class OnlineBackgroundSubtractor:
         return mask
 
 
-def online_masks(index: DatasetIndex, todo: Sequence[tuple[int, int]], **options) -> Iterator[tuple[int, int, np.ndarray]]:
+WARMUP_FRAMES = 30  # frames sampled for :meth:`OnlineBackgroundSubtractor.warm_up` by default
+
+
+def online_masks(
+    index: DatasetIndex, todo: Sequence[tuple[int, int]], warmup_frames: int = WARMUP_FRAMES, **options
+) -> Iterator[tuple[int, int, np.ndarray]]:
     """Masks of ``todo`` from one :class:`OnlineBackgroundSubtractor` (``options``) per camera.
 
-    Each requested camera's frames are fed in frame order from the first one up to its last
-    requested frame (a frame's mask depends on the earlier frames, so a resumed run recomputes
-    them and produces the same masks as an uninterrupted one); the requested ones are yielded.
+    With ``warmup_frames`` > 0 each subtractor is first warmed up
+    (:meth:`~OnlineBackgroundSubtractor.warm_up`) on that many of the camera's frames spread
+    evenly over the whole dataset, so a frame's mask depends on the sample too; 0: truly online,
+    a frame's mask depends on that frame and the earlier ones only. Then each requested camera's
+    frames are fed in frame order from the first one up to its last requested frame (a resumed
+    run recomputes them and produces the same masks as an uninterrupted one); the requested ones
+    are yielded.
     """
+    if warmup_frames < 0:
+        raise ValueError(f"warmup_frames must be >= 0 (0 = no warm-up), got {warmup_frames}")
+    sample = [index.frames[i] for i in evenly_spaced(len(index.frames), warmup_frames)]
     size = mask_size(index)
     frames_of_view: dict[int, set[int]] = {}
     for view, frame in todo:
         frames_of_view.setdefault(view, set()).add(frame)
     for view, wanted in sorted(frames_of_view.items()):
         subtractor = OnlineBackgroundSubtractor(**options)
+        if sample:
+            subtractor.warm_up([read_image(index.image_paths[frame][view], size) for frame in sample])
         last = max(wanted)
         for frame in index.frames:
             if frame > last:
