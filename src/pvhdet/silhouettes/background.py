@@ -3,7 +3,10 @@
 Each camera is static, so its frames in frame order are a video. Two methods:
 
 - ``online`` (the default, :class:`OnlineBackgroundSubtractor`): one frame at a time, the state
-  carried over, no look-ahead: a frame's mask depends on that frame and the earlier ones only.
+  carried over. By default it is first warmed up (:meth:`OnlineBackgroundSubtractor.warm_up`,
+  ``warmup_frames``) on frames spread over the whole video: a bounded look-ahead that estimates
+  the empty scene (:func:`estimate_plate`) when no image of it exists. With ``warmup_frames=0``
+  there is no look-ahead: a frame's mask depends on that frame and the earlier ones only.
 - ``mog2`` / ``knn`` (:func:`offline_masks`): OpenCV's subtractors learn the model in a warm-up
   pass over *all* of the camera's frames, then classify every frame against the frozen model.
 
@@ -25,7 +28,8 @@ closing and hole filling) is scored by the edge strength of the frame over that 
 along its outline: a ghost blob (ratio below ``ghost_edge_ratio``) becomes background at once,
 and the pixels near an object blob (ratio above ``object_edge_ratio``) keep their background in
 the next frame however long the person stands. A person present from the first frame who never
-moves is background from the start, for this and for every method without look-ahead.
+moves is background from the start, for this and for every method without look-ahead; the
+warm-up finds them when they move within the sampled frames.
 
 Pixel sizes are given for 1080-row images and scaled by height / 1080.
 """
@@ -438,17 +442,19 @@ def offline_masks(
 
 
 def background_masks(
-    index: DatasetIndex, todo: Sequence[tuple[int, int]], method: str = "online", **options
+    index: DatasetIndex, todo: Sequence[tuple[int, int]], method: str = "online", warmup_frames: int = WARMUP_FRAMES, **options
 ) -> Iterator[tuple[int, int, np.ndarray]]:
     """Source ``background``: the masks of ``todo`` by ``method``, "online" (default), "mog2" or "knn".
 
-    ``options`` are the keyword arguments of :class:`OnlineBackgroundSubtractor` (online) or of
-    :func:`offline_masks` (mog2, knn).
+    ``warmup_frames`` (online only; in the signature so that ``source.json`` records it) and
+    ``options``, the keyword arguments of :class:`OnlineBackgroundSubtractor`, go to
+    :func:`online_masks`; for mog2 and knn ``options`` are those of :func:`offline_masks`
+    (whose warm-up is a pass over all frames).
     """
     if index.image_paths is None:
         raise DatasetError(index.root / "Image_subsets", "background subtraction needs the camera images")
     if method not in METHODS:
         raise ValueError(f"background method must be one of {', '.join(METHODS)}, got {method!r}")
     if method == "online":
-        return online_masks(index, todo, **options)
+        return online_masks(index, todo, warmup_frames, **options)
     return offline_masks(index, todo, method, **options)
