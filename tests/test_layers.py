@@ -10,10 +10,11 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "pvhdet"
 
 # A part may import the parts of the layers before its own; parts of one layer are independent.
 LAYERS = [
-    {"errors", "atomic", "hardware", "records", "conf", "resources"},  # conf and resources are files, not code
+    {"errors", "atomic", "hardware", "records", "frame_ids", "conf", "resources"},  # conf and resources are files, not code
     {"geometry", "textfile"},
     {"data", "models", "metrics", "tracking"},
-    {"simulator", "silhouettes", "viz"},
+    {"simulator", "silhouettes"},
+    {"viz"},  # figures of what the parts below make (the domain randomization gallery renders with the simulator)
     {"lit"},
     {"perf"},
     {"commands"},

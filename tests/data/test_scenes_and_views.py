@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from pvhdet.data.datamodule import MultiviewDataModule
-from pvhdet.data.folders import FOLDER_STRIDE
 from pvhdet.errors import ConfigError
+from pvhdet.frame_ids import FOLDER_STRIDE
 from pvhdet.simulator import SyntheticDataset
 from pvhdet.simulator.held_out import HeldOutScenes
 from tests.helpers import module_for

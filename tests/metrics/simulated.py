@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pvhdet.data.folders import FOLDER_STRIDE
+from pvhdet.frame_ids import FOLDER_STRIDE
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pvhdet.data.folders import FOLDER_STRIDE
+from pvhdet.frame_ids import FOLDER_STRIDE
 from pvhdet.metrics import mean_std, paired_difference
 from pvhdet.metrics.statistics import frame_blocks, hierarchical_difference
 from tests.metrics.simulated import Study

@@ -36,7 +36,7 @@ from torch.utils.data import DataLoader
 
 from pvhdet.data.augment import Augmentation
 from pvhdet.data.dataset import MultiviewFrames, TargetSpec
-from pvhdet.data.folders import MAX_FOLDERS, ConcatFrames, check_alike, folder_frame, frame_id
+from pvhdet.data.folders import ConcatFrames, check_alike
 from pvhdet.data.formats import DatasetIndex, Layout, load_index, resolve_layout
 from pvhdet.data.mask_errors import MaskErrorModel
 from pvhdet.data.masks import check_threshold, silhouette_path
@@ -44,6 +44,7 @@ from pvhdet.data.photometric import Photometric
 from pvhdet.data.sampling import EpochSampler, ResumableLoader
 from pvhdet.data.views import select_views
 from pvhdet.errors import ConfigError
+from pvhdet.frame_ids import MAX_FOLDERS, folder_frame, frame_id
 from pvhdet.geometry import WorldGrid
 
 log = logging.getLogger(__name__)

@@ -1,10 +1,9 @@
 """Several dataset folders read as one dataset: frame ids that never collide, and one sample list.
 
 A DataModule over K folders (``data.root`` a list of folders, or a ``synth`` node with ``count``)
-numbers frame ``f`` of folder ``k`` (in the order given) ``k * FOLDER_STRIDE + f``: that id is
-the batch's ``frame``, and so the frame of every per-frame output (the test's rows, result files,
-detections). With one folder the ids are its frame numbers. Frame ids stay below the metric's
-limit (:data:`pvhdet.metrics.moda.MAX_FRAME_ID`), so at most :data:`MAX_FOLDERS` folders.
+numbers frame ``f`` of folder ``k`` (in the order given) by :func:`pvhdet.frame_ids.frame_id`:
+that id is the batch's ``frame``, and so the frame of every per-frame output (the test's rows,
+result files, detections). With one folder the ids are its frame numbers.
 
 The folders must agree on what the model is built for: the positionID grid (the BEV grid) and the
 camera count (:func:`check_alike`).
@@ -21,20 +20,7 @@ from torch.utils.data import Dataset
 
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.errors import ConfigError, DatasetError
-from pvhdet.metrics.moda import MAX_FRAME_ID
-
-FOLDER_STRIDE = 100_000  # frame ids of folder k: k * FOLDER_STRIDE + frame (frames 0 .. 99,999)
-MAX_FOLDERS = MAX_FRAME_ID // FOLDER_STRIDE  # 167
-
-
-def frame_id(folder: int, frame: int) -> int:
-    """The id of frame ``frame`` of folder ``folder``."""
-    return folder * FOLDER_STRIDE + frame
-
-
-def folder_frame(frame_id: int) -> tuple[int, int]:
-    """``(folder, frame)`` of a frame id (the inverse of :func:`frame_id`)."""
-    return divmod(int(frame_id), FOLDER_STRIDE)
+from pvhdet.frame_ids import FOLDER_STRIDE
 
 
 def one_folder(root) -> Path:

@@ -41,13 +41,14 @@ from torch import Tensor
 from torchmetrics import Metric
 from torchmetrics.utilities import dim_zero_cat
 
+from pvhdet.frame_ids import MAX_FRAME_ID
+
 COMPAT = {"mvdetr": True, "mvdet": False}  # reference evaluator -> is a pair at exactly td a match?
 
 # Columns of one per-frame row in the ``rows`` state.
 FRAME, TP, FP, FN, N_GT, DIST_RATIO, N_PRED = range(7)
 ROW_WIDTH = 7
 NO_FRAME_ID = -1.0  # rows updated without frame ids: never deduplicated
-MAX_FRAME_ID = 2**24  # frame ids are stored in float32 states, exact below this
 
 
 def match_frame(pred: np.ndarray, gt: np.ndarray, threshold: float, inclusive: bool = True) -> tuple[int, float]:

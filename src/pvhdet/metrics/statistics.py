@@ -30,7 +30,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from pvhdet.data import folders  # the module, not its names: pvhdet.data.folders imports the metrics
+from pvhdet.frame_ids import FOLDER_STRIDE
 from pvhdet.metrics.moda import FRAME, scores_of_sums
 
 BLOCK_FRAMES = 10  # default block of the hierarchical bootstrap: 5 s at the MultiviewX rate of 2 frames/s
@@ -66,7 +66,7 @@ def by_frame(runs: Sequence[np.ndarray], frames: np.ndarray) -> np.ndarray:
 
 def scene_of(frames) -> np.ndarray:
     """The test scene (dataset folder) of each frame id."""
-    return np.asarray(frames, dtype=np.int64) // folders.FOLDER_STRIDE
+    return np.asarray(frames, dtype=np.int64) // FOLDER_STRIDE
 
 
 def frame_blocks(frames: np.ndarray, block_frames: int) -> np.ndarray:
