@@ -80,3 +80,17 @@ def test_sequences_without_people(tracker):
     assert tracker().track([]) == [] and tracker().track(empty) == []
     once = [Detections(0, 0.0, np.array([[1.0, 2.0]]), np.ones(1)), *empty[1:]]
     assert tracker().track(once) == []  # one detection is never a track (min 2)
+
+
+def test_a_link_is_refused_beyond_link_gate_m():
+    # P stands at the origin for frames 0-2 and is missed for 5 frames (beyond max_coast_frames,
+    # so only linking can bridge it); someone stands at (dx, 0) for frames 8-10. Both velocities
+    # are ~0, so the two sides moved to the middle of the gap are dx apart, and with three
+    # detections each the velocity is too uncertain for the Mahalanobis gate to refuse: the
+    # metre gate decides (the default 1 m; 1.5 m, the earlier default, links 1.1 m too).
+    def tracks(dx: float, **kwargs) -> int:
+        frames = [[(0.0, 0.0)]] * 3 + [[]] * 5 + [[(dx, 0.0)]] * 3
+        return len({p.track_id for p in OfflineTracker(**kwargs).track(sequence(*frames))})
+
+    assert tracks(0.9) == 1 and tracks(1.1) == 2 and tracks(1.4) == 2
+    assert tracks(1.1, link_gate_m=1.5) == 1

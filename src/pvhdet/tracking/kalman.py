@@ -27,10 +27,12 @@ H = np.eye(2, 4)  # the measurement picks x, y out of the state
 def transition(dt: float, accel_std: float) -> tuple[np.ndarray, np.ndarray]:
     """(F, Q) of the module docstring over ``dt`` seconds, both 4 x 4 in the state order."""
     # The per-axis 2 x 2 matrices, applied to x and y alike: with the state ordered
-    # (x, y, vx, vy), kron(A, I2) puts A's (position, velocity) blocks in place.
+    # (x, y, vx, vy), x's (position, velocity) are entries 0, 2 and y's 1, 3.
+    f = np.eye(4)
+    f[0, 2] = f[1, 3] = dt
     g = np.array([dt**2 / 2, dt])
-    f = np.kron(np.array([[1.0, dt], [0.0, 1.0]]), np.eye(2))
-    q = accel_std**2 * np.kron(np.outer(g, g), np.eye(2))
+    q = np.zeros((4, 4))
+    q[0::2, 0::2] = q[1::2, 1::2] = accel_std**2 * np.outer(g, g)
     return f, q
 
 

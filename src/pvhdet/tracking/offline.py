@@ -16,9 +16,10 @@ Three passes over the whole sequence (:class:`OfflineTracker`):
    the state at the end (filtered over the whole first tracklet) and the state at the start
    (filtered backward over the whole second one), both predicted to the middle of the gap.
    Position and velocity together give a squared Mahalanobis distance ``d2`` under their summed
-   covariance (gated at ``link_gate``, and the positions at ``link_gate_m`` metres apart); its cost is the negative log-likelihood ``d2 + ln det``, plus
-   ``gap_cost`` per missing frame. The assignment takes the links of least summed
-   ``cost - link_cost`` (only links cheaper than ``link_cost``). Tracklets shorter than
+   covariance (gated at ``link_gate``, and the positions at ``link_gate_m`` metres apart); its
+   cost is the negative log-likelihood ``d2 + ln det``, plus ``gap_cost`` per missing frame. The
+   assignment takes the links of least summed ``cost - link_cost`` (only links cheaper than
+   ``link_cost``). Tracklets shorter than
    ``min_tracklet`` (isolated false positives, mostly) are dropped before linking.
 3. **Smoothing**: each chain of linked tracklets is one track. The detections of the short
    tracklets dropped before linking join a track where it has none (inside it or one frame
@@ -73,8 +74,11 @@ class OfflineTracker(Tracker):
     annotations' motion is heavy-tailed (a median |acceleration| of 0.5 m/s^2, 1 % above
     3.7 m/s^2): 18.47 with ``link_cost`` 10 (the first defaults) refused true links, -0.005
     IDF1 and 12 more ID switches. ``link_cost`` 20 (10: -0.004; 30-50: -0.001 to -0.003),
-    ``link_gate_m`` 1.5 m (2.5 m: -0.009). What moved IDF1 (seed 0): the forward-backward agreement (+0.012, 76 fewer ID
-    switches), tracklets with a known velocity assigned first (+0.011, 25 fewer), a ``gate_m``
+    ``link_gate_m`` 1 m, chosen on seeds 0 and 1 (+0.006 and +0.008 IDF1 over 1.5 m, the earlier
+    default; 2.5 m: -0.009 from 1.5 m; 0.75 m: -0.011 from 1 m on seed 0, so a peak, not a
+    plateau: the metre gate refuses the links of short tracklets, whose velocity is too uncertain
+    for the Mahalanobis gate to). What moved IDF1 (seed 0): the forward-backward agreement
+    (+0.012, 76 fewer ID switches), tracklets with a known velocity assigned first (+0.011, 25 fewer), a ``gate_m``
     of 1.5 m instead of 1 m (+0.005; for the online tracker +0.025), coasting at all
     (``max_coast_frames`` 0: -0.06); attaching the short tracklets' detections at ``attach_m``
     0.5 m (seeds 0 and 3: +0.003 IDF1, +0.006 MOTA, 5 more ID switches).
@@ -93,7 +97,7 @@ class OfflineTracker(Tracker):
         max_coast_frames: int = 3,
         max_gap_frames: int = 8,
         link_gate: float = 50.0,
-        link_gate_m: float = 1.5,
+        link_gate_m: float = 1.0,
         link_cost: float = 20.0,
         gap_cost: float = 1.0,
         min_tracklet: int = 2,
