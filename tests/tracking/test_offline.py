@@ -87,10 +87,10 @@ def test_a_link_is_refused_beyond_link_gate_m():
     # so only linking can bridge it); someone stands at (dx, 0) for frames 8-10. Both velocities
     # are ~0, so the two sides moved to the middle of the gap are dx apart, and with three
     # detections each the velocity is too uncertain for the Mahalanobis gate to refuse: the
-    # metre gate decides (the default 1 m; 1.5 m, the earlier default, links 1.1 m too).
+    # metre gate decides (1.5 m by default).
     def tracks(dx: float, **kwargs) -> int:
         frames = [[(0.0, 0.0)]] * 3 + [[]] * 5 + [[(dx, 0.0)]] * 3
         return len({p.track_id for p in OfflineTracker(**kwargs).track(sequence(*frames))})
 
-    assert tracks(0.9) == 1 and tracks(1.1) == 2 and tracks(1.4) == 2
-    assert tracks(1.1, link_gate_m=1.5) == 1
+    assert tracks(1.4) == 1 and tracks(1.6) == 2
+    assert tracks(0.9, link_gate_m=1.0) == 1 and tracks(1.1, link_gate_m=1.0) == 2

@@ -74,12 +74,12 @@ class OfflineTracker(Tracker):
     annotations' motion is heavy-tailed (a median |acceleration| of 0.5 m/s^2, 1 % above
     3.7 m/s^2): 18.47 with ``link_cost`` 10 (the first defaults) refused true links, -0.005
     IDF1 and 12 more ID switches. ``link_cost`` 20 (10: -0.004; 30-50: -0.001 to -0.003),
-    ``link_gate_m`` 1 m, chosen on seeds 0 and 1 (+0.006 and +0.008 IDF1 over 1.5 m, the earlier
-    default; 2.5 m: -0.009 from 1.5 m; 0.75 m: -0.011 from 1 m on seed 0, so a peak, not a
-    plateau: the metre gate refuses the links of short tracklets, whose velocity is too uncertain
-    for the Mahalanobis gate to). What moved IDF1 (seed 0): the forward-backward agreement
-    (+0.012, 76 fewer ID switches), tracklets with a known velocity assigned first (+0.011, 25 fewer), a ``gate_m``
-    of 1.5 m instead of 1 m (+0.005; for the online tracker +0.025), coasting at all
+    ``link_gate_m`` 1.5 m (2.5 m: -0.009). 1 m depends on the noise: at 10 cm detection noise
+    +0.0045 +- 0.0039 IDF1 over seeds 0-4 (chosen on 0 and 1; +0.009, 0.000, +0.001 on the other
+    three), but at 15 cm -0.004 and -0.007 (seeds 0, 1) with more ID switches, and -0.008 (seed 0)
+    with ``measurement_std`` 0.15; 0.75 m: -0.011 at 10 cm (seed 0). What moved IDF1 (seed 0): the
+    forward-backward agreement (+0.012, 76 fewer ID switches), tracklets with a known velocity
+    assigned first (+0.011, 25 fewer), a ``gate_m`` of 1.5 m instead of 1 m (+0.005; for the online tracker +0.025), coasting at all
     (``max_coast_frames`` 0: -0.06); attaching the short tracklets' detections at ``attach_m``
     0.5 m (seeds 0 and 3: +0.003 IDF1, +0.006 MOTA, 5 more ID switches).
 
@@ -97,7 +97,7 @@ class OfflineTracker(Tracker):
         max_coast_frames: int = 3,
         max_gap_frames: int = 8,
         link_gate: float = 50.0,
-        link_gate_m: float = 1.0,
+        link_gate_m: float = 1.5,
         link_cost: float = 20.0,
         gap_cost: float = 1.0,
         min_tracklet: int = 2,
