@@ -16,9 +16,10 @@ Three passes over the whole sequence (:class:`OfflineTracker`):
    the state at the end (filtered over the whole first tracklet) and the state at the start
    (filtered backward over the whole second one), both predicted to the middle of the gap.
    Position and velocity together give a squared Mahalanobis distance ``d2`` under their summed
-   covariance (gated at ``link_gate``, and the positions at ``link_gate_m`` metres apart); its cost is the negative log-likelihood ``d2 + ln det``, plus
-   ``gap_cost`` per missing frame. The assignment takes the links of least summed
-   ``cost - link_cost`` (only links cheaper than ``link_cost``). Tracklets shorter than
+   covariance (gated at ``link_gate``, and the positions at ``link_gate_m`` metres apart); its
+   cost is the negative log-likelihood ``d2 + ln det``, plus ``gap_cost`` per missing frame. The
+   assignment takes the links of least summed ``cost - link_cost`` (only links cheaper than
+   ``link_cost``). Tracklets shorter than
    ``min_tracklet`` (isolated false positives, mostly) are dropped before linking.
 3. **Smoothing**: each chain of linked tracklets is one track. The detections of the short
    tracklets dropped before linking join a track where it has none (inside it or one frame
@@ -73,9 +74,12 @@ class OfflineTracker(Tracker):
     annotations' motion is heavy-tailed (a median |acceleration| of 0.5 m/s^2, 1 % above
     3.7 m/s^2): 18.47 with ``link_cost`` 10 (the first defaults) refused true links, -0.005
     IDF1 and 12 more ID switches. ``link_cost`` 20 (10: -0.004; 30-50: -0.001 to -0.003),
-    ``link_gate_m`` 1.5 m (2.5 m: -0.009). What moved IDF1 (seed 0): the forward-backward agreement (+0.012, 76 fewer ID
-    switches), tracklets with a known velocity assigned first (+0.011, 25 fewer), a ``gate_m``
-    of 1.5 m instead of 1 m (+0.005; for the online tracker +0.025), coasting at all
+    ``link_gate_m`` 1.5 m (2.5 m: -0.009). 1 m depends on the noise: at 10 cm detection noise
+    +0.0045 +- 0.0039 IDF1 over seeds 0-4 (chosen on 0 and 1; +0.009, 0.000, +0.001 on the other
+    three), but at 15 cm -0.004 and -0.007 (seeds 0, 1) with more ID switches, and -0.008 (seed 0)
+    with ``measurement_std`` 0.15; 0.75 m: -0.011 at 10 cm (seed 0). What moved IDF1 (seed 0): the
+    forward-backward agreement (+0.012, 76 fewer ID switches), tracklets with a known velocity
+    assigned first (+0.011, 25 fewer), a ``gate_m`` of 1.5 m instead of 1 m (+0.005; for the online tracker +0.025), coasting at all
     (``max_coast_frames`` 0: -0.06); attaching the short tracklets' detections at ``attach_m``
     0.5 m (seeds 0 and 3: +0.003 IDF1, +0.006 MOTA, 5 more ID switches).
 
