@@ -10,6 +10,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import open_dict
 
 from pvhdet.geometry import WorldGrid
+from tests.cli_server import CliServer
 
 REPO = Path(__file__).resolve().parents[1]
 CONF = REPO / "src" / "pvhdet" / "conf"
@@ -17,14 +18,22 @@ TINY_BEV = WorldGrid(origin=(-2.0, -2.0), cell=0.2, nx=20, ny=20)
 TARGET_BEV = WorldGrid(origin=(-3.0, -9.0), cell=0.1, nx=60, ny=180)  # BEV of the target/decoding tests
 # The short training run of tests/conftest.py::learned (the PVH model, without figures).
 LEARN = ["occupancy=pvh", "fusion=mult_concat", "callbacks.figures=null", "data.synth.frames=40"]
+CLI_SERVER = CliServer()  # started on the first run_cli
 SCORES = ("moda", "modp", "precision", "recall", "tp", "fp", "fn", "n_gt")  # the counts and scores of metrics.json
 
 
-def run_cli(args, check: bool = True, timeout: float = 900) -> subprocess.CompletedProcess:
-    """Run ``pvhdet <args>`` in a subprocess from the repository root; raise with its output on failure."""
-    proc = subprocess.run([sys.executable, "-m", "pvhdet.cli", *map(str, args)], capture_output=True, text=True, timeout=timeout, cwd=REPO)
+def run_cli(args, check: bool = True, timeout: float = 900, fresh: bool = False) -> subprocess.CompletedProcess:
+    """Run ``pvhdet <args>`` as a process of its own from the repository root; raise with its output
+    on failure. ``fresh``: in a new interpreter (``python -m pvhdet.cli``), for what a forked child
+    cannot stand in for (Lightning's DDP launcher); otherwise forked from the preloaded
+    :mod:`tests.cli_server`."""
+    args = list(map(str, args))
+    if fresh:
+        proc = subprocess.run([sys.executable, "-m", "pvhdet.cli", *args], capture_output=True, text=True, timeout=timeout, cwd=REPO)
+    else:
+        proc = CLI_SERVER.run(args, timeout)
     if check and proc.returncode != 0:
-        raise AssertionError(f"pvhdet {' '.join(map(str, args))} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
+        raise AssertionError(f"pvhdet {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}")
     return proc
 
 

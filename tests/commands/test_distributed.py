@@ -38,7 +38,7 @@ def launch(launcher: str, args: list[str], port: int) -> None:
     """Run ``pvhdet <args>`` on 2 processes the way ``launcher`` starts them."""
     env = {**os.environ, "MASTER_ADDR": "127.0.0.1", "MASTER_PORT": str(port)}
     if launcher == "lightning":
-        run(args)
+        run(args, fresh=True)  # the launcher re-executes this interpreter's argv
         return
     if launcher == "torchrun":
         cmds = [[sys.executable, "-m", "torch.distributed.run", "--nproc_per_node=2", f"--master_port={port}", "-m", "pvhdet", *args]]
