@@ -73,9 +73,21 @@ def colour_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def exposure_gain(frame: np.ndarray, reference: np.ndarray, step: int) -> np.ndarray:
-    """Per-channel gain of float32 H x W x 3 ``frame`` over ``reference``: the median ratio on a grid of ``step``, float32 3."""
-    ratio = (frame[::step, ::step] + 1.0) / (reference[::step, ::step] + 1.0)
+    """Per-channel gain of H x W x 3 ``frame`` (uint8 or float32) over float32 ``reference``: the
+    median ratio (in float32) on a grid of ``step``, float32 3."""
+    ratio = (frame[::step, ::step].astype(np.float32) + 1.0) / (reference[::step, ::step] + 1.0)
     return np.median(ratio.reshape(-1, 3), axis=0).astype(np.float32)
+
+
+LEVELS = np.arange(256, dtype=np.float32)[:, None]  # 256 x 1: the uint8 levels as float32
+
+
+def divided(image: np.ndarray, gain: np.ndarray) -> np.ndarray:
+    """uint8 H x W x 3 ``image`` as float32 divided by the float32 3 ``gain`` per channel, float32 H x W x 3.
+
+    Exactly ``image.astype(np.float32) / gain``, by a table of the 256 levels per channel.
+    """
+    return cv2.LUT(image, (LEVELS / gain).reshape(256, 1, 3))
 
 
 def sample_step(rows: int) -> int:
@@ -143,26 +155,30 @@ def fill_holes(mask: np.ndarray) -> np.ndarray:
     return mask | ~outside[1:-1, 1:-1]
 
 
-def gradient_magnitude(image: np.ndarray) -> np.ndarray:
-    """Colour edge strength of a float32 H x W x 3 image: the largest channel's |d/dx| + |d/dy| (3 x 3 Sobel)."""
-    per_channel = np.abs(cv2.Sobel(image, cv2.CV_32F, 1, 0, ksize=3)) + np.abs(cv2.Sobel(image, cv2.CV_32F, 0, 1, ksize=3))
-    return np.maximum(np.maximum(per_channel[..., 0], per_channel[..., 1]), per_channel[..., 2])
+def gradient_magnitude(image: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """Colour edge strength of a float32 H x W x 3 image at the flat pixel indices ``at`` (int N):
+    the largest channel's |d/dx| + |d/dy| (3 x 3 Sobel), float32 N."""
+    dx = cv2.Sobel(image, cv2.CV_32F, 1, 0, ksize=3).reshape(-1, 3)[at]  # N x 3
+    dy = cv2.Sobel(image, cv2.CV_32F, 0, 1, ksize=3).reshape(-1, 3)[at]
+    return (np.abs(dx) + np.abs(dy)).max(1)
 
 
-def outline_edge_ratio(mask: np.ndarray, image_edges: np.ndarray, model_edges: np.ndarray, band_px: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per 8-connected blob of ``mask``: summed image over summed model edge strength along its outline.
+def outline_edge_ratio(mask: np.ndarray, image: np.ndarray, model: np.ndarray, band_px: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per 8-connected blob of ``mask``: summed :func:`gradient_magnitude` of ``image`` over that
+    of ``model`` (float32 H x W x 3 each) along its outline.
 
     The outline is the band ``dilate(mask) - erode(mask)`` of diameter ``band_px``. Returns the
     blob labels (int32 H x W, 0 = background) and the ratio per label (float N + 1; 1 for 0).
     """
     count, labels = cv2.connectedComponents(mask, connectivity=8)
     kernel = _ellipse(band_px)
-    band = (cv2.dilate(mask, kernel) > 0) & (cv2.erode(mask, kernel) == 0)
+    band = np.flatnonzero((cv2.dilate(mask, kernel) > 0) & (cv2.erode(mask, kernel) == 0))  # flat indices, B
     # A band pixel outside every blob counts for a blob within reach (the largest label there).
-    reach = cv2.dilate(labels.astype(np.float32), kernel).astype(np.int64)
-    band_labels = np.where(labels > 0, labels, reach)[band]
-    image_sum = np.bincount(band_labels, image_edges[band], count)
-    model_sum = np.bincount(band_labels, model_edges[band], count)
+    reach = cv2.dilate(labels.astype(np.float32), kernel).ravel()[band].astype(np.int64)
+    own = labels.ravel()[band]
+    band_labels = np.where(own > 0, own, reach)
+    image_sum = np.bincount(band_labels, gradient_magnitude(image, band), count)
+    model_sum = np.bincount(band_labels, gradient_magnitude(model, band), count)
     ratio = (image_sum + 1.0) / (model_sum + 1.0)
     ratio[0] = 1.0
     return labels, ratio
@@ -248,60 +264,72 @@ class OnlineBackgroundSubtractor:
         """Take the next uint8 H x W x 3 BGR frame; return its uint8 H x W mask (255 = person)."""
         if image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3:
             raise ValueError(f"frames must be uint8 H x W x 3 BGR, got {image.dtype} with shape {image.shape}")
-        frame = image.astype(np.float32)
         if self.background is None:
-            self._start(frame)
+            self._start(image.astype(np.float32))
             return np.zeros(image.shape[:2], np.uint8)
-        if frame.shape != self.background.shape:
+        if image.shape != self.background.shape:
             raise ValueError(
                 f"frame is {image.shape[1]}x{image.shape[0]}, the first one was {self.background.shape[1]}x{self.background.shape[0]} (W x H)"
             )
-        frame = self._correct_exposure(frame)
+        frame = self._correct_exposure(image)  # float32 H x W x 3
         differs = self._learn(frame)
         mask = self._silhouettes(frame, differs)
         return self._resolve_ghosts(frame, mask)
 
-    def _correct_exposure(self, frame: np.ndarray) -> np.ndarray:
-        """``frame`` divided by its per-channel gain over the background (median ratio on a grid)."""
-        return frame / exposure_gain(frame, self.background, self.sample_step)
+    def _correct_exposure(self, image: np.ndarray) -> np.ndarray:
+        """uint8 ``image`` as float32 divided by its per-channel gain over the background (median ratio on a grid)."""
+        return divided(image, exposure_gain(image, self.background, self.sample_step))
 
     def _learn(self, frame: np.ndarray) -> np.ndarray:
-        """Update both hypotheses with ``frame``; return where it differs from the background (bool H x W)."""
-        bg, cand = self.background, self.candidate
-        bg_support, cand_support = self.background_support, self.candidate_support
-        on_bg = colour_distance(frame, bg) <= self.threshold
-        on_cand = ~on_bg & (colour_distance(frame, cand) <= self.threshold)
-        elsewhere = ~on_bg & ~on_cand
-        # Running means over the explained frames (rate 1 / support, support capped at memory);
-        # a colour neither explains starts a new candidate (rate 1, support 1).
+        """Update both hypotheses with ``frame``; return where it differs from the background (flat pixel indices, int D).
+
+        The background's running mean runs over the whole image; everything else only where the
+        background does not explain the frame (flat indices ``off``, N of them, a minority).
+        """
+        bg, bg_support = self.background, self.background_support  # H x W x 3, H x W
+        on_bg = colour_distance(frame, bg) <= self.threshold  # H x W
+        # Running means over the explained frames (rate 1 / support, support capped at memory;
+        # rate 0 leaves the background as it is).
         bg_support += on_bg & (bg_support < self.memory)
-        cand_support += on_cand & (cand_support < self.memory)
-        cand_support[elsewhere] = 1.0
-        bg += (frame - bg) * (on_bg / bg_support)[..., None]
-        cand += (frame - cand) * ((on_cand | elsewhere) / np.maximum(cand_support, 1.0))[..., None]
+        rate = on_bg / bg_support  # H x W float32
+        step = cv2.subtract(frame, bg)
+        cv2.add(bg, cv2.multiply(step, cv2.merge([rate, rate, rate]), dst=step), dst=bg)
+        # Off the background: the candidate explains the colour (running mean), or a new one
+        # starts there (rate 1, support 1); support is >= 1 after either.
+        off = np.flatnonzero(~on_bg)  # N
+        bg_rows, cand_rows = bg.reshape(-1, 3), self.candidate.reshape(-1, 3)  # views, H W x 3
+        colour, cand = frame.reshape(-1, 3)[off], cand_rows[off]  # N x 3
+        on_cand = np.abs(colour - cand).max(1) <= self.threshold  # N
+        support = self.candidate_support.ravel()[off]
+        support = np.where(on_cand, support + (support < self.memory), np.float32(1.0))
+        cand += (colour - cand) * (1.0 / support)[:, None]
         # The candidate becomes background with more support than it, or at the cap (``memory``).
-        swap = on_cand & ((cand_support > bg_support) | (cand_support >= self.memory)) & ~self.protected
-        bg[swap], cand[swap] = cand[swap], bg[swap]
-        bg_support[swap], cand_support[swap] = cand_support[swap], bg_support[swap]
-        return ~on_bg & ~swap
+        old_support = bg_support.ravel()[off]
+        swap = on_cand & ((support > old_support) | (support >= self.memory)) & ~self.protected.ravel()[off]
+        cand_rows[off] = np.where(swap[:, None], bg_rows[off], cand)
+        self.candidate_support.ravel()[off] = np.where(swap, old_support, support)
+        bg_rows[off[swap]] = cand[swap]
+        bg_support.ravel()[off[swap]] = support[swap]
+        return off[~swap]
 
     def _silhouettes(self, frame: np.ndarray, differs: np.ndarray) -> np.ndarray:
-        """Foreground (``differs`` less shadows), closed and hole-filled: uint8 0 / 255."""
-        foreground = differs.copy()
-        foreground[differs] = ~shadow_like(frame[differs], self.background[differs], self.shadow_min_ratio, self.shadow_chroma)
-        mask = foreground.astype(np.uint8) * 255
+        """Foreground (the flat pixel indices ``differs`` less shadows), closed and hole-filled: uint8 0 / 255."""
+        colour, model = frame.reshape(-1, 3)[differs], self.background.reshape(-1, 3)[differs]  # D x 3
+        mask = np.zeros(frame.shape[:2], np.uint8)
+        mask.ravel()[differs[~shadow_like(colour, model, self.shadow_min_ratio, self.shadow_chroma)]] = 255
         mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, self.close_kernel)
         return fill_holes(mask)
 
     def _resolve_ghosts(self, frame: np.ndarray, mask: np.ndarray) -> np.ndarray:
         """Absorb the ghost blobs of ``mask`` into the background, protect the object blobs; the mask without ghosts."""
-        labels, ratio = outline_edge_ratio(mask, gradient_magnitude(frame), gradient_magnitude(self.background), self.band_px)
-        ghost = (ratio < self.ghost_edge_ratio)[labels]
-        self.candidate[ghost] = self.background[ghost]
-        self.candidate_support[ghost] = 1.0
-        self.background[ghost] = frame[ghost]  # keeps its support: the ghost's colour is now the ground's
-        mask[ghost] = 0
-        objects = ((ratio > self.object_edge_ratio)[labels]).astype(np.uint8)
+        labels, ratio = outline_edge_ratio(mask, frame, self.background, self.band_px)
+        ghost = np.flatnonzero((ratio < self.ghost_edge_ratio)[labels])  # flat pixel indices
+        bg_rows, cand_rows = self.background.reshape(-1, 3), self.candidate.reshape(-1, 3)
+        cand_rows[ghost] = bg_rows[ghost]
+        self.candidate_support.ravel()[ghost] = 1.0
+        bg_rows[ghost] = frame.reshape(-1, 3)[ghost]  # keeps its support: the ghost's colour is now the ground's
+        mask.ravel()[ghost] = 0
+        objects = (ratio > self.object_edge_ratio).astype(np.uint8)[labels]
         self.protected = cv2.dilate(objects, self.protect_kernel) > 0
         return mask
 
