@@ -66,10 +66,15 @@ def scaled_px(px_at_reference: float, rows: int, minimum: int = 1) -> int:
 # Online
 
 
+def channel_max(x: np.ndarray) -> np.ndarray:
+    """The largest of the three channels of a ... x 3 array, shape ... (elementwise on the
+    channel slices: numpy's ``max(-1)`` over three is many times slower)."""
+    return np.maximum(np.maximum(x[..., 0], x[..., 1]), x[..., 2])
+
+
 def colour_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Largest per-channel absolute difference of two float32 H x W x 3 images, H x W."""
-    d = cv2.absdiff(a, b)
-    return np.maximum(np.maximum(d[..., 0], d[..., 1]), d[..., 2])
+    return channel_max(cv2.absdiff(a, b))
 
 
 def exposure_gain(frame: np.ndarray, reference: np.ndarray, step: int) -> np.ndarray:
@@ -139,10 +144,10 @@ def shadow_like(colour: np.ndarray, model: np.ndarray, min_ratio: float, chroma:
     Shade: the brightness ratio (sum of channels, +1 each) lies in ``[min_ratio, 1 / min_ratio]``
     and every chromaticity coordinate (channel / sum) differs by less than ``chroma``.
     """
-    s_colour = colour.sum(1, keepdims=True) + 3.0
-    s_model = model.sum(1, keepdims=True) + 3.0
+    s_colour = (colour[:, 0] + colour[:, 1] + colour[:, 2] + 3.0)[:, None]  # N x 1, summed as numpy's sum(1)
+    s_model = (model[:, 0] + model[:, 1] + model[:, 2] + 3.0)[:, None]
     ratio = s_colour[:, 0] / s_model[:, 0]
-    chroma_shift = np.abs(colour / s_colour - model / s_model).max(1)
+    chroma_shift = channel_max(np.abs(colour / s_colour - model / s_model))
     return (ratio >= min_ratio) & (ratio <= 1.0 / min_ratio) & (chroma_shift < chroma)
 
 
@@ -160,7 +165,7 @@ def gradient_magnitude(image: np.ndarray, at: np.ndarray) -> np.ndarray:
     the largest channel's |d/dx| + |d/dy| (3 x 3 Sobel), float32 N."""
     dx = cv2.Sobel(image, cv2.CV_32F, 1, 0, ksize=3).reshape(-1, 3)[at]  # N x 3
     dy = cv2.Sobel(image, cv2.CV_32F, 0, 1, ksize=3).reshape(-1, 3)[at]
-    return (np.abs(dx) + np.abs(dy)).max(1)
+    return channel_max(np.abs(dx) + np.abs(dy))
 
 
 def outline_edge_ratio(mask: np.ndarray, image: np.ndarray, model: np.ndarray, band_px: int) -> tuple[np.ndarray, np.ndarray]:
@@ -299,7 +304,7 @@ class OnlineBackgroundSubtractor:
         off = np.flatnonzero(~on_bg)  # N
         bg_rows, cand_rows = bg.reshape(-1, 3), self.candidate.reshape(-1, 3)  # views, H W x 3
         colour, cand = frame.reshape(-1, 3)[off], cand_rows[off]  # N x 3
-        on_cand = np.abs(colour - cand).max(1) <= self.threshold  # N
+        on_cand = channel_max(np.abs(colour - cand)) <= self.threshold  # N, as colour_distance
         support = self.candidate_support.ravel()[off]
         support = np.where(on_cand, support + (support < self.memory), np.float32(1.0))
         cand += (colour - cand) * (1.0 / support)[:, None]
