@@ -17,7 +17,7 @@ import pytest
 
 from pvhdet.data.formats import DatasetIndex, load_index, resolve_layout
 from pvhdet.data.masks import silhouette_path
-from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks, estimate_plate
+from pvhdet.silhouettes.background import OnlineBackgroundSubtractor, background_masks, divided, estimate_plate, gradient_magnitude
 from pvhdet.simulator import FrameRenderer, build_scene, ground_texel, load_rig, synthesize
 
 RING = dict(frames=12, seed=0, workers=1, progress=False)
@@ -135,6 +135,28 @@ def textured_background(rng: np.random.Generator, size=(180, 320)) -> np.ndarray
     """Smooth colour blobs (60..200) plus fine texture, float32 H x W x 3."""
     coarse = cv2.resize(rng.uniform(60, 200, (6, 10, 3)).astype(np.float32), size[::-1], interpolation=cv2.INTER_CUBIC)
     return coarse + rng.normal(0, 6, (*size, 3)).astype(np.float32)
+
+
+def test_exposure_division_and_edge_strength_are_the_plain_full_image_computations():
+    """The table lookup and the edge strength at chosen pixels are bit-identical to dividing the
+    whole image and to the largest channel of the whole image's |Sobel x| + |Sobel y|."""
+    rng = np.random.default_rng(3)
+    image = rng.integers(0, 256, (40, 60, 3), dtype=np.uint8)
+    gain = np.array([1.07, 0.93, 1.0], np.float32)
+    frame = divided(image, gain)
+    assert frame.dtype == np.float32 and np.array_equal(frame, image.astype(np.float32) / gain)
+    dx, dy = (cv2.Sobel(frame, cv2.CV_32F, *order, ksize=3) for order in ((1, 0), (0, 1)))
+    full = (np.abs(dx) + np.abs(dy)).max(axis=2).ravel()
+    at = np.array([0, 59, 61, 1234, 40 * 60 - 1])  # corners, an edge, the inside
+    assert np.array_equal(gradient_magnitude(frame, at), full[at])
+
+
+def test_a_scene_the_background_explains_everywhere_gives_empty_masks():
+    background = textured_background(np.random.default_rng(4)).astype(np.uint8)
+    subtractor = OnlineBackgroundSubtractor()
+    masks = [subtractor.apply(background) for _ in range(3)]
+    assert not any(mask.any() for mask in masks)
+    assert np.array_equal(subtractor.background, background.astype(np.float32))
 
 
 @pytest.mark.parametrize("shadow_chroma", [0.02, 0.0])  # 0.0: no pixel passes as a shadow

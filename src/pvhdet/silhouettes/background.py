@@ -244,6 +244,7 @@ class OnlineBackgroundSubtractor:
         self.band_px = scaled_px(band, rows, minimum=3)
         self.protect_kernel = _ellipse(scaled_px(protect, rows))
         self.sample_step = sample_step(rows)
+        # The model's arrays are C-contiguous: the update writes through their flat views.
         self.background = frame.copy()
         self.background_support = np.ones(frame.shape[:2], np.float32)
         self.candidate = frame.copy()
