@@ -3,6 +3,8 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 
+TEST_WORKERS ?= 2   # pytest-xdist workers of `make test` (one thread each); 0: one process
+
 .PHONY: demo test test-all lint install bench clean
 
 $(BIN)/pvhdet: pyproject.toml
@@ -22,10 +24,10 @@ lint: install        ## ruff: lint and format check (configured in pyproject.tom
 	$(BIN)/ruff format --check .
 
 test: lint           ## lint, then the default (fast) test suite
-	$(BIN)/python -m pytest -q $(ARGS)
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup $(ARGS)
 
 test-all: lint      ## everything, slow tests included
-	$(BIN)/python -m pytest -q -m "slow or not slow" $(ARGS)
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup -m "slow or not slow" $(ARGS)
 
 bench: install
 	$(BIN)/pvhdet bench $(ARGS)

@@ -1,10 +1,15 @@
 """Test fixtures: the real calibration/annotation fixtures in ../shared, a shared data folder, and the
-CLI runs several test modules inspect (a smoke fit, a short training run that learns)."""
+CLI runs several test modules inspect (a smoke fit, a short training run that learns); how the
+suite is split between pytest-xdist workers (``make test`` runs two)."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
+
+if os.environ.get("PYTEST_XDIST_WORKER"):  # one thread per worker (and the CLI runs it starts): the workers share the cores
+    for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ.setdefault(_var, "1")
 
 import pytest
 
@@ -12,6 +17,19 @@ from tests.helpers import LEARN
 from tests.helpers import run_cli as run
 
 os.environ.setdefault("PVHDET_OFFLINE", "1")  # never try to download weights in tests
+
+SHARED_RUNS = {"smoke_run", "learned"}  # session fixtures: the tests that use them share one worker
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(items) -> None:
+    """Under ``pytest -n N --dist loadgroup``: each module's tests stay on one worker (its module
+    fixtures are built once), and every test of a trained session fixture joins one group (the
+    training runs once). Without xdist the marks do nothing."""
+    for item in items:
+        group = "trained" if SHARED_RUNS & set(item.fixturenames) else item.module.__name__
+        item.add_marker(pytest.mark.xdist_group(group))
+
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "datasets"
 

@@ -27,7 +27,7 @@ def common(data_dir, name: str) -> list[str]:
         f"data.root={data_dir}/{name}",
         "data.synth.frames=30",
         "callbacks.figures=null",
-        "trainer.max_epochs=2",
+        "trainer.max_epochs=1",  # one epoch trains, validates and checkpoints: all the test compares
         "trainer.strategy=ddp",
         "trainer.accelerator=cpu",
         "trainer.devices=2",
