@@ -27,6 +27,7 @@ import json
 import os
 import queue
 import random
+import shutil
 import signal
 import subprocess
 import sys
@@ -145,7 +146,10 @@ class CliServer:
             request = {"args": args, "cwd": str(REPO), "env": dict(os.environ), "stdout": str(out), "stderr": str(err)}
             proc.stdin.write(json.dumps(request) + "\n")
             proc.stdin.flush()
-            pid = self._reply(600)["pid"]  # the first call waits for the imports
+            started = self._reply(600)  # the first call waits for the imports
+            if started is None:
+                raise RuntimeError(f"the CLI test server (pid {proc.pid}) did not start a child within 600 s")
+            pid = started["pid"]
             done = self._reply(timeout)
             if done is None:
                 os.killpg(pid, signal.SIGKILL)
@@ -154,6 +158,8 @@ class CliServer:
             return subprocess.CompletedProcess(["pvhdet", *args], done["status"], out.read_text(), err.read_text())
 
     def close(self) -> None:
+        """Stop the server (at interpreter exit) and remove the output files' folder."""
         if self.proc is not None and self.proc.poll() is None:
             self.proc.stdin.close()
             self.proc.wait(timeout=60)
+        shutil.rmtree(self.folder, ignore_errors=True)

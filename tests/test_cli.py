@@ -73,12 +73,7 @@ def test_a_failing_multirun_job_is_reported_and_the_others_run(tmp_path, wildtra
     assert len(rows) == 7  # the second job ran to the end after the first had failed
 
 
-@pytest.mark.parametrize(
-    "content",
-    # one corruption through the CLI by default; the empty and the truncated-zip files (the same
-    # one-line path, 20 s of interpreter start each) with -m slow
-    [pytest.param(b"", marks=pytest.mark.slow), b"not a zip at all", pytest.param(b"PK\x03\x04" + bytes(range(256)) * 4, marks=pytest.mark.slow)],
-)
+@pytest.mark.parametrize("content", [b"", b"not a zip at all", b"PK\x03\x04" + bytes(range(256)) * 4])
 def test_corrupt_checkpoint_prints_one_line(tmp_path, content):
     ckpt = tmp_path / "broken.ckpt"
     ckpt.write_bytes(content)
