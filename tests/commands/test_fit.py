@@ -26,9 +26,10 @@ def test_smoke_fit_writes_results(smoke_run):
 
 def test_training_learns(learned):
     """The trained model beats the untrained one (MODA 0, recall 0: it finds no one) by far. The
-    test split is 4 frames, 40 people, so the scores move with the kernels' rounding: MODA 35-48,
-    recall 50-60 % measured with AVX512 and AVX2 kernels, one and two threads; the bounds are
-    about half of that, far from what a run that does not learn gets."""
+    test split is 4 frames, 40 people, so the scores move with the kernels' rounding: measured
+    MODA 47.5, recall 60 % with AVX512 kernels and MODA 35, recall 50 % with AVX2 kernels (one
+    thread each, Intel Xeon @ 2.00GHz); the bounds are about half of that, far from what a run
+    that does not learn gets."""
     untrained = json.loads((learned / "untrained" / "metrics.json").read_text())
     trained = json.loads((learned / "trained" / "metrics.json").read_text())
     assert trained["moda"] > untrained["moda"] + 20, (untrained, trained)
