@@ -49,10 +49,14 @@ def detections(out: Path) -> dict[int, np.ndarray]:
 
 
 def test_image_folders_with_stored_masks_give_predicts_detections(trained, data_dir, tmp_path):
-    """The video path (rig loader, fixed-rig model, streamed frames) on the dataset's own image
-    folders and stored masks reproduces `pvhdet predict` on that dataset."""
+    """The video path (rig loader, fixed-rig model, frames streamed by reader threads) on the
+    dataset's own image folders and stored masks reproduces `pvhdet predict` on that dataset, and
+    so does the loop without reader threads (``read_ahead=0``), exactly."""
     ckpt, rig = trained
-    video(ckpt, rig, rig / "Image_subsets", tmp_path / "video", "silhouettes=rendered", "views=false")
+    summary = video(ckpt, rig, rig / "Image_subsets", tmp_path / "video", "silhouettes=rendered", "views=false")
+    video(ckpt, rig, rig / "Image_subsets", tmp_path / "in_loop", "silhouettes=rendered", "views=false", "read_ahead=0")
+    assert (tmp_path / "video" / "detections.json").read_text() == (tmp_path / "in_loop" / "detections.json").read_text()
+    assert {"decode", "undistort", "silhouettes", "waiting for frames", "model", "tracker"} <= set(summary["stage_seconds"])
     common = ["experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={rig}", *LEARN]
     run(["predict", *common, f"ckpt_path={ckpt}", f"hydra.run.dir={tmp_path / 'predict'}"])
     got, want = detections(tmp_path / "video"), detections(tmp_path / "predict")

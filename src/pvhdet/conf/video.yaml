@@ -13,6 +13,8 @@ rig_format: auto      # the rig's layout: auto | generic | wildtrack | multiview
 videos: null          # a folder with C1.mp4 ... (or C1/ image folders, or <camera name>.mp4), or a list
 frame_rate: null      # frames per second; null: the videos' own (image folders: dataset.yaml's frame_rate)
 max_frames: null      # stop after this many frames
+read_ahead: 4         # each camera decoded, undistorted and segmented by its own thread, up to this many frames
+                      # ahead of the model (0: all in the loop's thread, one step after another)
 silhouettes: background  # the PVH's masks: background (online, below), or a source stored in the rig folder
 background:           # the online subtractor of the PVH's silhouettes (OnlineBackgroundSubtractor options)
   max_width: 480      # it runs at most this many pixels wide

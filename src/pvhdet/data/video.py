@@ -9,26 +9,87 @@ Frames are decoded one at a time (never all in memory) and kept in sync by frame
 - a camera that ends before the others is reported, and the streams stop there.
 
 Every problem is a warning naming the camera's file; :attr:`SynchronizedStreams.problems` keeps
-them (the caller reports how many frames were skipped). :func:`read_plates` reads an optional
-image of the empty scene per camera (the background subtractor's start);
+them (the caller reports how many frames were skipped).
+:meth:`SynchronizedStreams.synchronized` can give every camera its own reader thread that decodes
+(and prepares: undistorts, resizes, segments) up to ``read_ahead`` frames ahead of the caller
+(:func:`read_ahead_of`): OpenCV and NumPy release the GIL in that work, so seven decoders run beside
+the model instead of before it. :func:`read_plates` reads an
+optional image of the empty scene per camera (the background subtractor's start);
 :meth:`CameraStream.sample` reads frames spread over a camera's video (its warm-up instead).
 """
 
 from __future__ import annotations
 
 import logging
+import queue
 import re
-from collections.abc import Iterator
+import threading
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TypeVar
 
 import cv2
 import numpy as np
 
 from pvhdet.data.formats import IMAGE_EXTENSIONS, check_image_size
 from pvhdet.errors import DatasetError
+from pvhdet.perf.stage_times import StageTimes
 
 log = logging.getLogger(__name__)
+
+T = TypeVar("T")
+Prepare = Callable[[int, int, np.ndarray], object]  # (camera, frame index, BGR image) -> what the caller needs of it
+
+
+def read_ahead_of(items: Iterable[T], depth: int, name: str = "reader") -> Iterator[T]:
+    """The items of ``items`` in order, produced by a daemon thread at most ``depth`` (>= 1) ahead
+    of the consumer. An exception raised while producing is raised to the consumer at the item
+    where it happened. Closing this generator (a ``break`` out of its loop, or its garbage
+    collection) stops the thread and closes ``items``' iterator in it (releasing, e.g., a video)."""
+    if depth < 1:
+        raise ValueError(f"read_ahead depth must be >= 1, got {depth}")
+    slots: queue.Queue = queue.Queue(maxsize=depth)
+    stop = threading.Event()
+
+    def put(entry: tuple[str, object]) -> bool:
+        """Queue ``entry`` unless the consumer has gone; False when it has."""
+        while not stop.is_set():
+            try:
+                slots.put(entry, timeout=0.05)
+                return True
+            except queue.Full:
+                continue
+        return False
+
+    def produce() -> None:
+        iterator = iter(items)
+        try:
+            for item in iterator:
+                if not put(("item", item)):
+                    return
+            put(("end", None))
+        except BaseException as error:  # re-raised in the consumer
+            put(("error", error))
+        finally:
+            close = getattr(iterator, "close", None)
+            if close is not None:
+                close()
+
+    thread = threading.Thread(target=produce, name=name, daemon=True)
+    thread.start()
+    try:
+        while True:
+            kind, value = slots.get()
+            if kind == "end":
+                return
+            if kind == "error":
+                raise value
+            yield value
+    finally:
+        stop.set()
+        thread.join()
 
 
 def evenly_spaced(length: int, count: int) -> list[int]:
@@ -39,10 +100,11 @@ def evenly_spaced(length: int, count: int) -> list[int]:
 
 @dataclass(frozen=True)
 class SyncedFrame:
-    """Frame ``index`` of every camera: BGR uint8 H x W x 3 images, in camera order."""
+    """Frame ``index`` of every camera, in camera order: BGR uint8 H x W x 3 images (or what the
+    streams' ``prepare`` made of them)."""
 
     index: int
-    images: list[np.ndarray]
+    images: list
 
 
 class CameraStream:
@@ -122,7 +184,8 @@ class CameraStream:
 @dataclass
 class SynchronizedStreams:
     """The cameras ``sources`` (one video or image folder each, in the rig's camera order) in
-    lockstep: iterating yields a :class:`SyncedFrame` per frame index every camera has."""
+    lockstep: iterating yields a :class:`SyncedFrame` per frame index every camera has (see
+    :meth:`synchronized` for reader threads and per-camera work)."""
 
     sources: list[Path]
     problems: list[str] = field(default_factory=list)
@@ -151,25 +214,49 @@ class SynchronizedStreams:
         self.problems.append(message)
 
     def __iter__(self) -> Iterator[SyncedFrame]:
-        iterators = [iter(s) for s in self.streams]
-        heads: list[tuple[int, np.ndarray] | None] = [next(it, None) for it in iterators]
+        return self.synchronized()
+
+    def _frames(self, camera: int, prepare: Prepare | None, times: StageTimes | None) -> Iterator[tuple[int, object]]:
+        """Camera ``camera``'s ``(index, prepared image)``, its decoding timed as ``decode``."""
+        frames = iter(self.streams[camera])
         while True:
-            ended = [s.source for s, h in zip(self.streams, heads) if h is None]
-            if ended:
-                if len(ended) < len(self.streams):
-                    self._report(f"{', '.join(map(str, ended))}: ended while other cameras have frames; stopping")
+            with times("decode") if times else nullcontext():
+                head = next(frames, None)
+            if head is None:
                 return
-            index = max(h[0] for h in heads)  # the earliest index every camera can still have
-            for c, it in enumerate(iterators):
-                while heads[c] is not None and heads[c][0] < index:
-                    lacking = [str(s.source) for s, h in zip(self.streams, heads) if h is not None and h[0] > heads[c][0]]
-                    self._report(f"frame {heads[c][0]}: no image from {', '.join(lacking)}; skipped for every camera")
-                    heads[c] = next(it, None)
-            if any(h is None for h in heads):
-                continue
-            if all(h[0] == index for h in heads):
-                yield SyncedFrame(index, [h[1] for h in heads])
-                heads = [next(it, None) for it in iterators]
+            yield head[0], (head[1] if prepare is None else prepare(camera, *head))
+
+    def synchronized(self, prepare: Prepare | None = None, read_ahead: int = 0, times: StageTimes | None = None) -> Iterator[SyncedFrame]:
+        """The synchronized frames, each camera's images passed through ``prepare(camera, index,
+        image)`` first when given (the SyncedFrame then holds what it returns). ``read_ahead`` >
+        0: each camera is decoded and prepared by its own thread, that many frames ahead at most
+        (``prepare`` must then be safe to call for different cameras at once); 0: all in the
+        caller's thread. ``times`` adds up the decoding's seconds (over all cameras)."""
+        iterators = [self._frames(c, prepare, times) for c in range(len(self.streams))]
+        if read_ahead:
+            iterators = [read_ahead_of(it, read_ahead, f"camera {s.source.name}") for it, s in zip(iterators, self.streams)]
+        try:
+            heads: list[tuple[int, np.ndarray] | None] = [next(it, None) for it in iterators]
+            while True:
+                ended = [s.source for s, h in zip(self.streams, heads) if h is None]
+                if ended:
+                    if len(ended) < len(self.streams):
+                        self._report(f"{', '.join(map(str, ended))}: ended while other cameras have frames; stopping")
+                    return
+                index = max(h[0] for h in heads)  # the earliest index every camera can still have
+                for c, it in enumerate(iterators):
+                    while heads[c] is not None and heads[c][0] < index:
+                        lacking = [str(s.source) for s, h in zip(self.streams, heads) if h is not None and h[0] > heads[c][0]]
+                        self._report(f"frame {heads[c][0]}: no image from {', '.join(lacking)}; skipped for every camera")
+                        heads[c] = next(it, None)
+                if any(h is None for h in heads):
+                    continue
+                if all(h[0] == index for h in heads):
+                    yield SyncedFrame(index, [h[1] for h in heads])
+                    heads = [next(it, None) for it in iterators]
+        finally:  # stop the reader threads (the caller may stop early)
+            for it in iterators:
+                it.close()
 
 
 VIDEO_EXTENSIONS = (".mp4", ".avi", ".mov", ".mkv", ".m4v")
