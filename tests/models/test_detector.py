@@ -68,6 +68,25 @@ def test_every_model_option_runs_forward_backward(option):
     assert uses_occ == (module.net.fusion.needs_occupancy)
 
 
+def test_without_image_heads_the_bev_outputs_are_the_same_and_the_per_view_maps_are_not_computed():
+    """``image_heads=False`` (predict, video, export) gives exactly the full forward's BEV outputs;
+    the image heads and the silhouette head are not run (a hook on them sees no call)."""
+    module = module_for(["occupancy=pvh", "fusion=mult_concat", "model.silhouette_head=true"]).eval()
+    batch = tiny_batch()
+    calls = []
+    for head in (module.net.heads.img_center, module.net.heads.img_foot, module.net.silhouette_head):
+        head.register_forward_hook(lambda mod, args, out: calls.append(type(mod).__name__))
+    with torch.no_grad():
+        full = module(batch)
+        assert len(calls) == 3 and {"img_center", "img_foot", "img_silhouette"} <= set(full)
+        calls.clear()
+        bev = module(batch, image_heads=False)
+    assert calls == []
+    assert set(bev) == {"center", "offset", "occupancy"}
+    for key in bev:
+        torch.testing.assert_close(bev[key], full[key], rtol=0, atol=0)
+
+
 def test_fusion_channels_follow_declarations():
     for fusion, factor, extra in [("none", 1, 0), ("concat", 1, 1), ("mult", 1, 0), ("mult_add", 1, 0), ("mult_concat", 2, 0)]:
         module = module_for([f"fusion={fusion}", "occupancy=pvh"])

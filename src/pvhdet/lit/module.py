@@ -100,8 +100,9 @@ class DetectorLitModule(L.LightningModule):
         self._forward = torch.compile(self.net) if compile else self.net
 
     # --- core -----------------------------------------------------------------------------
-    def forward(self, batch: Batch) -> DetectorOutputs:
-        return self._forward(batch)
+    def forward(self, batch: Batch, image_heads: bool = True) -> DetectorOutputs:
+        """The detector's outputs (``image_heads=False``: the BEV ones only, see MultiviewDetector)."""
+        return self._forward(batch, image_heads=image_heads)
 
     def detections(self, outputs: DetectorOutputs, frames: torch.Tensor | None = None) -> list[dict[str, torch.Tensor]]:
         """Per-sample world-metre detections ``{"xy": N x 2, "score": N}`` of a forward's outputs.
@@ -176,7 +177,7 @@ class DetectorLitModule(L.LightningModule):
         return sorted({r[0]: r for r in rows}.values(), key=lambda r: r[0])
 
     def predict_step(self, batch: Batch, batch_idx: int) -> list[dict]:
-        dets = self.detections(self(batch), batch["frame"])
+        dets = self.detections(self(batch, image_heads=False), batch["frame"])
         gts = self.ground_truth(batch)
         return [{"frame": int(f), "xy": d["xy"].cpu(), "score": d["score"].cpu(), "gt": g.cpu()} for f, d, g in zip(batch["frame"], dets, gts)]
 

@@ -34,7 +34,10 @@ def _check_role(part: object, role: type, name: str) -> None:
 class MultiviewDetector(nn.Module):
     """``forward(batch: Batch) -> DetectorOutputs`` (:mod:`pvhdet.records`: ``center``,
     ``offset``, the image heads' ``img_center``/``img_foot``, the silhouette head's
-    ``img_silhouette`` and the ``occupancy`` volume).
+    ``img_silhouette`` and the ``occupancy`` volume). ``forward(batch, image_heads=False)``
+    leaves out the per-view heads (image heads, silhouette head): their maps are training
+    targets, and detection needs only ``center`` and ``offset`` (at the paper's scale the image
+    heads are 13 % of the forward's FLOPs).
 
     ``fusion`` and ``decoder`` are factories: ``fusion(feature_channels=, occupancy_channels=)``
     and ``decoder(in_channels=)`` (Hydra ``_partial_`` configs, or classes). Build it with
@@ -100,7 +103,7 @@ class MultiviewDetector(nn.Module):
         """Stride of the image heads' maps (the encoder's): their targets are drawn at it."""
         return self.encoder.stride
 
-    def forward(self, batch: Batch) -> DetectorOutputs:
+    def forward(self, batch: Batch, image_heads: bool = True) -> DetectorOutputs:
         images = batch["images"]  # B x V x 3 x H x W
         if self.needs_silhouettes and "silhouettes" not in batch:
             raise ValueError("occupancy needs silhouettes but the batch has none; set data.silhouettes=<source>")
@@ -109,16 +112,17 @@ class MultiviewDetector(nn.Module):
             feat = self.encoder(images.flatten(0, 1))  # B*V x C x h x w
         with record_function("plan"):
             plan = self.plan(batch, tuple(feat.shape[-2:]))
-        return self.forward_planned(feat, batch.get("silhouettes"), plan)
+        return self.forward_planned(feat, batch.get("silhouettes"), plan, image_heads)
 
     def plan(self, batch: Batch, feat_size: tuple[int, int]) -> SamplingPlan:
         """The lifter's sampling plan of the batch's cameras for features of ``feat_size``."""
         pix_T_world = stack_projections(batch["K"], batch["cam_T_world"])  # B x V x 3 x 4
         return self.lifter.plan(pix_T_world, batch["depth_sign"], tuple(batch["images"].shape[-2:]), feat_size, batch.get("content"))
 
-    def forward_planned(self, feat: torch.Tensor, silhouettes: torch.Tensor | None, plan: SamplingPlan) -> DetectorOutputs:
+    def forward_planned(self, feat: torch.Tensor, silhouettes: torch.Tensor | None, plan: SamplingPlan, image_heads: bool = True) -> DetectorOutputs:
         """Everything after the encoder: ``feat`` B*V x C x h x w, ``silhouettes`` B x V x 1 x H x W
-        (or None without an occupancy volume) and the batch's plan -> the outputs of :meth:`forward`."""
+        (or None without an occupancy volume) and the batch's plan -> the outputs of :meth:`forward`
+        (without the per-view heads' unless ``image_heads``)."""
         with record_function("lift"):
             volume = self.lifter(feat, plan)  # B x C x Z x Y x X
         with record_function("occupancy"):
@@ -129,9 +133,9 @@ class MultiviewDetector(nn.Module):
             decoded = self.decoder(bev)
         with record_function("heads"):
             out = self.heads.forward_bev(decoded)
-            if self.heads.has_image_heads:
+            if image_heads and self.heads.has_image_heads:
                 out.update(self.heads.forward_image(feat))
-            if self.silhouette_head is not None:
+            if image_heads and self.silhouette_head is not None:
                 out["img_silhouette"] = self.silhouette_head(feat)  # B*V x 1 x h x w
         if occupancy is not None:
             out["occupancy"] = occupancy

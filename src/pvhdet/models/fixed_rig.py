@@ -55,7 +55,7 @@ class FixedRigDetector(nn.Module):
 
     def forward(self, images: torch.Tensor, silhouettes: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         feat = self.net.encoder(images)  # V x C x h x w
-        out = self.net.forward_planned(feat, None if silhouettes is None else silhouettes[None], self.plan())
+        out = self.net.forward_planned(feat, None if silhouettes is None else silhouettes[None], self.plan(), image_heads=False)
         return out["center"], out["offset"]
 
 

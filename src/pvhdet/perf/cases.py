@@ -89,7 +89,7 @@ def detector_fn(name: str, scale: str, nz: int, device: str) -> Callable[[], obj
 
         def forward():
             with torch.inference_mode(), autocast():
-                return net(batch)
+                return net(batch, image_heads=False)  # what detection computes (predict, video)
 
         return forward
     batch = x.batch(targets=True)
