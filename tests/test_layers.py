@@ -10,7 +10,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "pvhdet"
 
 # A part may import the parts of the layers before its own; parts of one layer are independent.
 LAYERS = [
-    {"errors", "atomic", "hardware", "records", "frame_ids", "conf", "resources"},  # conf and resources are files, not code
+    {"errors", "atomic", "hardware", "records", "frame_ids", "stage_times", "conf", "resources"},  # conf and resources are files, not code
     {"geometry", "textfile"},
     {"data", "models", "metrics", "tracking"},
     {"simulator", "silhouettes"},

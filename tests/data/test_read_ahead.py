@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from pvhdet.data.video import SynchronizedStreams, read_ahead_of
-from pvhdet.perf.stage_times import StageTimes
+from pvhdet.stage_times import StageTimes
 
 
 def test_items_come_in_order_and_an_error_comes_where_it_happened():

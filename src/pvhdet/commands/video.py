@@ -50,8 +50,8 @@ from pvhdet.data.undistort import Undistorter
 from pvhdet.data.video import SynchronizedStreams, camera_sources, read_plates
 from pvhdet.errors import ConfigError
 from pvhdet.metrics import write_frames
-from pvhdet.perf.stage_times import StageTimes
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor
+from pvhdet.stage_times import StageTimes
 from pvhdet.tracking import Detections, TrackPoint, write_tracks_csv, write_tracks_json
 from pvhdet.viz.bev_video import BevVideo
 

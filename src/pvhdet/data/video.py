@@ -35,7 +35,7 @@ import numpy as np
 
 from pvhdet.data.formats import IMAGE_EXTENSIONS, check_image_size
 from pvhdet.errors import DatasetError
-from pvhdet.perf.stage_times import StageTimes
+from pvhdet.stage_times import StageTimes
 
 log = logging.getLogger(__name__)
 
