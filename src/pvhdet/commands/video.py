@@ -67,9 +67,10 @@ def reduced_size(image_size: tuple[int, int], max_width: int) -> tuple[int, int]
     return max(1, int(round(h * scale))), max(1, int(round(w * scale)))
 
 
-def reduced(image: np.ndarray, max_width: int) -> np.ndarray:
-    """``image`` area-averaged to at most ``max_width`` wide (itself when it is not wider)."""
-    h, w = reduced_size(image.shape[:2], max_width)
+def reduced(image: np.ndarray, max_width: int, like: np.ndarray | None = None) -> np.ndarray:
+    """``image`` area-averaged to the size an image like ``like`` (default: ``image`` itself) has
+    at most ``max_width`` wide; ``image`` itself when it already has that size."""
+    h, w = reduced_size((image if like is None else like).shape[:2], max_width)
     return image if (h, w) == image.shape[:2] else cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA)
 
 
@@ -91,24 +92,20 @@ def silhouette_source(cfg: DictConfig, layout: Layout, undistort: Undistorter, s
         if not isinstance(warmup, int) or warmup < 0:
             raise ConfigError(f"background.warmup_frames must be a whole number >= 0 (0: no warm-up), got {warmup!r}")
 
-        def resized(image: np.ndarray, like: np.ndarray) -> np.ndarray:
-            """``image`` at the size the subtractor runs at for frames like ``like``."""
-            h, w = reduced_size(like.shape[:2], cfg.background.max_width)
-            return image if (h, w) == image.shape[:2] else cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA)
-
+        width = cfg.background.max_width  # the subtractor runs at most this wide
         plates = None
         if cfg.background.get("plates"):  # read (and checked) now, before any frame
             plates = read_plates(cfg.background.plates, layout.image_dirs, layout.camera_names, layout.calibration_size)
             plates = [undistort.image(v, plate) for v, plate in enumerate(plates)]
         elif warmup:
             for v, (stream, subtractor) in enumerate(zip(streams.streams, subtractors)):
-                subtractor.warm_up([resized(undistort.image(v, image), image) for image in stream.sample(warmup, cfg.max_frames)])
+                subtractor.warm_up([reduced(undistort.image(v, image), width) for image in stream.sample(warmup, cfg.max_frames)])
 
         def subtract(camera: int, index: int, image: np.ndarray) -> np.ndarray:
             subtractor = subtractors[camera]
             if plates is not None and subtractor.background is None:  # the empty scene is its first frame
-                subtractor.apply(resized(plates[camera], image))
-            return subtractor.apply(resized(image, image)).astype(np.float32) / 255.0
+                subtractor.apply(reduced(plates[camera], width, like=image))
+            return subtractor.apply(reduced(image, width)).astype(np.float32) / 255.0
 
         return subtract
     root = Path(cfg.rig)

@@ -25,7 +25,6 @@ import queue
 import re
 import threading
 from collections.abc import Callable, Iterable, Iterator
-from contextlib import nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TypeVar
@@ -216,11 +215,11 @@ class SynchronizedStreams:
     def __iter__(self) -> Iterator[SyncedFrame]:
         return self.synchronized()
 
-    def _frames(self, camera: int, prepare: Prepare | None, times: StageTimes | None) -> Iterator[tuple[int, object]]:
+    def _frames(self, camera: int, prepare: Prepare | None, times: StageTimes) -> Iterator[tuple[int, object]]:
         """Camera ``camera``'s ``(index, prepared image)``, its decoding timed as ``decode``."""
         frames = iter(self.streams[camera])
         while True:
-            with times("decode") if times else nullcontext():
+            with times("decode"):
                 head = next(frames, None)
             if head is None:
                 return
@@ -232,6 +231,7 @@ class SynchronizedStreams:
         0: each camera is decoded and prepared by its own thread, that many frames ahead at most
         (``prepare`` must then be safe to call for different cameras at once); 0: all in the
         caller's thread. ``times`` adds up the decoding's seconds (over all cameras)."""
+        times = StageTimes() if times is None else times
         iterators = [self._frames(c, prepare, times) for c in range(len(self.streams))]
         if read_ahead:
             iterators = [read_ahead_of(it, read_ahead, f"camera {s.source.name}") for it, s in zip(iterators, self.streams)]
