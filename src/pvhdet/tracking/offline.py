@@ -74,7 +74,12 @@ class OfflineTracker(Tracker):
     annotations' motion is heavy-tailed (a median |acceleration| of 0.5 m/s^2, 1 % above
     3.7 m/s^2): 18.47 with ``link_cost`` 10 (the first defaults) refused true links, -0.005
     IDF1 and 12 more ID switches. ``link_cost`` 20 (10: -0.004; 30-50: -0.001 to -0.003),
-    ``link_gate_m`` 1.5 m (2.5 m: -0.009). 1 m depends on the noise: at 10 cm detection noise
+    ``link_gate_m`` 1.5 m (2.5 m: -0.009). ``gap_cost`` 2.3 is ``-ln 0.1``: each missing frame costs
+    what a 10 % miss rate makes it unlikely. The first default, 1.0, let long gaps link two people:
+    one who left the annotated area and another who came in near that spot a few frames later (on
+    the noise-free annotations IDF1 0.949 -> 0.964); on the perturbed case +0.006 on seeds 0 and 1
+    (chosen on them), +0.009, +0.004, +0.003 on seeds 2-4, with 2-6 fewer ID switches; 3.0 is
+    within 0.001 of it. 1 m depends on the noise: at 10 cm detection noise
     +0.0045 +- 0.0039 IDF1 over seeds 0-4 (chosen on 0 and 1; +0.009, 0.000, +0.001 on the other
     three), but at 15 cm -0.004 and -0.007 (seeds 0, 1) with more ID switches, and -0.008 (seed 0)
     with ``measurement_std`` 0.15; 0.75 m: -0.011 at 10 cm (seed 0). What moved IDF1 (seed 0): the
@@ -99,7 +104,7 @@ class OfflineTracker(Tracker):
         link_gate: float = 50.0,
         link_gate_m: float = 1.5,
         link_cost: float = 20.0,
-        gap_cost: float = 1.0,
+        gap_cost: float = 2.3,
         min_tracklet: int = 2,
         min_detections: int = 2,
         attach_m: float = 0.5,

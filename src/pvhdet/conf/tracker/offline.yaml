@@ -11,7 +11,7 @@ max_gap_frames: 8     # linking bridges at most this many missing frames
 link_gate: 50.0       # squared Mahalanobis gate of a link, position and velocity (4 dof; loose: annotated motion is heavy-tailed)
 link_gate_m: 1.5      # the two sides' positions, moved to the middle of the gap, at most this far apart, m
 link_cost: 20.0       # a link is made only where its cost (negative log-likelihood) is lower
-gap_cost: 1.0         # added to a link's cost per missing frame
+gap_cost: 2.3         # added to a link's cost per missing frame (-ln 0.1: a 10 % miss rate)
 min_tracklet: 2       # shorter tracklets are dropped before linking (isolated false positives)
 min_detections: 2     # a track needs this many detections
 attach_m: 0.5         # a dropped short tracklet's detection joins a track within this distance where the track has none, m
