@@ -55,6 +55,16 @@ def test_motion_beats_the_floor(seed_0):
     assert offline["IDSW"] < online["IDSW"] < floor["IDSW"]
 
 
+def test_offline_on_the_noise_free_annotations(truth):
+    """The annotations themselves, nothing dropped, moved or added: what the offline tracker loses
+    here is the annotations' own identity changes and jumps (README, Tracking; measured IDF1 0.964,
+    MOTA 0.981, deterministic). A link cost of 1.0 per missing frame instead of 2.3 joined people
+    who left to others who came in near that spot later: IDF1 0.949."""
+    exact = perturbed_like_a_detector(truth, 0, drop=0.0, noise_m=0.0, false_per_frame=0)
+    m = mot_metrics(truth, frame_tracks(OfflineTracker().track(exact)), frames=sorted(truth))
+    assert m["IDF1"] >= 0.96 and m["MOTA"] >= 0.975, m
+
+
 def test_the_floors_fail_trackers_that_do_not_track(truth, seed_0):
     """A new id per detection (no association; first 100 frames, as all 400 make the identity
     matching slow) and the offline tracks with identities shuffled within each frame."""
