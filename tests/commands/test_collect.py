@@ -79,3 +79,14 @@ def test_collect_writes_the_tables_the_method_and_the_figures(sweep, tmp_path):
     assert "- **cameras=half**: not resolved: -10.00 [-20.00, +0.00]" in text
     assert (out / "conditions.png").stat().st_size > 0 and (out / "results.png").stat().st_size > 0
     assert len(list((out / "jobs").glob("*/per_frame.csv"))) == 12  # the finished jobs' files, for committing
+
+
+def test_collect_into_the_folder_that_holds_the_sweep(sweep, tmp_path):
+    """The README's layout: the sweep runs into <out>/jobs and is collected into <out>."""
+    out = tmp_path / "results"
+    out.mkdir()
+    sweep.rename(out / "jobs")
+    before = sorted((p.relative_to(out), p.read_bytes()) for p in (out / "jobs").rglob("*") if p.is_file())
+    main(OmegaConf.merge(OmegaConf.load(CONF / "collect.yaml"), {"dir": str(out / "jobs"), "out": str(out), "resamples": 200}))
+    assert "- **cameras=half**: not resolved" in (out / "results.md").read_text()
+    assert sorted((p.relative_to(out), p.read_bytes()) for p in (out / "jobs").rglob("*") if p.is_file()) == before

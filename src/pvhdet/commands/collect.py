@@ -308,10 +308,13 @@ def markdown(result: dict) -> str:
 
 
 def copy_result_files(jobs: list[dict], out: Path) -> int:
-    """Copy every finished job's result files to ``out/jobs/<job>/``; returns the number of jobs."""
+    """Copy every finished job's result files to ``out/jobs/<job>/``; returns the number of jobs.
+    A job already there (a sweep run into ``out/jobs``, as the README's commands do) is left as it is."""
     finished = [j for j in jobs if j["finished"]]
     for j in finished:
         target = out / "jobs" / j["job"]
+        if target.resolve() == j["folder"].resolve():
+            continue
         target.mkdir(parents=True, exist_ok=True)
         for name in RESULT_FILES:
             shutil.copyfile(j["folder"] / name, target / name)
@@ -325,7 +328,7 @@ def main(cfg: DictConfig) -> dict:
     out = Path(cfg.out) if cfg.get("out") else sweep
     out.mkdir(parents=True, exist_ok=True)
     if out.resolve() != sweep.resolve():
-        log.info("copied the result files of %d jobs to %s", copy_result_files(load_jobs(sweep), out), out / "jobs")
+        log.info("result files of %d jobs in %s", copy_result_files(load_jobs(sweep), out), out / "jobs")
     table = markdown(result)
     print(table)
     (out / "results.md").write_text(table)
