@@ -74,15 +74,15 @@ class OfflineTracker(Tracker):
     annotations' motion is heavy-tailed (a median |acceleration| of 0.5 m/s^2, 1 % above
     3.7 m/s^2): 18.47 with ``link_cost`` 10 (the first defaults) refused true links, -0.005
     IDF1 and 12 more ID switches. ``link_cost`` 20 (10: -0.004; 30-50: -0.001 to -0.003),
-    ``link_gate_m`` 1.5 m (2.5 m: -0.009). ``gap_cost`` 2.3 is ``-ln 0.1``: each missing frame costs
-    what a 10 % miss rate makes it unlikely. The first default, 1.0, let long gaps link two people:
-    one who left the annotated area and another who came in near that spot a few frames later (on
-    the noise-free annotations IDF1 0.949 -> 0.964); on the perturbed case +0.006 on seeds 0 and 1
-    (chosen on them), +0.009, +0.004, +0.003 on seeds 2-4, with 2-6 fewer ID switches; 3.0 is
-    within 0.001 of it. 1 m depends on the noise: at 10 cm detection noise
+    ``link_gate_m`` 1.5 m (2.5 m: -0.009). 1 m depends on the noise: at 10 cm detection noise
     +0.0045 +- 0.0039 IDF1 over seeds 0-4 (chosen on 0 and 1; +0.009, 0.000, +0.001 on the other
     three), but at 15 cm -0.004 and -0.007 (seeds 0, 1) with more ID switches, and -0.008 (seed 0)
-    with ``measurement_std`` 0.15; 0.75 m: -0.011 at 10 cm (seed 0). What moved IDF1 (seed 0): the
+    with ``measurement_std`` 0.15; 0.75 m: -0.011 at 10 cm (seed 0). ``gap_cost`` 2.3 is
+    ``-ln 0.1``: each missing frame costs what a 10 % miss rate makes it unlikely. The first
+    default, 1.0, let long gaps link two people: one who left the annotated area and another who
+    came in near that spot a few frames later (on the noise-free annotations IDF1 0.949 -> 0.964);
+    on the perturbed case +0.006 on seeds 0 and 1 (chosen on them), +0.009, +0.004, +0.003 on
+    seeds 2-4, ID switches within noise (-8 to +4 per seed); 3.0 is within 0.001 of it. What moved IDF1 (seed 0): the
     forward-backward agreement (+0.012, 76 fewer ID switches), tracklets with a known velocity
     assigned first (+0.011, 25 fewer), a ``gate_m`` of 1.5 m instead of 1 m (+0.005; for the online tracker +0.025), coasting at all
     (``max_coast_frames`` 0: -0.06); attaching the short tracklets' detections at ``attach_m``
