@@ -76,6 +76,7 @@ def test_collect_writes_the_tables_the_method_and_the_figures(sweep, tmp_path):
     main(OmegaConf.merge(OmegaConf.load(CONF / "collect.yaml"), {"dir": str(sweep), "out": str(out), "resamples": 500}))  # the command's config
     text = (out / "results.md").read_text()
     assert "500 resamples each" in text and "blocks of 10 consecutive frames" in text
+    assert "(2 test frames in 1 scene(s): 1 block (one block: its frames are not resampled, only the seeds))" in text  # 2 frames < 10
     assert "- **cameras=half**: not resolved: -10.00 [-20.00, +0.00]" in text
     assert (out / "conditions.png").stat().st_size > 0 and (out / "results.png").stat().st_size > 0
     assert len(list((out / "jobs").glob("*/per_frame.csv"))) == 12  # the finished jobs' files, for committing

@@ -4,6 +4,7 @@ dataset (`data.split=all`) is scored like `pvhdet evaluate` scores the files it 
 from __future__ import annotations
 
 import json
+import shutil
 
 import pytest
 
@@ -48,3 +49,39 @@ def test_a_whole_other_dataset_is_scored_and_equals_evaluate_on_its_files(learne
     run(["evaluate", *files, f"json={tmp_path / 'evaluated.json'}"])
     evaluated = json.loads((tmp_path / "evaluated.json").read_text())
     assert {k: evaluated[k] for k in SCORES} == pytest.approx({k: tested[k] for k in SCORES}, abs=1e-3)
+
+
+def test_a_condition_test_of_a_sweep_job_is_collected_as_one_more_axis(smoke_run, data_dir, tmp_path):
+    """`pvhdet test condition={domain:...}` on a sweep job's checkpoint writes that job's record
+    plus the condition (job.json), and `pvhdet collect` reads the folder as a job on that axis; a
+    checkpoint outside a job folder, or a condition that is already an axis, is refused before testing."""
+    sweep = tmp_path / "sweep"
+    job = sweep / "experiment=smoke,seed=0"
+    (job / "checkpoints").mkdir(parents=True)
+    shutil.copy(next((smoke_run / "checkpoints").glob("epoch*.ckpt")), job / "checkpoints" / "last.ckpt")
+    for name in ("metrics.json", "per_frame.csv"):  # the job's own test: the same checkpoint, the same data
+        shutil.copy(smoke_run / name, job / name)
+    trained = {"overrides": ["experiment=smoke", "seed=0"], "choices": {"experiment": "smoke", "occupancy": "pvh"}, "config": {"seed": 0}}
+    (job / "job.json").write_text(json.dumps(trained))
+    common = ["test", "experiment=smoke", f"paths.data_dir={data_dir}", f"ckpt_path='{job / 'checkpoints' / 'last.ckpt'}'"]
+    tested = sweep / "domain=same_frames,experiment=smoke,seed=0"
+    run([*common, "condition={domain:same_frames}", f"hydra.run.dir='{tested}'"])
+    record = json.loads((tested / "job.json").read_text())
+    assert record["overrides"] == ["domain=same_frames", "experiment=smoke", "seed=0"]
+    assert record["choices"] == trained["choices"] and record["config"] == trained["config"]
+    assert record["tested"]["checkpoint"] == "experiment=smoke,seed=0/checkpoints/last.ckpt"
+    assert "condition={domain:same_frames}" in record["tested"]["overrides"]
+    assert json.loads((tested / "metrics.json").read_text())["moda"] == json.loads((job / "metrics.json").read_text())["moda"]
+
+    run(["collect", str(sweep)])
+    rows = {r["label"]: r for r in json.loads((sweep / "results.json").read_text())["rows"]}
+    assert rows["domain=same_frames"]["seeds"] == ["0"]
+    assert rows["domain=same_frames"]["moda"] == pytest.approx(json.loads((tested / "metrics.json").read_text())["moda"])
+
+    loose = tmp_path / "loose.ckpt"
+    shutil.copy(job / "checkpoints" / "last.ckpt", loose)
+    proc = run([*common[:3], f"ckpt_path={loose}", "condition={domain:x}", f"hydra.run.dir={tmp_path / 'a'}"], check=False)
+    assert proc.returncode == 2 and "a condition test needs a checkpoint of a finished" in proc.stderr, proc.stderr[-2000:]
+    proc = run([*common, "condition={seed:3}", f"hydra.run.dir={tmp_path / 'b'}"], check=False)
+    assert proc.returncode == 2 and "seed is already an axis of the trained job" in proc.stderr, proc.stderr[-2000:]
+    assert not (tmp_path / "a" / "metrics.json").exists() and not (tmp_path / "b" / "metrics.json").exists()

@@ -248,8 +248,12 @@ def method_text(result: dict) -> list[str]:
     found = [c["hierarchical"] for c in result["conditions"]] + [
         v["hierarchical"] for r in result["rows"] for v in r["vs"].values() if isinstance(v, dict)
     ]
-    example = next((d for d in found if d), None)
-    blocks = f" ({example['frames']} test frames in {example['scenes']} scene(s): {example['blocks']} blocks)" if example else ""
+    sets = sorted({(d["frames"], d["scenes"], d["blocks"]) for d in found if d}, reverse=True)  # one per set of test frames
+    described = [
+        f"{f} test frames in {s} scene(s): {b} block{'s' if b != 1 else ''}" + (" (one block: its frames are not resampled, only the seeds)" if b == 1 else "")
+        for f, s, b in sets
+    ]
+    blocks = f" ({'; '.join(described)})" if described else ""
     return [
         f"± is the standard deviation over seeds. Δ MODA is the MODA difference to the reference row, the counts pooled over "
         f"seeds, with two {m['interval']} intervals of {m['resamples']} resamples each (bootstrap seed {m['bootstrap_seed']}): "

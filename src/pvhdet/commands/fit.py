@@ -18,7 +18,6 @@ import logging
 import time
 
 import lightning as L
-import torch
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, open_dict
@@ -26,7 +25,7 @@ from omegaconf import DictConfig, open_dict
 from pvhdet.atomic import exclusive_lock
 from pvhdet.commands.build import build_datamodule, build_module, build_trainer, output_dir, read_metrics, resolve_ckpt
 from pvhdet.commands.jobs import RESULT_FILES, finished, job_record, write_job
-from pvhdet.hardware import describe
+from pvhdet.hardware import describe, device_of
 
 log = logging.getLogger(__name__)
 
@@ -50,8 +49,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
                 cfg.ckpt_path = "last"
         start = time.perf_counter()
         metrics = train_and_test(cfg)
-        device = "cuda" if cfg.trainer.get("accelerator") != "cpu" and torch.cuda.is_available() else "cpu"
-        write_job(out, record, time.perf_counter() - start, resumed, describe(device))
+        write_job(out, record, time.perf_counter() - start, resumed, describe(device_of(cfg.trainer.get("accelerator", "auto"))))
         return metrics
 
 

@@ -12,6 +12,11 @@ else, to publish a sweep):
 
 A job is done when all three exist and ``job.json`` records the config the job would run now; a
 folder that holds another config's finished job is an error (the rerun went to the wrong folder).
+
+A **condition job** is a finished job's checkpoint tested on other data (``pvhdet test
+condition={<name>:<value>}``, for example the realistic frames): its ``job.json`` is the trained
+job's record with the condition added to its overrides (so ``collect`` sees one more axis) and
+the test's own overrides and data config under ``tested`` (:func:`condition_record`).
 """
 
 from __future__ import annotations
@@ -69,6 +74,37 @@ def job_record(cfg: DictConfig) -> dict:
     overrides = sorted(o for o in hydra_cfg.overrides.task if changes_results(o))
     choices = {k: str(v) for k, v in hydra_cfg.runtime.choices.items() if not k.startswith("hydra/") and k != "sweep"}
     return {"overrides": overrides, "choices": choices, "config": result_config(cfg)}
+
+
+def trained_job(ckpt: Path) -> dict:
+    """The finished sweep job whose checkpoint ``ckpt`` is (``<job>/checkpoints/<file>.ckpt``): its
+    ``job.json``. ConfigError naming the file where there is none."""
+    folder = ckpt.resolve().parent.parent
+    job = read_job(folder)
+    if job is None or "config" not in job:
+        raise ConfigError(
+            f"{ckpt}: a condition test needs a checkpoint of a finished `pvhdet fit -m` job "
+            f"(<job>/checkpoints/<file>.ckpt beside <job>/{JOB}); {folder / JOB} is missing or records no config"
+        )
+    return job
+
+
+def condition_record(trained: dict, condition: object, tested: dict, checkpoint: str) -> dict:
+    """The record of a condition job (module docstring): ``trained``'s overrides plus one
+    ``<name>=<value>`` per entry of the dict ``condition`` (names that are not axes of the trained job yet),
+    its choices and config, and ``tested``'s (a :func:`job_record` of the test) overrides and data
+    config, with the ``checkpoint`` tested."""
+    axes = {o.lstrip("+~").split("=", 1)[0] for o in trained["overrides"]} | set(trained["choices"])
+    if not isinstance(condition, dict) or not condition:
+        raise ConfigError(f"condition={condition!r}: expected {{<name>:<value>}}, e.g. condition={{domain:multiviewx_houyz_dev}}")
+    for name, value in condition.items():
+        if not str(name).isidentifier() or value in (None, ""):
+            raise ConfigError(f"condition: {name!r}: {value!r} is not <name>: <value> (e.g. condition={{domain:multiviewx_houyz_dev}})")
+        if name in axes:
+            raise ConfigError(f"condition: {name} is already an axis of the trained job ({checkpoint}); name the condition otherwise")
+    added = [f"{name}={value}" for name, value in condition.items()]
+    test = {"overrides": tested["overrides"], "data": tested["config"].get("data"), "checkpoint": checkpoint}
+    return {"overrides": sorted([*trained["overrides"], *added]), "choices": trained["choices"], "config": trained["config"], "tested": test}
 
 
 def _flat(tree, prefix: str = "") -> dict[str, object]:

@@ -1,12 +1,23 @@
 """``pvhdet test ckpt_path=<file>``: test a checkpoint on the test split (``data.split=all``: every
-frame of ``data.root``), writing metrics.json, test.txt, gt.txt and frames.txt; and
-``pvhdet validate`` (:func:`evaluate_split` with ``stage="validate"``)."""
+frame of ``data.root``), writing metrics.json, per_frame.csv, test.txt, gt.txt and frames.txt; and
+``pvhdet validate`` (:func:`evaluate_split` with ``stage="validate"``).
+
+``condition={<name>:<value>}`` tests a sweep job's checkpoint under a condition the sweep did not
+train (other data, e.g. ``condition={domain:multiviewx_houyz_dev}``) and also writes ``job.json``
+(:func:`pvhdet.commands.jobs.condition_record`), so that ``pvhdet collect`` reads the folder as
+one more job of the sweep, on one more axis.
+"""
 
 from __future__ import annotations
 
-from omegaconf import DictConfig
+import time
+from pathlib import Path
 
-from pvhdet.commands.build import build_trainer, load_module, output_dir, read_metrics
+from omegaconf import DictConfig, OmegaConf
+
+from pvhdet.commands.build import build_trainer, load_module, output_dir, read_metrics, resolve_ckpt
+from pvhdet.commands.jobs import condition_record, job_record, trained_job, write_job
+from pvhdet.hardware import describe, device_of
 
 
 def evaluate_split(cfg: DictConfig, stage: str) -> dict[str, float]:
@@ -19,4 +30,13 @@ def evaluate_split(cfg: DictConfig, stage: str) -> dict[str, float]:
 
 
 def main(cfg: DictConfig) -> dict[str, float]:
-    return evaluate_split(cfg, "test")
+    if not cfg.get("condition"):
+        return evaluate_split(cfg, "test")
+    ckpt = Path(resolve_ckpt(cfg, required=True))
+    trained = trained_job(ckpt)  # checked before the test runs, like the condition's name
+    condition = OmegaConf.to_container(cfg.condition) if isinstance(cfg.condition, DictConfig) else cfg.condition
+    record = condition_record(trained, condition, job_record(cfg), f"{ckpt.parent.parent.name}/{ckpt.parent.name}/{ckpt.name}")
+    start = time.perf_counter()
+    metrics = evaluate_split(cfg, "test")
+    write_job(output_dir(cfg), record, time.perf_counter() - start, False, describe(device_of(cfg.trainer.get("accelerator", "auto"))))
+    return metrics

@@ -4,3 +4,6 @@ defaults:
   - _self_
 
 task_name: test
+# condition={<name>:<value>}: the checkpoint is a sweep job's (<job>/checkpoints/); also write job.json,
+# the trained job's record plus this axis, so that `pvhdet collect` reads this folder as one more job.
+condition: null
