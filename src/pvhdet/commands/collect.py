@@ -250,7 +250,8 @@ def method_text(result: dict) -> list[str]:
     ]
     sets = sorted({(d["frames"], d["scenes"], d["blocks"]) for d in found if d}, reverse=True)  # one per set of test frames
     described = [
-        f"{f} test frames in {s} scene(s): {b} block{'s' if b != 1 else ''}" + (" (one block: its frames are not resampled, only the seeds)" if b == 1 else "")
+        f"{f} test frames in {s} scene(s): {b} block{'s' if b != 1 else ''}"
+        + (" (one block: its frames are not resampled, only the seeds)" if b == 1 else "")
         for f, s, b in sets
     ]
     blocks = f" ({'; '.join(described)})" if described else ""
