@@ -42,3 +42,16 @@ def test_a_pilots_components_come_from_its_job_files(tmp_path):
     assert rows[0]["floor"] == pytest.approx(1.959964 * (c.seed / 5) ** 0.5)
     with pytest.raises(ConfigError, match="2 whole blocks"):
         power(dir=str(sweep), block_frames=15)
+    # Another condition in the same folder (here: other cameras, other frames) leaves the default
+    # condition's components as they were, and is the pilot when it is named.
+    for seed in (0, 1):
+        job(sweep, "mult_concat", seed, [PERFECT] * 20 if seed == 0 else [ONE_MISS] * 5 + [PERFECT] * 15, 0.0, cameras="half")
+        job(sweep, "none", seed, [TWO_MISSES] * 10 + [ONE_MISS] * 10, 0.0, cameras="half")
+    assert power(dir=str(sweep), seeds_range=[5, 5])[0]["floor"] == pytest.approx(rows[0]["floor"])
+    half = {
+        f: {str(s): read_per_frame(sweep / f"cameras=half,fusion={f},occupancy=pvh,seed={s}" / "per_frame.csv") for s in (0, 1)}
+        for f in ("mult_concat", "none")
+    }
+    named = components(half["mult_concat"], half["none"], 10)
+    assert named != c  # another condition, other components
+    assert power(dir=str(sweep), condition={"cameras": "half"}, seeds_range=[5, 5])[0]["floor"] == pytest.approx(1.959964 * (named.seed / 5) ** 0.5)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from pvhdet.commands.collect import by_seed, load_jobs, selects
+from pvhdet.commands.collect import by_seed, condition_axes, load_jobs, matching, swept_axes
 from pvhdet.errors import ConfigError
 from pvhdet.metrics.power import Components, components, plan
 
@@ -26,13 +26,17 @@ log = logging.getLogger(__name__)
 
 
 def pilot_components(cfg: DictConfig) -> tuple[Components, str]:
-    """The components of the pilot at ``cfg.dir`` (treatment minus control, narrowed by
-    ``condition``) or of ``cfg.assume``, and a line saying where they come from."""
+    """The components of the pilot at ``cfg.dir`` (treatment minus control under ``condition``,
+    or the default condition: the jobs without the sweep's other axes) or of ``cfg.assume``, and a line saying where they come from."""
     if cfg.get("dir"):
         jobs = [j for j in load_jobs(Path(cfg.dir)) if j["finished"]]
-        narrow = f",{cfg.condition}" if cfg.get("condition") else ""
-        runs = [j for j in jobs if selects(j["axes"], cfg.treatment + narrow)]
-        reference = [j for j in jobs if selects(j["axes"], cfg.control + narrow)]
+        # One condition: the one named, every other swept axis absent (the default condition
+        # where none is named), as collect's conditions table takes it.
+        wanted = {str(k): str(v) for k, v in (OmegaConf.to_container(cfg.condition) if cfg.get("condition") else {}).items()}
+        narrow = "".join(f",{k}={v}" for k, v in wanted.items())
+        values = {k: wanted.get(k) for k in condition_axes(swept_axes(jobs), [cfg.treatment, cfg.control])}
+        runs = matching(jobs, cfg.treatment, values, set())
+        reference = matching(jobs, cfg.control, values, set())
         if not runs or not reference:
             raise ConfigError(f"no finished jobs of `{cfg.treatment}{narrow}` and `{cfg.control}{narrow}` under {cfg.dir}")
         try:
