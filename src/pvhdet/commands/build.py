@@ -25,7 +25,7 @@ from pvhdet.data.datamodule import MultiviewDataModule
 from pvhdet.data.dataset import network_view, stack_views
 from pvhdet.errors import CheckpointError, ConfigError, PvhdetError, one_line
 from pvhdet.geometry import Camera, VoxelGrid
-from pvhdet.hardware import AUTO, choose_precision, log_choice
+from pvhdet.hardware import AUTO, choose_precision, describe, device_of, log_choice
 from pvhdet.lit.module import DetectorLitModule
 from pvhdet.models.builder import DETECTOR_OPTIONS
 from pvhdet.models.fixed_rig import FixedRigDetector
@@ -121,6 +121,11 @@ def resolve_ckpt(cfg: DictConfig, required: bool) -> str | None:
     if not Path(ckpt).is_file():
         raise ConfigError(f"checkpoint not found: {ckpt}")
     return str(ckpt)
+
+
+def machine_of(cfg: DictConfig) -> dict:
+    """The machine a run of ``cfg`` ran on (:func:`pvhdet.hardware.describe` of its trainer's device), for ``job.json``."""
+    return describe(device_of(cfg.trainer.get("accelerator", AUTO)))
 
 
 def read_metrics(out: Path) -> dict:

@@ -36,7 +36,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from pvhdet.commands.jobs import RESULT_FILES, read_job
+from pvhdet.commands.jobs import RESULT_FILES, job_axes, read_job
 from pvhdet.errors import ConfigError
 from pvhdet.metrics import mean_std, read_per_frame
 from pvhdet.metrics.statistics import BLOCK_FRAMES, hierarchical_difference, paired_difference
@@ -61,13 +61,6 @@ PAPER = {
     ("mult_concat", "pvh"): (97.3, 95.0, 99.5, 97.9),
     ("mult_concat", "visual_hull"): (97.1, 94.8, 99.4, 97.7),
 }
-
-
-def job_axes(job: dict) -> dict[str, str]:
-    """A finished job's axes: its config-group choices, then its overrides (``+``/``~`` dropped)."""
-    axes = dict(job["choices"])
-    axes |= dict(o.lstrip("+~").split("=", 1) for o in job["overrides"] if "=" in o)
-    return axes
 
 
 def load_jobs(sweep: Path) -> list[dict]:

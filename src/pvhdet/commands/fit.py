@@ -23,9 +23,8 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, open_dict
 
 from pvhdet.atomic import exclusive_lock
-from pvhdet.commands.build import build_datamodule, build_module, build_trainer, output_dir, read_metrics, resolve_ckpt
+from pvhdet.commands.build import build_datamodule, build_module, build_trainer, machine_of, output_dir, read_metrics, resolve_ckpt
 from pvhdet.commands.jobs import RESULT_FILES, finished, job_record, write_job
-from pvhdet.hardware import describe, device_of
 
 log = logging.getLogger(__name__)
 
@@ -49,7 +48,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
                 cfg.ckpt_path = "last"
         start = time.perf_counter()
         metrics = train_and_test(cfg)
-        write_job(out, record, time.perf_counter() - start, resumed, describe(device_of(cfg.trainer.get("accelerator", "auto"))))
+        write_job(out, record, time.perf_counter() - start, resumed, machine_of(cfg))
         return metrics
 
 

@@ -76,6 +76,27 @@ def job_record(cfg: DictConfig) -> dict:
     return {"overrides": overrides, "choices": choices, "config": result_config(cfg)}
 
 
+def job_axes(job: dict) -> dict[str, str]:
+    """A finished job's axes: its config-group choices, then its overrides (``+``/``~`` dropped)."""
+    axes = dict(job["choices"])
+    axes |= dict(o.lstrip("+~").split("=", 1) for o in job["overrides"] if "=" in o)
+    return axes
+
+
+def parse_condition(condition: object) -> dict[str, str]:
+    """A command's ``condition`` option as {name: value}: a mapping (``condition={cameras:half}``)
+    or ``name=value[,name=value]`` (quoted for Hydra). ConfigError for anything else."""
+    if isinstance(condition, DictConfig):
+        condition = OmegaConf.to_container(condition)
+    if isinstance(condition, str) and condition:
+        parts = [part.split("=", 1) for part in condition.split(",")]
+        if all(len(p) == 2 for p in parts):
+            condition = dict(parts)
+    if not isinstance(condition, dict) or not condition:
+        raise ConfigError(f"condition={condition!r}: expected {{<name>:<value>}}, e.g. condition={{domain:multiviewx_houyz_dev}}")
+    return {str(k): "" if v is None else str(v) for k, v in condition.items()}
+
+
 def trained_job(ckpt: Path) -> dict:
     """The finished sweep job whose checkpoint ``ckpt`` is (``<job>/checkpoints/<file>.ckpt``): its
     ``job.json``. ConfigError naming the file where there is none."""
@@ -89,16 +110,14 @@ def trained_job(ckpt: Path) -> dict:
     return job
 
 
-def condition_record(trained: dict, condition: object, tested: dict, checkpoint: str) -> dict:
+def condition_record(trained: dict, condition: dict[str, str], tested: dict, checkpoint: str) -> dict:
     """The record of a condition job (module docstring): ``trained``'s overrides plus one
-    ``<name>=<value>`` per entry of the dict ``condition`` (names that are not axes of the trained job yet),
-    its choices and config, and ``tested``'s (a :func:`job_record` of the test) overrides and data
-    config, with the ``checkpoint`` tested."""
-    axes = {o.lstrip("+~").split("=", 1)[0] for o in trained["overrides"]} | set(trained["choices"])
-    if not isinstance(condition, dict) or not condition:
-        raise ConfigError(f"condition={condition!r}: expected {{<name>:<value>}}, e.g. condition={{domain:multiviewx_houyz_dev}}")
+    ``<name>=<value>`` per entry of ``condition`` (:func:`parse_condition`; names that are not axes
+    of the trained job yet), its choices and config, and ``tested``'s (a :func:`job_record` of the
+    test) overrides and data config, with the ``checkpoint`` tested."""
+    axes = job_axes(trained)
     for name, value in condition.items():
-        if not str(name).isidentifier() or value in (None, ""):
+        if not name.isidentifier() or not value:
             raise ConfigError(f"condition: {name!r}: {value!r} is not <name>: <value> (e.g. condition={{domain:multiviewx_houyz_dev}})")
         if name in axes:
             raise ConfigError(f"condition: {name} is already an axis of the trained job ({checkpoint}); name the condition otherwise")

@@ -19,6 +19,7 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from pvhdet.commands.collect import by_seed, condition_axes, load_jobs, matching, swept_axes
+from pvhdet.commands.jobs import parse_condition
 from pvhdet.errors import ConfigError
 from pvhdet.metrics.power import Components, components, plan
 
@@ -27,12 +28,13 @@ log = logging.getLogger(__name__)
 
 def pilot_components(cfg: DictConfig) -> tuple[Components, str]:
     """The components of the pilot at ``cfg.dir`` (treatment minus control under ``condition``,
-    or the default condition: the jobs without the sweep's other axes) or of ``cfg.assume``, and a line saying where they come from."""
+    or the default condition: the jobs without the sweep's other axes) or of ``cfg.assume``, and
+    a line saying where they come from."""
     if cfg.get("dir"):
         jobs = [j for j in load_jobs(Path(cfg.dir)) if j["finished"]]
         # One condition: the one named, every other swept axis absent (the default condition
         # where none is named), as collect's conditions table takes it.
-        wanted = {str(k): str(v) for k, v in (OmegaConf.to_container(cfg.condition) if cfg.get("condition") else {}).items()}
+        wanted = parse_condition(cfg.condition) if cfg.get("condition") else {}
         narrow = "".join(f",{k}={v}" for k, v in wanted.items())
         values = {k: wanted.get(k) for k in condition_axes(swept_axes(jobs), [cfg.treatment, cfg.control])}
         runs = matching(jobs, cfg.treatment, values, set())

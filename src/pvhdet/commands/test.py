@@ -13,11 +13,10 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
-from pvhdet.commands.build import build_trainer, load_module, output_dir, read_metrics, resolve_ckpt
-from pvhdet.commands.jobs import condition_record, job_record, trained_job, write_job
-from pvhdet.hardware import describe, device_of
+from pvhdet.commands.build import build_trainer, load_module, machine_of, output_dir, read_metrics, resolve_ckpt
+from pvhdet.commands.jobs import condition_record, job_record, parse_condition, trained_job, write_job
 
 
 def evaluate_split(cfg: DictConfig, stage: str) -> dict[str, float]:
@@ -34,9 +33,8 @@ def main(cfg: DictConfig) -> dict[str, float]:
         return evaluate_split(cfg, "test")
     ckpt = Path(resolve_ckpt(cfg, required=True))
     trained = trained_job(ckpt)  # checked before the test runs, like the condition's name
-    condition = OmegaConf.to_container(cfg.condition) if isinstance(cfg.condition, DictConfig) else cfg.condition
-    record = condition_record(trained, condition, job_record(cfg), f"{ckpt.parent.parent.name}/{ckpt.parent.name}/{ckpt.name}")
+    record = condition_record(trained, parse_condition(cfg.condition), job_record(cfg), f"{ckpt.parent.parent.name}/{ckpt.parent.name}/{ckpt.name}")
     start = time.perf_counter()
     metrics = evaluate_split(cfg, "test")
-    write_job(output_dir(cfg), record, time.perf_counter() - start, False, describe(device_of(cfg.trainer.get("accelerator", "auto"))))
+    write_job(output_dir(cfg), record, time.perf_counter() - start, False, machine_of(cfg))
     return metrics

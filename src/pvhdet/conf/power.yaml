@@ -7,7 +7,7 @@ task_name: power
 dir: null             # a pilot sweep (or committed job files) holding treatment and control jobs with >= 2 seeds each
 treatment: fusion=mult_concat,occupancy=pvh
 control: fusion=none
-condition: null       # the condition of both, e.g. {cameras:half} (null: the default condition, without the sweep's other axes)
+condition: null       # the condition of both, e.g. {cameras:half} or '"cameras=half"' (null: the default condition, without the sweep's other axes)
 block_frames: 10      # the design effect is estimated over blocks of this many consecutive frames of one scene
 assume: null          # without a pilot: {seed: , frame: , residual: } in MODA points² (per-frame terms at block_frames) (pvhdet.metrics.power)
 half_width: 0.5       # target 95 % half-width, MODA points
