@@ -91,3 +91,32 @@ def test_collect_into_the_folder_that_holds_the_sweep(sweep, tmp_path):
     main(OmegaConf.merge(OmegaConf.load(CONF / "collect.yaml"), {"dir": str(out / "jobs"), "out": str(out), "resamples": 200}))
     assert "- **cameras=half**: not resolved" in (out / "results.md").read_text()
     assert sorted((p.relative_to(out), p.read_bytes()) for p in (out / "jobs").rglob("*") if p.is_file()) == before
+
+
+def test_tracking_scores_of_jobs_become_the_rows_mota_and_idf1(sweep, tmp_path):
+    """track_metrics.json beside a job (pvhdet track into the job folder) adds MOTA and IDF1 to its
+    row: baseline seeds 0 / 1 at MOTA 0.80 / 0.90 and IDF1 0.70 / 0.76 give 85.0 ± 7.1 and
+    73.0 ± 4.2 (sample std: 0.1 / sqrt 2, 0.06 / sqrt 2); the PVH row has one seed of two
+    tracked, which the cell says; untracked rows show '-'. The file is copied with the job's."""
+    default = [p for p in sweep.iterdir() if p.name.startswith("fusion=") and p.name.count(",") == 2]
+    scores = {
+        "fusion=none,occupancy=pvh,seed=0": (0.80, 0.70),
+        "fusion=none,occupancy=pvh,seed=1": (0.90, 0.76),
+        "fusion=mult_concat,occupancy=pvh,seed=0": (0.95, 0.9),
+    }
+    for folder in default:
+        if folder.name in scores:
+            mota, idf1 = scores[folder.name]
+            (folder / "track_metrics.json").write_text(json.dumps({"MOTA": mota, "IDF1": idf1, "HOTA": 0.5}))
+    rows = {r["label"]: r for r in collect(sweep, resamples=100, block_frames=10)["rows"]}
+    baseline = rows["Baseline"]["tracking"]
+    assert baseline["seeds"] == 2
+    assert baseline["MOTA"] == pytest.approx((85.0, 0.1 / 2**0.5 * 100)) and baseline["IDF1"] == pytest.approx((73.0, 0.06 / 2**0.5 * 100))
+    assert rows["Mult & Concat PVH"]["tracking"]["seeds"] == 1 and rows["Baseline, cameras=half"]["tracking"] is None
+    out = tmp_path / "out"
+    main(OmegaConf.merge(OmegaConf.load(CONF / "collect.yaml"), {"dir": str(sweep), "out": str(out), "resamples": 100}))
+    table = {line.split(" | ")[0].lstrip("| "): line.split(" | ") for line in (out / "results.md").read_text().splitlines() if line.startswith("| ")}
+    assert table["Configuration"][6:8] == ["MOTA", "IDF1"]
+    assert table["Baseline"][6:8] == ["85.0 ± 7.1", "73.0 ± 4.2"]
+    assert table["Mult & Concat PVH"][6] == "95.0 ± 0.0 (1 of 2 seeds)" and table["Baseline, cameras=half"][6] == "-"
+    assert len(list((out / "jobs").glob("*/track_metrics.json"))) == 3

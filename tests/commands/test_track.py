@@ -5,6 +5,7 @@ their identities."""
 from __future__ import annotations
 
 import json
+import shutil
 from itertools import pairwise
 
 import numpy as np
@@ -13,6 +14,7 @@ import pytest
 from pvhdet.commands.track import names_a_dataset
 from pvhdet.data.detections import write_detections
 from pvhdet.data.formats import WILDTRACK, load_index, resolve_layout
+from pvhdet.frame_ids import FOLDER_STRIDE
 from pvhdet.metrics import write_frames
 from pvhdet.simulator import synthesize
 from pvhdet.tracking import TrackPoint, read_tracks_csv, write_tracks_csv
@@ -55,6 +57,47 @@ def test_tracking_a_detections_file_and_scoring_its_tracks(wildtrack_root, tmp_p
     assert "MOTA" in proc.stdout and "IDF1" in proc.stdout
     evaluated = json.loads((tmp_path / "evaluated.json").read_text())
     assert evaluated == pytest.approx(tracked, rel=1e-4)  # the tracks file rounds positions to 0.1 mm (HOTA grades distance)
+
+
+def test_tracking_the_folders_of_a_dataset_one_at_a_time(wildtrack_root, tmp_path):
+    """data.root = two folders (two copies of 20 Wildtrack frames: the same personIDs in both),
+    detections = their annotated people, frame ids 100000 apart (pvhdet.frame_ids). Each folder
+    is tracked on its own and its people are its own, so the two folders score exactly as one
+    does alone, with twice the people, tracks and ID switches; no track spans the folders."""
+    folders = []
+    for name in ("scene_a", "scene_b"):
+        folder = tmp_path / name
+        shutil.copytree(wildtrack_root / "calibrations", folder / "calibrations")
+        (folder / "annotations_positions").mkdir()
+        for path in sorted((wildtrack_root / "annotations_positions").glob("*.json"))[:20]:
+            shutil.copy(path, folder / "annotations_positions")
+        folders.append(folder)
+    index = load_index(folders[0], WILDTRACK)
+    scores = {}
+    for name, ids in (("one", [0]), ("two", [0, 1])):
+        frames = [k * FOLDER_STRIDE + f for k in ids for f in index.frames]
+        xys = [index.annotation(f % FOLDER_STRIDE).xy for f in frames]
+        write_detections(tmp_path / name, frames, xys, [np.ones(len(xy)) for xy in xys], WILDTRACK.grid)
+        write_frames(tmp_path / name / "frames.txt", frames)
+        root = folders[0] if name == "one" else "[" + ",".join(str(f) for f in folders) + "]"
+        run(
+            [
+                "track",
+                f"detections={tmp_path / name / 'detections.csv'}",
+                "data=wildtrack",
+                f"data.root={root}",
+                f"hydra.run.dir={tmp_path / name / 'run'}",
+            ]
+        )
+        scores[name] = json.loads((tmp_path / name / "run" / "track_metrics.json").read_text())
+    one, two = scores["one"], scores["two"]
+    assert two["num_frames"] == 2 * one["num_frames"] == 40
+    assert [two[k] for k in ("num_gt_ids", "num_pred_ids", "IDSW")] == [2 * one[k] for k in ("num_gt_ids", "num_pred_ids", "IDSW")]
+    assert [two[k] for k in ("IDF1", "MOTA", "HOTA")] == pytest.approx([one[k] for k in ("IDF1", "MOTA", "HOTA")])
+    spans = {}
+    for p in read_tracks_csv(tmp_path / "two" / "run" / "tracks.csv"):
+        spans.setdefault(p.track_id, set()).add(p.frame // FOLDER_STRIDE)
+    assert all(len(s) == 1 for s in spans.values()), "a track spans two folders"
 
 
 def test_tracking_a_file_reads_no_dataset(tmp_path):

@@ -75,6 +75,21 @@ def test_time_must_increase():
 
 
 @pytest.mark.parametrize("tracker", [OfflineTracker, OnlineTracker, NearestNeighbourTracker])
+def test_each_sequence_is_tracked_on_its_own_with_ids_going_on(tracker):
+    """Two test scenes: one walker, then two walkers, the first of whom goes on exactly where
+    scene 1's walker stopped, at the next frame time: tracked as one sequence it would be one
+    track; track_each keeps the scenes apart, and scene 2's ids follow scene 1's."""
+    first = sequence(*[[(0.5 * f, 0.0)] for f in range(6)])
+    second = [
+        Detections(d.frame + 100, d.time_s + 3.0, d.xy, d.scores) for d in sequence(*[[(3.0 + 0.5 * f, 0.0), (0.0, 5.0 + 0.5 * f)] for f in range(6)])
+    ]
+    points = tracker().track_each([first, second])
+    ids = {scene: {p.track_id for p in points if (p.frame >= 100) == scene} for scene in (False, True)}
+    assert ids[False] == {1} and ids[True] == {2, 3}, ids
+    assert len(tracker().track(first + second)) == len(points) and len({p.track_id for p in tracker().track(first + second)}) == 2
+
+
+@pytest.mark.parametrize("tracker", [OfflineTracker, OnlineTracker, NearestNeighbourTracker])
 def test_sequences_without_people(tracker):
     empty = [Detections(f, 0.5 * f, np.zeros((0, 2)), np.zeros(0)) for f in range(3)]
     assert tracker().track([]) == [] and tracker().track(empty) == []

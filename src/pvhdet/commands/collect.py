@@ -8,7 +8,8 @@ and overrides (``job.json``). Two tables:
 
 - **rows**: one per value of every swept axis except ``seed`` (several swept axes give one row per
   combination, never merged); its seeds are aggregated: mean ± standard deviation over seeds of
-  MODA, MODP, precision and recall, and the difference of MODA to each reference row (by default
+  MODA, MODP, precision and recall (and MOTA and IDF1 where jobs have tracking scores,
+  :data:`pvhdet.commands.jobs.TRACK_METRICS`), and the difference of MODA to each reference row (by default
   the baseline, ``fusion=none``, and the paper's model, ``fusion=mult_concat,occupancy=pvh``)
   with two 95 % bootstrap intervals (:mod:`pvhdet.metrics.statistics`): frame-only, and over
   seeds and blocks of test frames. Rows carry the paper's names and its published numbers (its
@@ -36,7 +37,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from pvhdet.commands.jobs import RESULT_FILES, job_axes, read_job
+from pvhdet.commands.jobs import RESULT_FILES, TRACK_METRICS, job_axes, read_job
 from pvhdet.errors import ConfigError
 from pvhdet.metrics import mean_std, read_per_frame
 from pvhdet.metrics.statistics import BLOCK_FRAMES, hierarchical_difference, paired_difference
@@ -44,6 +45,7 @@ from pvhdet.viz import ablation_figure, conditions_figure
 
 log = logging.getLogger(__name__)
 COLUMNS = ("moda", "modp", "precision", "recall")
+TRACK_COLUMNS = ("MOTA", "IDF1")  # of track_metrics.json, ratios (shown in percent)
 FUSION_NAMES = {"none": "Baseline", "concat": "Concat", "mult": "Mult", "mult_add": "Mult & Add", "mult_concat": "Mult & Concat"}
 HULL_NAMES = {"pvh": "PVH", "visual_hull": "VH", "pvh_min2": "PVH (>= 2 views)"}
 # The default references of the Δ columns: the baseline (the fusion table) and the paper's model
@@ -65,7 +67,8 @@ PAPER = {
 
 def load_jobs(sweep: Path) -> list[dict]:
     """One record per job folder under ``sweep`` (at any depth): its name (the folder relative to
-    ``sweep``), and for a finished one its axes, metrics, per-frame rows, wall time and machine."""
+    ``sweep``), and for a finished one its axes, metrics, per-frame rows, wall time, machine and
+    tracking scores (None without ``track_metrics.json``)."""
     folders = {p.parent for p in sweep.glob("**/job.json")} | {p.parent.parent for p in sweep.glob("**/.hydra/hydra.yaml")}
     jobs = []
     for folder in sorted(folders):
@@ -76,6 +79,7 @@ def load_jobs(sweep: Path) -> list[dict]:
             record |= {
                 "axes": job_axes(job), "wall_s": job.get("wall_s"), "machine": job.get("machine"),
                 "metrics": json.loads((folder / "metrics.json").read_text()), "per_frame": read_per_frame(folder / "per_frame.csv"),
+                "tracking": json.loads((folder / TRACK_METRICS).read_text()) if (folder / TRACK_METRICS).is_file() else None,
             }  # fmt: skip
         jobs.append(record)
     if not jobs:
@@ -159,6 +163,8 @@ def rows_of(finished: list[dict], swept: list[str], references: list[str], contr
         row = {"label": row_label(members[0]["axes"], swept), "axes": axes, "seeds": sorted(by_seed(members))}
         for c in COLUMNS:
             row[c], row[f"{c}_std"] = mean_std([m["metrics"][c] for m in members])
+        tracked = [m["tracking"] for m in members if m["tracking"]]
+        row["tracking"] = {c: mean_std([100 * t[c] for t in tracked]) for c in TRACK_COLUMNS} | {"seeds": len(tracked)} if tracked else None
         fusion = members[0]["axes"].get("fusion")
         paper = PAPER.get((fusion, members[0]["axes"].get("occupancy") if fusion != "none" else "pvh"))
         row["paper"] = dict(zip(COLUMNS, paper)) if paper else None
@@ -231,6 +237,15 @@ def collect(
     }  # fmt: skip
 
 
+def tracking_cell(row: dict, column: str) -> str:
+    """A row's MOTA or IDF1 in percent, mean ± std over its tracked seeds (counted where not all are)."""
+    t = row["tracking"]
+    if not t:
+        return "-"
+    mean, std = t[column]
+    return f"{mean:.1f} ± {std:.1f}" + (f" ({t['seeds']} of {len(row['seeds'])} seeds)" if t["seeds"] < len(row["seeds"]) else "")
+
+
 def interval(d: dict | None) -> str:
     return "-" if d is None else f"[{d['ci_low']:+.2f}, {d['ci_high']:+.2f}]"
 
@@ -263,15 +278,18 @@ def markdown(result: dict) -> str:
     """The tables: rows (mean ± std, Δ MODA with both intervals, the paper's numbers), conditions
     (treatment minus control with both intervals and a verdict), jobs, unfinished jobs."""
     refs = result["references"]
+    tracked = any(r["tracking"] for r in result["rows"])
     lines = [
         *method_text(result),
         "| Configuration | seeds | MODA | MODP | Precision | Recall | "
+        + ("MOTA | IDF1 | " if tracked else "")
         + " | ".join(f"Δ MODA vs `{r}` [frame-only] [seeds + frames]" for r in refs)
         + " | paper MODA / MODP / Prec. / Recall |",
-        "|---|---|---|---|---|---|" + "---|" * len(refs) + "---|",
+        "|---|---|---|---|---|---|" + "---|" * (len(refs) + 2 * tracked) + "---|",
     ]
     for r in result["rows"]:
         cells = [f"{r[c]:.1f} ± {r[f'{c}_std']:.1f}" for c in COLUMNS]
+        cells += [tracking_cell(r, c) for c in TRACK_COLUMNS] if tracked else []
         for ref in refs:
             d = r["vs"][ref]
             cells.append(
@@ -314,7 +332,7 @@ def copy_result_files(jobs: list[dict], out: Path) -> int:
         if target.resolve() == j["folder"].resolve():
             continue
         target.mkdir(parents=True, exist_ok=True)
-        for name in RESULT_FILES:
+        for name in RESULT_FILES + ((TRACK_METRICS,) if j["tracking"] else ()):
             shutil.copyfile(j["folder"] / name, target / name)
     return len(finished)
 

@@ -107,12 +107,12 @@ def track_test_split(cfg: DictConfig, run_dir: Path, index: DatasetIndex) -> tup
     detections = file_detections(run_dir / "detections.csv", None, index.layout.frame_rate)
     points = hydra.utils.instantiate(cfg.tracker).track(detections)
     write_tracks_csv(run_dir / "tracks.csv", points)
-    return points, mot_metrics(annotated_tracks(index, frames), frame_tracks(points), frames)
+    return points, mot_metrics(annotated_tracks([index], frames), frame_tracks(points), frames)
 
 
 def trajectories_of(index: DatasetIndex, frames: list[int], tracks: dict[str, list[TrackPoint]], bev: WorldGrid, path: Path) -> Path:
     """The test split's ground-truth trajectories beside each model's tracks."""
-    truth = annotated_tracks(index, frames)
+    truth = annotated_tracks([index], frames)
     gt = trajectories((f, i, x, y) for f, (ids, xy) in truth.items() for i, (x, y) in zip(ids, xy))
     predicted = {name: trajectories((p.frame, p.track_id, p.x_m, p.y_m) for p in points) for name, points in tracks.items()}
     return trajectories_figure(gt, predicted, bev, path, f"test frames {frames[0]}-{frames[-1]}: trajectories")

@@ -30,7 +30,7 @@ def ground_truth(gt: Path, fmt: str) -> tuple[list[int], Callable[[list[int]], d
         truth = frame_tracks(read_tracks_csv(gt))
         return sorted(truth), lambda frames: {f: truth[f] for f in frames if f in truth}
     index = load_index(gt, resolve_layout(gt, fmt))
-    return sorted(index.annotation_paths), lambda frames: annotated_tracks(index, frames)
+    return sorted(index.annotation_paths), lambda frames: annotated_tracks([index], frames)
 
 
 def main(cfg: DictConfig) -> dict[str, float]:

@@ -10,6 +10,11 @@ else, to publish a sweep):
 - ``metrics.json``: MODA, MODP, precision, recall, TP / FP / FN / N_gt of the test;
 - ``per_frame.csv``: each test frame's TP, FP, FN, N_gt, MODP sum and predictions.
 
+Optionally, ``track_metrics.json`` (:data:`TRACK_METRICS`): the MOT metrics of the job's test
+detections, from ``pvhdet track detections=<job>/detections.csv data=<its test data>`` (run
+into a folder of its own, so the job's log stays) copied into the job folder; ``collect`` adds
+its MOTA and IDF1 to the job's row.
+
 A job is done when all three exist and ``job.json`` records the config the job would run now; a
 folder that holds another config's finished job is an error (the rerun went to the wrong folder).
 
@@ -32,6 +37,7 @@ from pvhdet.errors import ConfigError
 
 JOB = "job.json"
 RESULT_FILES = (JOB, "metrics.json", "per_frame.csv")
+TRACK_METRICS = "track_metrics.json"  # optional: the tracking scores of the job's test detections
 # Keys of the resolved config that do not change a job's result: where the data is on this machine
 # (the data itself is fixed by data.synth, or is the dataset the experiment names), how many
 # processes load or render it, progress output, and ckpt_path (which a resumed job sets to

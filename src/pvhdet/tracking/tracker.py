@@ -62,7 +62,8 @@ class Tracker(ABC):
     tracker returns none. ``finish()`` ends the sequence and returns the points not yet
     returned (an offline tracker: all of them). Over a sequence every (frame, track_id) is
     returned once. ``track(frames)`` resets, steps through ``frames``, finishes and returns
-    every point, sorted by (frame, track_id). Track ids are positive integers.
+    every point, sorted by (frame, track_id); ``track_each(sequences)`` tracks several sequences
+    (test scenes, say) each on its own. Track ids are positive integers.
     """
 
     online: bool = True  # whether ``step`` returns each frame's points at that frame
@@ -81,6 +82,18 @@ class Tracker(ABC):
         points = [point for detections in frames for point in self.step(detections)]
         points += self.finish()
         return sorted(points, key=lambda p: (p.frame, p.track_id))
+
+    def track_each(self, sequences: Iterable[Iterable[Detections]]) -> list[TrackPoint]:
+        """:meth:`track` on each sequence, in the order given: no track spans two sequences, and the
+        ids go on from one to the next (sequence k's ids follow the largest of the sequences before
+        it), so they are distinct over all of them. Sorted by (sequence, frame, track_id)."""
+        out: list[TrackPoint] = []
+        offset = 0  # the largest id so far
+        for frames in sequences:
+            points = [TrackPoint(p.frame, p.track_id + offset, p.x_m, p.y_m, p.score) for p in self.track(frames)]
+            offset = max((p.track_id for p in points), default=offset)
+            out += points
+        return out
 
     def _check_time(self, detections: Detections) -> float:
         """The seconds since the previous frame (0 for the first; the clock is kept in
