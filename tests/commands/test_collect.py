@@ -120,3 +120,12 @@ def test_tracking_scores_of_jobs_become_the_rows_mota_and_idf1(sweep, tmp_path):
     assert table["Baseline"][6:8] == ["85.0 ± 7.1", "73.0 ± 4.2"]
     assert table["Mult & Concat PVH"][6] == "95.0 ± 0.0 (1 of 2 seeds)" and table["Baseline, cameras=half"][6] == "-"
     assert len(list((out / "jobs").glob("*/track_metrics.json"))) == 3
+    # Conditions: tracking differences need two seeds tracked on both sides; with PVH seed 1 at
+    # MOTA 0.97 the default condition's differences are 15 and 7: mean 11, std 4 sqrt 2, so the
+    # t interval (1 dof, 12.7062) is 11 -+ 12.7062 x 4.
+    assert {c["condition"]: c["tracking"] for c in collect(sweep, resamples=100, block_frames=10)["conditions"]}["default"] is None
+    (sweep / "fusion=mult_concat,occupancy=pvh,seed=1" / "track_metrics.json").write_text(json.dumps({"MOTA": 0.97, "IDF1": 0.8}))
+    conditions = {c["condition"]: c for c in collect(sweep, resamples=100, block_frames=10)["conditions"]}
+    mota = conditions["default"]["tracking"]["MOTA"]
+    assert (mota["difference"], mota["ci_low"], mota["ci_high"]) == pytest.approx((11.0, 11.0 - 12.7062 * 4, 11.0 + 12.7062 * 4), abs=1e-3)
+    assert conditions["cameras=half"]["tracking"] is None

@@ -8,7 +8,7 @@ import pytest
 
 from pvhdet.frame_ids import FOLDER_STRIDE
 from pvhdet.metrics import mean_std, paired_difference
-from pvhdet.metrics.statistics import frame_blocks, hierarchical_difference
+from pvhdet.metrics.statistics import frame_blocks, hierarchical_difference, seed_difference
 from tests.metrics.simulated import Study
 
 
@@ -130,3 +130,13 @@ def test_hierarchical_interval_covers_a_known_difference_where_the_frame_only_on
         hits["frame_only"] += f["ci_low"] <= study.true_difference <= f["ci_high"]
     assert 0.89 <= hits["hierarchical"] / trials <= 0.99
     assert hits["frame_only"] / trials < 0.85
+
+
+def test_seed_difference_is_a_paired_t_interval_over_the_common_seeds():
+    """Seeds 0-2 on both sides (seed 3 only in the control: left out): differences 2, 3, 2, mean
+    7/3, sample std sqrt(1/3), so the half-width is t(0.975, 2 dof) 4.302653 x sqrt(1/3) / sqrt(3)."""
+    d = seed_difference({"0": 3.0, "1": 5.0, "2": 4.0}, {"0": 1.0, "1": 2.0, "2": 2.0, "3": 9.0})
+    half = 4.302653 * (1 / 3) ** 0.5 / 3**0.5
+    assert d["seeds"] == 3 and d["difference"] == pytest.approx(7 / 3)
+    assert (d["ci_low"], d["ci_high"]) == pytest.approx((7 / 3 - half, 7 / 3 + half), abs=1e-5)
+    assert seed_difference({"0": 1.0}, {"0": 0.0, "1": 2.0}) is None  # one common seed: no interval

@@ -40,7 +40,7 @@ from omegaconf import DictConfig, OmegaConf
 from pvhdet.commands.jobs import RESULT_FILES, TRACK_METRICS, job_axes, read_job
 from pvhdet.errors import ConfigError
 from pvhdet.metrics import mean_std, read_per_frame
-from pvhdet.metrics.statistics import BLOCK_FRAMES, hierarchical_difference, paired_difference
+from pvhdet.metrics.statistics import BLOCK_FRAMES, hierarchical_difference, paired_difference, seed_difference
 from pvhdet.viz import ablation_figure, conditions_figure
 
 log = logging.getLogger(__name__)
@@ -195,6 +195,18 @@ def verdict(d: dict) -> str:
     return f"not resolved: {span} includes 0, so a difference this size cannot be told from seed and test-frame noise."
 
 
+def tracking_differences(jobs: list[dict], controls: list[dict]) -> dict | None:
+    """MOTA and IDF1 (percent) of ``jobs`` minus ``controls``, paired by seed with a t interval over
+    the seeds (:func:`~pvhdet.metrics.statistics.seed_difference`); None unless at least two seeds
+    have tracking scores on both sides."""
+
+    def per_seed(runs: list[dict], column: str) -> dict[str, float]:
+        return {j["axes"].get("seed", "0"): 100 * j["tracking"][column] for j in runs if j["tracking"]}
+
+    found = {c: seed_difference(per_seed(jobs, c), per_seed(controls, c)) for c in TRACK_COLUMNS}
+    return found if all(found.values()) else None
+
+
 def conditions_of(finished: list[dict], swept: list[str], contrast: dict, resamples: int, block_frames: int) -> list[dict]:
     """The conditions table (module docstring): treatment minus control per condition."""
     axes = condition_axes(swept, [contrast["treatment"], contrast["control"]])
@@ -214,7 +226,7 @@ def conditions_of(finished: list[dict], swept: list[str], contrast: dict, resamp
         out.append({
             "condition": label, "axes": values, "treatment_seeds": sorted(by_seed(jobs)), "control_seeds": sorted(by_seed(controls)),
             "treatment_moda": mean_std([j["metrics"]["moda"] for j in jobs])[0], "control_moda": mean_std([c["metrics"]["moda"] for c in controls])[0],
-            **d, "verdict": verdict(d),
+            **d, "verdict": verdict(d), "tracking": tracking_differences(jobs, controls),
         })  # fmt: skip
     return out
 
@@ -312,6 +324,19 @@ def markdown(result: dict) -> str:
                 f"| {k['frame_only']['difference']:+.2f} | {interval(k['frame_only'])} | {interval(k['hierarchical'])} |"
             )
         lines += [""] + [f"- **{k['condition']}**: {k['verdict']}" for k in result["conditions"]]
+        tracked = [k for k in result["conditions"] if k["tracking"]]
+        if tracked:
+            lines += [
+                "",
+                "**Tracking** (each job's test detections tracked, `track_metrics.json`): treatment minus control, paired by seed, "
+                "with a 95 % t interval over the seeds (tracking scores are not sums over frames, so frames are not resampled).",
+                "",
+                "| Condition | seeds | Δ MOTA | interval | Δ IDF1 | interval |",
+                "|---|---|---|---|---|---|",
+            ]
+            for k in tracked:
+                m, i = k["tracking"]["MOTA"], k["tracking"]["IDF1"]
+                lines.append(f"| {k['condition']} | {m['seeds']} | {m['difference']:+.2f} | {interval(m)} | {i['difference']:+.2f} | {interval(i)} |")
     lines += ["", "| Job | MODA | wall time (min) | machine |", "|---|---|---|---|"]
     for j in result["jobs"]:
         m = j["machine"] or {}

@@ -21,6 +21,10 @@ of ``resamples`` draws are the 95 % interval. Two intervals:
   frames), so one frame draw serves all drawn seeds: a frame where one configuration is better
   counts for every seed, as it does in the estimate. Setting ``block_frames`` to a scene's
   length resamples whole test scenes.
+
+Scores that are not sums over frames (tracking's MOTA and IDF1 count identities over whole
+sequences) cannot be resampled by frame: :func:`seed_difference` compares them by seed, a paired
+t interval over the seeds both configurations have.
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ import statistics
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+import scipy.stats
 
 from pvhdet.frame_ids import FOLDER_STRIDE
 from pvhdet.metrics.moda import FRAME, scores_of_sums
@@ -45,6 +50,18 @@ def mean_std(values: Sequence[float]) -> tuple[float, float]:
     """Mean and sample standard deviation (0 for a single value)."""
     values = list(values)
     return statistics.fmean(values), statistics.stdev(values) if len(values) > 1 else 0.0
+
+
+def seed_difference(treatment: Mapping[str, float], control: Mapping[str, float], level: float = 0.95) -> dict | None:
+    """``treatment - control`` of one score per seed (keyed by seed label), paired by seed: the mean
+    difference over the seeds both have, with its Student t interval (``level``, n - 1 degrees of
+    freedom); None with fewer than 2 such seeds."""
+    seeds = sorted(set(treatment) & set(control))
+    if len(seeds) < 2:
+        return None
+    d = np.array([treatment[k] - control[k] for k in seeds], dtype=np.float64)
+    half = scipy.stats.t.ppf(0.5 + level / 2, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d))
+    return {"difference": float(d.mean()), "ci_low": float(d.mean() - half), "ci_high": float(d.mean() + half), "seeds": len(d)}
 
 
 def common_frames(*runs: np.ndarray) -> np.ndarray:
