@@ -33,16 +33,25 @@ def perturbed_like_a_detector(
     truth: dict[int, tuple[np.ndarray, np.ndarray]], seed: int, drop: float = 0.1, noise_m: float = 0.1, false_per_frame: int = 1
 ) -> list[Detections]:
     """The detections of the module docstring, one :class:`Detections` per frame of ``truth``."""
+    return perturbed_with_identities(truth, seed, drop, noise_m, false_per_frame)[0]
+
+
+def perturbed_with_identities(
+    truth: dict[int, tuple[np.ndarray, np.ndarray]], seed: int, drop: float = 0.1, noise_m: float = 0.1, false_per_frame: int = 1
+) -> tuple[list[Detections], list[np.ndarray]]:
+    """:func:`perturbed_like_a_detector`'s detections and, per frame, whose each detection is (the
+    personID, -1 for a false positive): for diagnostics (tests/tracking/errors.py), never for a tracker."""
     rng = np.random.default_rng(seed)
-    detections = []
+    detections, identities = [], []
     for f in sorted(truth):
-        xy = truth[f][1]
-        kept = xy[rng.random(len(xy)) >= drop]
-        noisy = kept + rng.normal(0.0, noise_m, kept.shape)
+        person_id, xy = truth[f]
+        kept = rng.random(len(xy)) >= drop
+        noisy = xy[kept] + rng.normal(0.0, noise_m, xy[kept].shape)
         false_positives = rng.uniform((-3.0, -9.0), (9.0, 27.0), (false_per_frame, 2))
         xy = np.concatenate([noisy, false_positives])
         detections.append(Detections(f, WILDTRACK.time_of(f), xy, np.ones(len(xy))))
-    return detections
+        identities.append(np.concatenate([person_id[kept], np.full(false_per_frame, -1)]).astype(np.int64))
+    return detections, identities
 
 
 def main(argv: list[str]) -> None:
