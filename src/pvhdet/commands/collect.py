@@ -51,8 +51,9 @@ HULL_NAMES = {"pvh": "PVH", "visual_hull": "VH", "pvh_min2": "PVH (>= 2 views)"}
 # The default references of the Δ columns: the baseline (the fusion table) and the paper's model
 # (the hull table); those without jobs in the sweep are left out.
 REFERENCES = ("fusion=none", "fusion=mult_concat,occupancy=pvh")
-# The default contrast of the conditions table: the paper's model against the baseline.
-CONTRAST = {"treatment": "fusion=mult_concat,occupancy=pvh", "control": "fusion=none", "control_ignores": ["masks"]}
+# The default contrast of the conditions table: the paper's model against the baseline, which reads no
+# silhouettes, so neither the masks it trains with (masks) nor those it is tested with (test_masks) change it.
+CONTRAST = {"treatment": "fusion=mult_concat,occupancy=pvh", "control": "fusion=none", "control_ignores": ["masks", "test_masks"]}
 # The paper's MultiviewX numbers (MODA, MODP, precision, recall): its fusion table (Table 2) and
 # its hull table (Table 3); keyed by (fusion, occupancy); its "+PVH" is Mult & Concat.
 PAPER = {
