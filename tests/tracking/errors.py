@@ -13,7 +13,7 @@ which prefers to continue earlier matches, counts a few more):
 
 Beside it, the **identity oracle**: the same detections linked by their true identities (false
 positives left out) and smoothed by the tracker's own motion model
-(:func:`pvhdet.tracking.rts_smooth`): what a perfect association of these detections scores.
+(:meth:`pvhdet.tracking.kalman.MotionModel.smooth`): what a perfect association of these detections scores.
 Prints a table; ``--out`` writes it as JSON.
 """
 
@@ -29,7 +29,8 @@ from rich.console import Console
 from rich.table import Table
 from scipy.optimize import linear_sum_assignment
 
-from pvhdet.tracking import NearestNeighbourTracker, OfflineTracker, OnlineTracker, TrackPoint, frame_tracks, mot_metrics, rts_smooth
+from pvhdet.tracking import NearestNeighbourTracker, OfflineTracker, OnlineTracker, TrackPoint, frame_tracks, mot_metrics
+from pvhdet.tracking.kalman import MotionModel
 from pvhdet.tracking.tracker import Detections
 from tests.tracking.perturbed import perturbed_with_identities, wildtrack_truth
 
@@ -37,25 +38,22 @@ TRACKERS = {"offline": OfflineTracker, "online": OnlineTracker, "nearest": Neare
 MATCH_M = 1.0  # the MOT match distance
 
 
-def oracle_points(detections: list[Detections], identities: list[np.ndarray], motion: OfflineTracker) -> list[TrackPoint]:
-    """Every true person's detections as one track, smoothed over the frames from its first to its last detection."""
+def oracle_points(detections: list[Detections], identities: list[np.ndarray], motion: MotionModel) -> list[TrackPoint]:
+    """Every true person's detections as one track, smoothed under ``motion`` over the frames from
+    its first to its last detection."""
     times = np.array([d.time_s for d in detections])
     steps: dict[int, list[tuple[int, np.ndarray]]] = {}
     for step, (d, ids) in enumerate(zip(detections, identities)):
         for xy, pid in zip(d.xy, ids):
             if pid >= 0:
                 steps.setdefault(int(pid), []).append((step, xy))
-    m = motion.motion
     points = []
     for pid, seen in steps.items():
         first, last = seen[0][0], seen[-1][0]
-        xy = np.full((last - first + 1, 2), np.nan)
+        xy = np.full((last - first + 1, 2), np.nan)  # metres, NaN where not detected
         for step, p in seen:
             xy[step - first] = p
-        if last == first:
-            means = xy[None, 0]
-        else:
-            means = rts_smooth(times[first : last + 1], xy, m.accel_std, m.measurement_std, m.velocity_std)[0]
+        means = motion.smooth(times[first : last + 1], xy)[0]
         points += [TrackPoint(detections[first + k].frame, pid, float(s[0]), float(s[1]), 1.0) for k, s in enumerate(means)]
     return points
 
@@ -106,7 +104,7 @@ def main(argv: list[str] | None = None) -> dict:
         detections, identities = perturbed_with_identities(truth, seed)
         points = TRACKERS[args.tracker]().track(detections)
         scores = mot_metrics(truth, frame_tracks(points), frames=frames)
-        oracle = mot_metrics(truth, frame_tracks(oracle_points(detections, identities, OfflineTracker())), frames=frames)
+        oracle = mot_metrics(truth, frame_tracks(oracle_points(detections, identities, OfflineTracker().motion)), frames=frames)
         result[seed] = {
             "tracker": {k: scores[k] for k in ("IDF1", "MOTA", "IDSW", "FN", "FP")},
             "identity_oracle": {k: oracle[k] for k in ("IDF1", "MOTA", "IDSW", "FN", "FP")},

@@ -31,7 +31,7 @@ def test_misses_and_false_positives_are_split_by_cause():
         "missed, detected, first frame": 1,
         "missed, detected, last frame": 1,
     }
-    oracle = oracle_points(detections, identities, OfflineTracker())
+    oracle = oracle_points(detections, identities, OfflineTracker().motion)
     assert sorted((p.frame, p.track_id) for p in oracle) == [(0, 7), (1, 7), (1, 8), (2, 7)]  # the false positive left out
     scores = mot_metrics(truth, frame_tracks(oracle), frames=[0, 1, 2])
     assert scores["IDF1"] == 1.0 and scores["MOTA"] == 1.0

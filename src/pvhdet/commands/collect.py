@@ -118,9 +118,14 @@ def selects(axes: dict[str, str], selector: str) -> bool:
     return all(axes.get(k) == v for k, v in (part.split("=", 1) for part in selector.split(",")))
 
 
+def seed_of(job: dict) -> str:
+    """A job's seed label ("0" for a job without a seed axis)."""
+    return job["axes"].get("seed", "0")
+
+
 def by_seed(jobs: list[dict]) -> dict[str, object]:
     """The jobs' per-frame rows keyed by seed (one job per seed)."""
-    rows = {j["axes"].get("seed", "0"): j["per_frame"] for j in jobs}
+    rows = {seed_of(j): j["per_frame"] for j in jobs}
     if len(rows) != len(jobs):
         raise ConfigError(f"two jobs with one seed in one row: {', '.join(j['job'] for j in jobs)}")
     return rows
@@ -202,7 +207,7 @@ def tracking_differences(jobs: list[dict], controls: list[dict]) -> dict | None:
     have tracking scores on both sides."""
 
     def per_seed(runs: list[dict], column: str) -> dict[str, float]:
-        return {j["axes"].get("seed", "0"): 100 * j["tracking"][column] for j in runs if j["tracking"]}
+        return {seed_of(j): 100 * j["tracking"][column] for j in runs if j["tracking"]}
 
     found = {c: seed_difference(per_seed(jobs, c), per_seed(controls, c)) for c in TRACK_COLUMNS}
     return found if all(found.values()) else None
@@ -325,8 +330,8 @@ def markdown(result: dict) -> str:
                 f"| {k['frame_only']['difference']:+.2f} | {interval(k['frame_only'])} | {interval(k['hierarchical'])} |"
             )
         lines += [""] + [f"- **{k['condition']}**: {k['verdict']}" for k in result["conditions"]]
-        tracked = [k for k in result["conditions"] if k["tracking"]]
-        if tracked:
+        tracked_conditions = [k for k in result["conditions"] if k["tracking"]]
+        if tracked_conditions:
             lines += [
                 "",
                 "**Tracking** (each job's test detections tracked, `track_metrics.json`): treatment minus control, paired by seed, "
@@ -335,7 +340,7 @@ def markdown(result: dict) -> str:
                 "| Condition | seeds | Δ MOTA | interval | Δ IDF1 | interval |",
                 "|---|---|---|---|---|---|",
             ]
-            for k in tracked:
+            for k in tracked_conditions:
                 m, i = k["tracking"]["MOTA"], k["tracking"]["IDF1"]
                 lines.append(f"| {k['condition']} | {m['seeds']} | {m['difference']:+.2f} | {interval(m)} | {i['difference']:+.2f} | {interval(i)} |")
     lines += ["", "| Job | MODA | wall time (min) | machine |", "|---|---|---|---|"]

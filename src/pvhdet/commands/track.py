@@ -74,11 +74,11 @@ def annotated_tracks(indexes: Sequence[DatasetIndex], frames: Iterable[int]) -> 
 
 
 def folder_sequences(detections: list[Detections], indexes: Sequence[DatasetIndex] | None) -> list[list[Detections]]:
-    """The frames as sequences to track: one per folder of the data (in frame order), or all of
-    them as one when the data is one folder or none is named."""
-    if indexes is None or len(indexes) == 1:
+    """The frames as sequences to track: one per folder of the data (:func:`folder_of`, in frame
+    order; so one for data of one folder), or all of them as one when no data is named."""
+    if indexes is None:
         return [detections]
-    return [list(group) for _, group in groupby(detections, key=lambda d: folder_frame(d.frame)[0])]
+    return [list(group) for _, group in groupby(detections, key=lambda d: folder_of(d.frame, indexes)[0])]
 
 
 def mot_table(scores: dict[str, float]) -> str:
