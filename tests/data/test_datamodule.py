@@ -171,6 +171,26 @@ def test_frame_numbers_of_several_folders_must_fit_their_id_range(tmp_path):
         check_alike([short, long])
 
 
+def test_one_folder_serves_frame_numbers_beyond_the_folder_stride(tmp_path):
+    """With one folder a frame id is its frame number, however large: frame 1 of a rendered ring
+    renamed to 100001 (its annotation, images and silhouettes) is served as frame 100001 with that
+    file's people, not read as frame 1 of a second folder."""
+    dm = ring_datamodule(tmp_path / "ring")
+    root = Path(dm.folders[0])
+    for path in sorted(root.rglob("*0001.*")):
+        stem = path.stem
+        path.rename(path.with_name(f"{int(stem) + 100000:0{len(stem)}d}{path.suffix}"))
+    dm = MultiviewDataModule(root=str(root), format="generic", input_size=(64, 112), bev_cell=0.4, split="all")
+    dm.serve(module_for(["occupancy=none", "fusion=none"]).net)
+    dm.setup("test")
+    test = dm.datasets["test"]
+    ids = [int(test[i]["frame"]) for i in range(len(test))]
+    assert 100001 in ids and 1 not in ids and ids == dm.frames()
+    sample = test[ids.index(100001)]
+    expected = load_index(root, resolve_layout(root, "generic")).annotation(100001).xy
+    np.testing.assert_allclose(sample["world_xy"][sample["world_mask"]].numpy(), expected, atol=1e-5)
+
+
 def test_a_command_that_reads_one_folder_refuses_a_list():
     assert one_folder("/data/rig") == Path("/data/rig")
     with pytest.raises(ConfigError, match=r"data.root names 2 folders; this command reads one dataset folder at a time"):

@@ -35,7 +35,7 @@ from pvhdet.commands.predict import predict_frames
 from pvhdet.data.detections import read_detections, stored_frame_rate
 from pvhdet.data.formats import DatasetIndex, FrameClock
 from pvhdet.errors import ConfigError, DatasetError
-from pvhdet.frame_ids import folder_frame
+from pvhdet.frame_ids import split_frame_id
 from pvhdet.metrics import read_frames
 from pvhdet.tracking import Detections, frame_tracks, mot_metrics, write_tracks_csv, write_tracks_json
 
@@ -47,8 +47,8 @@ PERSON_STRIDE = 2**32  # with several folders, folder k's personIDs are offset b
 
 def folder_of(frame: int, indexes: Sequence[DatasetIndex]) -> tuple[int, int]:
     """(folder, frame number) of a frame of the data ``indexes`` (one index per folder): the
-    frame id's folder with several folders (:func:`pvhdet.frame_ids.folder_frame`), else (0, frame)."""
-    folder, number = folder_frame(frame) if len(indexes) > 1 else (0, frame)
+    frame id's folder with several folders, else (0, frame) (:func:`pvhdet.frame_ids.split_frame_id`)."""
+    folder, number = split_frame_id(frame, len(indexes))
     if folder >= len(indexes):
         raise ConfigError(f"frame id {frame} is frame {number} of folder {folder}, but the named data has {len(indexes)} folders")
     return folder, number

@@ -44,7 +44,7 @@ from pvhdet.data.photometric import Photometric
 from pvhdet.data.sampling import EpochSampler, ResumableLoader
 from pvhdet.data.views import select_views
 from pvhdet.errors import ConfigError
-from pvhdet.frame_ids import MAX_FOLDERS, folder_frame, frame_id
+from pvhdet.frame_ids import MAX_FOLDERS, frame_id, split_frame_id
 from pvhdet.geometry import WorldGrid
 
 log = logging.getLogger(__name__)
@@ -303,7 +303,7 @@ class MultiviewDataModule(L.LightningDataModule):
         self.datasets = {}
         for name, ids in splits.items():
             frames = [[] for _ in indexes]  # each folder's frame numbers, in the order of ids
-            for folder, frame in map(folder_frame, ids):
+            for folder, frame in (split_frame_id(i, len(indexes)) for i in ids):
                 frames[folder].append(frame)
             parts = [
                 MultiviewFrames(
