@@ -38,6 +38,19 @@ def test_gaps_are_filled_with_smoothed_positions():
     assert {p.track_id for p in split} == {1, 2} and not any(6 <= p.frame < 10 for p in split)
 
 
+def test_a_detection_after_a_tracks_end_and_a_miss_is_attached():
+    # A walk at 1.2 m/s along y = 0, detected in frames 0-9, missed in 10 and 11, seen once more
+    # in 12, then gone. Pass 1 cuts frame 12 off (the backward step of a newborn track is capped
+    # at gate_m, 1.5 m, and the person is 1.8 m away); attaching reaches 3 frames beyond the end,
+    # so the track goes on to frame 12, its gap filled on the line. With attach_frames 1 it ends at 9.
+    truth = [(0.6 * f, 0.0) for f in range(16)]
+    frames = [[xy] if f < 10 or f == 12 else [] for f, xy in enumerate(truth)]
+    points = OfflineTracker().track(sequence(*frames))
+    assert [(p.frame, p.track_id) for p in points] == [(f, 1) for f in range(13)]
+    assert max(np.hypot(p.x_m - truth[p.frame][0], p.y_m) for p in points) < 0.05
+    assert max(p.frame for p in OfflineTracker(attach_frames=1).track(sequence(*frames))) == 9
+
+
 def test_isolated_false_positives_are_dropped():
     frames = [[(0.0, 0.0)] for _ in range(6)]
     for f, fp in ((1, (5.0, 5.0)), (3, (-4.0, 8.0)), (4, (9.0, -2.0))):

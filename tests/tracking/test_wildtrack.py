@@ -1,8 +1,8 @@
 """The trackers on Wildtrack's real annotations perturbed like a detector (tests/tracking/perturbed.py):
 all 400 frames, 313 people, 10 cm noise, 10 % dropped, one false positive per frame.
 
-Measured on seeds 0-4 (the README's table has the per-seed numbers): offline IDF1 0.934-0.945,
-MOTA 0.941-0.948, 52-69 ID switches; online IDF1 0.907-0.923, MOTA 0.936-0.945, 144-178; the
+Measured on seeds 0-4 (the README's table has the per-seed numbers): offline IDF1 0.942-0.951,
+MOTA 0.960-0.964, 61-74 ID switches; online IDF1 0.907-0.923, MOTA 0.936-0.945, 144-178; the
 nearest-neighbour floor IDF1 0.62-0.68, MOTA 0.79-0.80, 639-681. The floors below leave ~0.01 of margin under the worst seed and are failed by a
 tracker that does not associate and by the right positions with identities shuffled.
 """
@@ -17,7 +17,7 @@ from tests.tracking.perturbed import GOAL_SEEDS, perturbed_like_a_detector, wild
 
 # tracker: (IDF1 >=, MOTA >=, IDSW <) on every seed
 FLOORS = {
-    OfflineTracker: (0.92, 0.93, 80),
+    OfflineTracker: (0.93, 0.95, 85),
     OnlineTracker: (0.90, 0.92, 200),
     NearestNeighbourTracker: (0.58, 0.75, 800),
 }
@@ -90,7 +90,7 @@ def test_floors_on_every_goal_seed(truth, tracker):
 
 @pytest.mark.slow
 @pytest.mark.xfail(
-    strict=True, reason="issue 25's goal for the offline tracker (IDF1 >= 0.95, < 40 ID switches) is not reached: IDF1 0.934-0.945, 52-69"
+    strict=True, reason="issue 25's goal for the offline tracker (IDF1 >= 0.95, < 40 ID switches) is not reached: IDF1 0.942-0.951, 61-74"
 )
 def test_offline_reaches_the_issue_goal(truth):
     for seed in GOAL_SEEDS:

@@ -22,8 +22,9 @@ Three passes over the whole sequence (:class:`OfflineTracker`):
    ``link_cost``). Tracklets shorter than
    ``min_tracklet`` (isolated false positives, mostly) are dropped before linking.
 3. **Smoothing**: each chain of linked tracklets is one track. The detections of the short
-   tracklets dropped before linking join a track where it has none (inside it or one frame
-   beyond its ends) within ``attach_m`` of its smoothed position; a track is kept when it has
+   tracklets dropped before linking join a track where it has none (inside it or up to
+   ``attach_frames`` frames beyond its ends) within ``attach_m`` of its smoothed (beyond its
+   ends, extrapolated) position; a track is kept when it has
    at least ``min_detections`` detections. A Rauch-Tung-Striebel smoother over all of its detections
    (:func:`pvhdet.tracking.kalman.rts_smooth`) gives its positions, also at the frames of the
    sequence where it had none (gaps filled, score 0 there).
@@ -86,7 +87,14 @@ class OfflineTracker(Tracker):
     forward-backward agreement (+0.012, 76 fewer ID switches), tracklets with a known velocity
     assigned first (+0.011, 25 fewer), a ``gate_m`` of 1.5 m instead of 1 m (+0.005; for the online tracker +0.025), coasting at all
     (``max_coast_frames`` 0: -0.06); attaching the short tracklets' detections at ``attach_m``
-    0.5 m (seeds 0 and 3: +0.003 IDF1, +0.006 MOTA, 5 more ID switches).
+    0.5 m (seeds 0 and 3: +0.003 IDF1, +0.006 MOTA, 5 more ID switches), and up to
+    ``attach_frames`` 4 frames beyond a track's ends at ``attach_m`` 0.75 m instead of 1 frame at
+    0.5 m: +0.0072 IDF1 and +0.017 MOTA over seeds 0-4 (chosen on 0 and 1: 3-5 frames and
+    0.75-1 m are within 0.0005 there; +0.006 to +0.008 on each of seeds 2-4), but 5-10 more ID
+    switches per seed; at 15 cm noise +0.010 / +0.007 IDF1 (seeds 0, 1), noise-free +0.002.
+    These detections are people whose track ends, missed for a frame or two, seen once more: the
+    forward-backward agreement cuts such a detection off (a newborn track's backward step cannot
+    reach that far), and before, with one frame, most of them were lost.
 
     :class:`Tracker`'s contract: ``step`` only collects frames (no points); ``finish`` tracks
     them all, returns every point and starts a new sequence.
@@ -107,15 +115,16 @@ class OfflineTracker(Tracker):
         gap_cost: float = 2.3,
         min_tracklet: int = 2,
         min_detections: int = 2,
-        attach_m: float = 0.5,
+        attach_frames: int = 4,
+        attach_m: float = 0.75,
         accel_std: float = 0.3,
         measurement_std: float = 0.1,
         velocity_std: float = 1.5,
     ) -> None:
         if not (gate >= 0 and gate_m >= 0 and link_gate >= 0 and link_gate_m >= 0 and gap_cost >= 0):
             raise ValueError("gate, gate_m, link_gate, link_gate_m and gap_cost must be >= 0")
-        if min(max_coast_frames, max_gap_frames) < 0 or min(min_tracklet, min_detections) < 1:
-            raise ValueError("max_coast_frames and max_gap_frames must be >= 0, min_tracklet and min_detections >= 1")
+        if min(max_coast_frames, max_gap_frames, attach_frames) < 0 or min(min_tracklet, min_detections) < 1:
+            raise ValueError("max_coast_frames, max_gap_frames and attach_frames must be >= 0, min_tracklet and min_detections >= 1")
         self.min_score = min_score
         self.gate = gate
         self.gate_m = gate_m
@@ -127,6 +136,7 @@ class OfflineTracker(Tracker):
         self.gap_cost = gap_cost
         self.min_tracklet = min_tracklet
         self.min_detections = min_detections
+        self.attach_frames = attach_frames
         self.attach_m = attach_m
         self.motion = MotionModel(accel_std, measurement_std, velocity_std)
         self.reset()
@@ -158,8 +168,8 @@ class OfflineTracker(Tracker):
 
     def _attached(self, tracks: list[_Tracklet], short: list[_Tracklet], frames: list[Detections], times: np.ndarray) -> list[_Tracklet]:
         """The tracks with the detections of the ``short`` tracklets added where they fit: at a
-        step where a track has no detection, from one step before its first to one after its
-        last, within ``attach_m`` of the track's smoothed (or, beyond its ends, extrapolated)
+        step where a track has no detection, from ``attach_frames`` steps before its first to as
+        many after its last, within ``attach_m`` of the track's smoothed (or, beyond its ends, extrapolated)
         position; one detection per track and step, nearest first (the Hungarian method per step).
         The short tracklets left over are returned as tracks of their own."""
         loose: dict[int, list[tuple[int, int]]] = {}  # step -> (index in short, position in it)
@@ -169,7 +179,7 @@ class OfflineTracker(Tracker):
         wanted: dict[int, list[tuple[int, np.ndarray]]] = {}  # step -> (track, expected position)
         for i, t in enumerate(tracks):
             first, last = t.steps[0], t.steps[-1]
-            lo, hi = max(first - 1, 0), min(last + 1, len(frames) - 1)
+            lo, hi = max(first - self.attach_frames, 0), min(last + self.attach_frames, len(frames) - 1)
             means = self._span_means(t, times)
             have = set(t.steps)
             for step in range(lo, hi + 1):

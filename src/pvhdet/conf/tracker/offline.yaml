@@ -14,7 +14,8 @@ link_cost: 20.0       # a link is made only where its cost (negative log-likelih
 gap_cost: 2.3         # added to a link's cost per missing frame (-ln 0.1: a 10 % miss rate)
 min_tracklet: 2       # shorter tracklets are dropped before linking (isolated false positives)
 min_detections: 2     # a track needs this many detections
-attach_m: 0.5         # a dropped short tracklet's detection joins a track within this distance where the track has none, m
+attach_frames: 4      # a dropped short tracklet's detection joins a track up to this many frames beyond its ends
+attach_m: 0.75        # and within this distance of its smoothed (extrapolated) position, where the track has none, m
 accel_std: 0.3        # process noise, m/s^2
 measurement_std: 0.1  # detection noise, m
 velocity_std: 1.5     # a new tracklet's velocity uncertainty, m/s
