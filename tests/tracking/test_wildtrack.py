@@ -57,8 +57,8 @@ def test_motion_beats_the_floor(seed_0):
 
 def test_offline_on_the_noise_free_annotations(truth):
     """The annotations themselves, nothing dropped, moved or added: what the offline tracker loses
-    here is the annotations' own identity changes and jumps (README, Tracking; measured IDF1 0.964,
-    MOTA 0.981, deterministic). A link cost of 1.0 per missing frame instead of 2.3 joined people
+    here is the annotations' own identity changes and jumps (README, Tracking; measured IDF1 0.966,
+    MOTA 0.984, deterministic). A link cost of 1.0 per missing frame instead of 2.3 joined people
     who left to others who came in near that spot later: IDF1 0.949."""
     exact = perturbed_like_a_detector(truth, 0, drop=0.0, noise_m=0.0, false_per_frame=0)
     m = mot_metrics(truth, frame_tracks(OfflineTracker().track(exact)), frames=sorted(truth))
