@@ -136,13 +136,13 @@ def test_the_randomize_configs_name_every_switch_and_compose():
     assert hydra.utils.instantiate(command.randomize) == DomainRandomization.of({"preset": "full", "camera_jpeg": False})
 
 
-
 @pytest.mark.parametrize("group", ["people", "scene", "light", "camera"])
 def test_each_ablation_preset_turns_off_its_group_and_nothing_else(group):
     """``randomize/no_<group>``: the rows of the transfer ablation (README "Pixels it has never seen")."""
     cfg = compose_cfg(["experiment=transfer_multiviewx", f"randomize@data.synth.randomize=no_{group}"])
     off = [k for k, v in hydra.utils.instantiate(cfg.data.synth).randomize.to_dict().items() if not v]
     assert off and off == [s for s in SWITCHES if s.split("_")[0] == group]
+
 
 def test_shadow_casters_on_a_hand_worked_tower():
     tower = box((1.0, 1.0), 0.0, (2.0, 2.0, 10.0), np.ones(3))  # x, y in [0, 2], z in [0, 10]
