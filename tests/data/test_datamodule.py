@@ -214,19 +214,26 @@ def test_prepare_data_renders_only_the_missing_rigs(tmp_path):
 def test_a_silhouette_head_is_served_its_mask_targets_whatever_its_occupancy(tmp_path):
     """A baseline with a silhouette head reads no occupancy silhouettes but the rendered masks as
     its targets: the share of each 4 x 4 block of the network-size mask that is person (checked
-    against OpenCV's resize and torch's average pooling); without data.mask_targets it is refused."""
+    against OpenCV's resize and torch's average pooling; of each 2 x 2 block for a head on a grid
+    twice as fine); without data.mask_targets it is refused."""
     dm = ring_datamodule(tmp_path / "ring")
     served = dm.serve(module_for(["occupancy=none", "fusion=none", "model.silhouette_head=true"]).net)
-    assert served.silhouettes is None and served.mask_targets == "rendered"
+    assert served.silhouettes is None and served.mask_targets == "rendered" and served.silhouette_stride == 4
     dm.setup("fit")
     sample = dm.datasets["test"][0]
     assert "silhouettes" not in sample and sample["target_img_silhouette"].shape == (3, 1, 16, 28)
+    finer = ring_datamodule(tmp_path / "ring")
+    upsampled = module_for(["occupancy=none", "fusion=none", "model.silhouette_head=true", "model.silhouette_upsample=2"]).net
+    assert finer.serve(upsampled).silhouette_stride == 2
+    finer.setup("fit")
+    fine = finer.datasets["test"][0]["target_img_silhouette"]
+    assert fine.shape == (3, 1, 32, 56)
     index, frame = dm.index, dm.splits()["test"][0]
     for v in range(3):
         stored = read_mask(silhouette_path(index.root, index.layout, "rendered", v, frame), index.image_size)
-        network = cv2.resize(stored, (112, 64), interpolation=cv2.INTER_AREA)
-        expected = F.avg_pool2d(torch.from_numpy(network)[None, None], 4)[0]
-        torch.testing.assert_close(sample["target_img_silhouette"][v], expected, atol=1e-6, rtol=0)
+        network = torch.from_numpy(cv2.resize(stored, (112, 64), interpolation=cv2.INTER_AREA))[None, None]
+        torch.testing.assert_close(sample["target_img_silhouette"][v], F.avg_pool2d(network, 4)[0], atol=1e-6, rtol=0)
+        torch.testing.assert_close(fine[v], F.avg_pool2d(network, 2)[0], atol=1e-6, rtol=0)
     assert sample["target_img_silhouette"].max() == 1.0  # someone is fully in view
     assert dm.serve(module_for(["occupancy=none", "fusion=none"]).net).mask_targets is None
     elsewhere = ring_datamodule(tmp_path / "ring", mask_targets="boxes")  # masks this dataset does not have

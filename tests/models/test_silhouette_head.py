@@ -35,6 +35,29 @@ def test_the_head_predicts_a_mask_per_view_and_its_gradient_reaches_the_encoder(
         baseline.segment(batch["images"][0])
 
 
+def test_a_finer_head_predicts_on_a_grid_k_times_the_encoders():
+    """``silhouette_upsample=2``: a 32 x 48 map for the 64 x 96 input (stride 2), the gradient in
+    the encoder; its last conv's k * k channels are the sub-pixels of each feature pixel, row by
+    row (a head whose conv weights are zero shows its four biases in every 2 x 2 block). An
+    upsampling that does not divide the encoder's stride is refused."""
+    net = module_for(["occupancy=none", "fusion=none", "model.silhouette_head=true", "model.silhouette_upsample=2"]).net
+    assert net.silhouette_stride == 2 and net.image_stride == 4
+    batch = tiny_batch(V=3, B=2, with_sil=False)  # 64 x 96 input
+    out = net(batch)
+    assert out["img_silhouette"].shape == (6, 1, 32, 48) and out["img_center"].shape == (6, 1, 16, 24)
+    silhouette_loss(out["img_silhouette"], (torch.rand(6, 1, 32, 48) > 0.8).float()).backward()
+    assert_grad_reaches(net.encoder.layer1[0].conv1.weight)
+    assert net.segment(batch["images"][0], (120, 180)).shape == (3, 1, 120, 180)
+    head = SilhouetteHead(8, hidden=4, norm="none", upsample=2)
+    with torch.no_grad():
+        head.out.weight.zero_()
+        head.out.bias.copy_(torch.tensor([1.0, 2.0, 3.0, 4.0]))
+    logits = head(torch.rand(1, 8, 3, 5))
+    torch.testing.assert_close(logits, torch.tensor([[1.0, 2.0], [3.0, 4.0]]).repeat(3, 5)[None, None])
+    with pytest.raises(ValueError, match="must divide the encoder's stride 4"):
+        module_for(["occupancy=none", "fusion=none", "model.silhouette_head=true", "model.silhouette_upsample=3"])
+
+
 def test_probabilities_upsample_the_logits_with_aligned_pixel_centres():
     """A 1 x 2 logit map upsampled to 1 x 8: the outer pixels keep the end values (clamped), the
     centre pair is half way, then the sigmoid; a fresh head predicts about 10 % everywhere."""

@@ -19,6 +19,7 @@ from pvhdet.errors import CheckpointError, ConfigError, DatasetError
 from pvhdet.lit.module import DetectorLitModule
 from pvhdet.models.losses import silhouette_loss
 from pvhdet.silhouettes import compute_silhouettes
+from pvhdet.silhouettes.learned import load_segmenter
 from pvhdet.silhouettes.quality import iou_scores, read_source_masks
 from tests.helpers import TINY_BEV, module_for
 from tests.toy_rig import IMG_SIZE, LAYOUT, build_dataset, png_files
@@ -122,3 +123,17 @@ def test_a_short_training_run_raises_the_learned_masks_iou(tmp_path, one_thread)
         compute_silhouettes(index, "learned", progress=False, ckpt_path=str(ckpt))
         scores.append(iou_scores(read_source_masks(index, "learned", held_out), truth, held_out, 2)["iou_pooled"])
     assert scores[1] > max(0.3, scores[0] + 0.25), scores
+
+
+def test_a_checkpoint_without_the_upsample_option_loads_as_the_stride_4_head(tmp_path, untrained):
+    """Checkpoints written before ``model.silhouette_upsample`` existed store no such option: they
+    load as the head they are (one value per encoder pixel)."""
+    head, _ = untrained
+    checkpoint = torch.load(head, map_location="cpu", weights_only=True)
+    assert checkpoint["hyper_parameters"]["net"].pop("silhouette_upsample") == 1
+    torch.save(checkpoint, tmp_path / "older.ckpt")
+    net, input_size = load_segmenter(tmp_path / "older.ckpt")
+    assert net.silhouette_stride == net.image_stride == 4 and input_size == (48, 64)
+    images = torch.rand(2, 3, 48, 64)
+    with torch.no_grad():
+        torch.testing.assert_close(net.segment(images), load_segmenter(head)[0].segment(images))

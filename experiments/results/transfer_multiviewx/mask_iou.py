@@ -10,7 +10,8 @@ pixels), and prints, pooled over all those pixels:
 - the IoU of the learned masks against the renderer's exact ones (``silhouettes/rendered``) at
   several thresholds (``pvhdet silhouettes`` uses 0.5);
 - the **resolution bound**: the IoU of the exact masks themselves after the head's grid, i.e.
-  averaged over its cells (the network input size divided by the encoder's stride; like the head's
+  averaged over its cells (the network input size divided by the head's stride, the encoder's
+  divided by ``model.silhouette_upsample``; like the head's
   training target, :func:`pvhdet.data.targets.encode_silhouette_target`), upsampled back and
   thresholded at 0.5. No head on that grid can do better on average. The same bound on grids
   2 and 4 times finer says what a head at a finer stride could reach.
@@ -44,7 +45,7 @@ def mask_iou(root: Path, ckpt: Path, frames: int = 10) -> dict:
     size = mask_size(index)  # stored (H, W)
     chosen = index.frames[:: max(1, len(index.frames) // frames)][:frames]
     net, input_size = load_segmenter(ckpt)
-    cells = (input_size[0] // net.image_stride, input_size[1] // net.image_stride)
+    cells = (input_size[0] // net.silhouette_stride, input_size[1] // net.silhouette_stride)
     transform, undistort = identity_transform(input_size), Undistorter(index.cameras)
     inter, union = np.zeros(len(THRESHOLDS)), np.zeros(len(THRESHOLDS))
     bound_inter, bound_union = np.zeros(len(FINER)), np.zeros(len(FINER))

@@ -94,11 +94,13 @@ class ServedModel:
     """What the data serves a built detector (:meth:`MultiviewDataModule.serve`): image targets drawn
     at ``image_stride`` (its encoder's), the silhouette source loaded as its occupancy's input
     (None: it builds no occupancy volume, so none is read), and the source whose masks are its
-    silhouette head's targets (None: it has no such head)."""
+    silhouette head's targets (None: it has no such head), drawn at ``silhouette_stride`` (its
+    head's grid)."""
 
     image_stride: int
     silhouettes: str | None
     mask_targets: str | None = None
+    silhouette_stride: int | None = None  # None: the image stride
 
 
 class DataSource(Protocol):
@@ -251,7 +253,7 @@ class MultiviewDataModule(L.LightningDataModule):
         if net.has_silhouette_head and not self.mask_targets:
             raise ConfigError("model.silhouette_head=true needs data.mask_targets=<silhouette source> (rendered: the simulator's exact masks)")
         targets = self.mask_targets if net.has_silhouette_head else None
-        self.served = ServedModel(image_stride=net.image_stride, silhouettes=source, mask_targets=targets)
+        self.served = ServedModel(net.image_stride, source, targets, net.silhouette_stride)
         return self.served
 
     @property
@@ -295,7 +297,8 @@ class MultiviewDataModule(L.LightningDataModule):
             raise ConfigError("data.split=all makes every frame a test frame; fit needs data.split=holdout")
         if self.served is None:
             raise ConfigError("MultiviewDataModule.setup() needs the model wired first: call serve(net) with the built detector")
-        spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, self.served.image_stride, self.image_sigma, self.max_objects)
+        served = self.served
+        spec = TargetSpec(self.bev_grid, self.bev_sigma_cells, served.image_stride, self.image_sigma, self.max_objects, served.silhouette_stride)
         mask_errors = [self.mask_error_model(index) for index in indexes]
         augmentation = self.augmentation()
         splits = {"predict": self.frames()} if stage == "predict" else self.splits()

@@ -5,7 +5,7 @@ A part is given as the name of a packaged config option (``occupancy="pvh_min2"`
 option (``encoder={"out_channels": 64}``), or as a whole config with its ``_target_`` (what Hydra
 composes, and what a checkpoint stores). Every option the Hydra groups offer is therefore reachable
 from Python and the other way round, and the defaults are stated once, in those YAML files (the
-detector's own, ``bev_channels``, ``image_heads``, ``silhouette_head`` and the heads'
+detector's own, ``bev_channels``, ``image_heads``, ``silhouette_head``, ``silhouette_upsample`` and the heads'
 ``head_channels``/``head_norm``, in ``conf/model/default.yaml``; the default
 option of each group in ``conf/config.yaml``). The
 LightningModule builds its detector through this function too.
@@ -32,6 +32,7 @@ DETECTOR_OPTIONS = (
     "head_channels",
     "head_norm",
     "silhouette_head",
+    "silhouette_upsample",
 )  # the detector's own options, in conf/model/default.yaml
 
 PartSpec = str | dict[str, Any] | None
@@ -103,6 +104,7 @@ def build_detector(
     head_channels: int | None = None,
     head_norm: str | None = None,
     silhouette_head: bool | None = None,
+    silhouette_upsample: int | None = None,
 ) -> MultiviewDetector:
     """The detector on the voxel grid ``grid`` (over the data's BEV grid, e.g.
     ``voxel_grid(dm.bev_grid, nz=2)``), its parts
@@ -119,6 +121,7 @@ def build_detector(
         "head_channels": head_channels,
         "head_norm": head_norm,
         "silhouette_head": silhouette_head,
+        "silhouette_upsample": silhouette_upsample,
     }
     options = {k: detector_defaults()[k] if v is None else v for k, v in given.items()}
     return MultiviewDetector(

@@ -56,6 +56,7 @@ class MultiviewDetector(nn.Module):
         head_channels: int,
         head_norm: str,
         silhouette_head: bool = False,
+        silhouette_upsample: int = 1,
     ) -> None:
         super().__init__()
         _check_role(encoder, Encoder, "encoder")
@@ -73,7 +74,9 @@ class MultiviewDetector(nn.Module):
         self.decoder = decoder(in_channels=self.z_compressor.out_channels)
         _check_role(self.decoder, Decoder, "decoder")
         self.heads = DetectionHeads(self.decoder.out_channels, encoder.out_channels if image_heads else None, head_channels, head_norm)
-        self.silhouette_head = SilhouetteHead(encoder.out_channels, head_channels, head_norm) if silhouette_head else None
+        if silhouette_head and encoder.stride % silhouette_upsample:
+            raise ValueError(f"silhouette_upsample {silhouette_upsample} must divide the encoder's stride {encoder.stride}")
+        self.silhouette_head = SilhouetteHead(encoder.out_channels, head_channels, head_norm, silhouette_upsample) if silhouette_head else None
 
     @property
     def needs_silhouettes(self) -> bool:
@@ -102,6 +105,12 @@ class MultiviewDetector(nn.Module):
     def image_stride(self) -> int:
         """Stride of the image heads' maps (the encoder's): their targets are drawn at it."""
         return self.encoder.stride
+
+    @property
+    def silhouette_stride(self) -> int:
+        """Input pixels per cell of the silhouette head's map (its targets are drawn at it): the
+        encoder's stride divided by the head's upsampling (the encoder's without a head)."""
+        return self.encoder.stride // (self.silhouette_head.upsample if self.silhouette_head is not None else 1)
 
     def forward(self, batch: Batch, image_heads: bool = True) -> DetectorOutputs:
         images = batch["images"]  # B x V x 3 x H x W
@@ -136,7 +145,7 @@ class MultiviewDetector(nn.Module):
             if image_heads and self.heads.has_image_heads:
                 out.update(self.heads.forward_image(feat))
             if image_heads and self.silhouette_head is not None:
-                out["img_silhouette"] = self.silhouette_head(feat)  # B*V x 1 x h x w
+                out["img_silhouette"] = self.silhouette_head(feat)  # B*V x 1 x kh x kw (k: its upsampling)
         if occupancy is not None:
             out["occupancy"] = occupancy
         return out

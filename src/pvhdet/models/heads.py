@@ -62,13 +62,24 @@ class DetectionHeads(nn.Module):
 
 
 class SilhouetteHead(CenterNetHead):
-    """Person-mask logits of each view from its image features: BV x C x h x w -> BV x 1 x h x w
-    (output ``img_silhouette``, at the encoder's stride; trained against the stored masks
-    averaged over each feature pixel, :func:`pvhdet.data.targets.encode_silhouette_target`). Its
-    bias starts at :data:`HEATMAP_BIAS` (people cover a small part of a view)."""
+    """Person-mask logits of each view from its image features: BV x C x h x w -> BV x 1 x
+    (h * upsample) x (w * upsample) (output ``img_silhouette``). With ``upsample`` 1 it predicts one
+    value per feature pixel, at the encoder's stride; with ``upsample`` k its last conv predicts
+    k * k values per feature pixel, rearranged into a k times finer grid (sub-pixel convolution,
+    :class:`torch.nn.PixelShuffle`), so a mask edge can fall inside a feature pixel. Trained
+    against the stored masks averaged over each cell of its grid
+    (:func:`pvhdet.data.targets.encode_silhouette_target` at the encoder's stride / k). Its bias
+    starts at :data:`HEATMAP_BIAS` (people cover a small part of a view)."""
 
-    def __init__(self, in_channels: int, hidden: int, norm: str) -> None:
-        super().__init__(in_channels, 1, hidden, norm, bias=HEATMAP_BIAS)
+    def __init__(self, in_channels: int, hidden: int, norm: str, upsample: int = 1) -> None:
+        if int(upsample) != upsample or upsample < 1:
+            raise ValueError(f"silhouette head upsample must be a positive integer, got {upsample!r}")
+        super().__init__(in_channels, upsample * upsample, hidden, norm, bias=HEATMAP_BIAS)
+        self.upsample = int(upsample)
+        self.shuffle = nn.PixelShuffle(self.upsample)
+
+    def forward(self, x: Tensor) -> Tensor:
+        return self.shuffle(super().forward(x))  # BV x k*k x h x w -> BV x 1 x kh x kw
 
     @staticmethod
     def probabilities(logits: Tensor, size: tuple[int, int]) -> Tensor:

@@ -4,6 +4,7 @@ image_heads: true
 head_channels: 64   # hidden width of every CenterNet head (TrackTacular: 128)
 head_norm: none     # none | instance (TrackTacular: InstanceNorm after the heads' 3x3 conv)
 silhouette_head: false  # a per-view person-mask head (img_silhouette) trained on data.mask_targets: the `learned` silhouette source
+silhouette_upsample: 1  # that head's grid this many times finer than the encoder's stride (sub-pixel conv; 2: stride 2)
 loss: {w_center: 1.0, w_offset: 1.0, w_img_center: 1.0, w_img_foot: 1.0, w_img_silhouette: 1.0, learned_uncertainty: false, image_per_view: false, offset_axes: mean}
 optimizer:          # built over the module's parameters
   _target_: torch.optim.Adam
