@@ -6,7 +6,7 @@ from ``_partial_`` configs; all are stored as hyper-parameters so
 ``DetectorLitModule.load_from_checkpoint(path)`` needs nothing else. Logs ``train/*`` and ``val/*``
 losses and ``val/moda``, ``val/modp``, ``val/precision``, ``val/recall`` (the MODA metric drives
 checkpointing) and, with a silhouette head, ``val/mask_iou`` and ``test/mask_iou``: the pooled IoU
-of its masks at the encoder's stride (logits > 0) with the targets' (share of person >= 0.5). A test leaves its per-frame results in :attr:`DetectorLitModule.test_results`; the
+of its masks on its own grid (logits > 0) with the targets' (share of person >= 0.5). A test leaves its per-frame results in :attr:`DetectorLitModule.test_results`; the
 result files are written from there by :class:`~pvhdet.lit.callbacks.TestResultFiles`.
 """
 
