@@ -39,7 +39,7 @@ def test_a_finer_head_predicts_on_a_grid_k_times_the_encoders():
     """``silhouette_upsample=2``: a 32 x 48 map for the 64 x 96 input (stride 2), the gradient in
     the encoder; its last conv's k * k channels are the sub-pixels of each feature pixel, row by
     row (a head whose conv weights are zero shows its four biases in every 2 x 2 block). An
-    upsampling that does not divide the encoder's stride is refused."""
+    upsampling that does not divide the encoder's stride, or is not positive, is refused."""
     net = module_for(["occupancy=none", "fusion=none", "model.silhouette_head=true", "model.silhouette_upsample=2"]).net
     assert net.silhouette_stride == 2 and net.image_stride == 4
     batch = tiny_batch(V=3, B=2, with_sil=False)  # 64 x 96 input
@@ -56,6 +56,8 @@ def test_a_finer_head_predicts_on_a_grid_k_times_the_encoders():
     torch.testing.assert_close(logits, torch.tensor([[1.0, 2.0], [3.0, 4.0]]).repeat(3, 5)[None, None])
     with pytest.raises(ValueError, match="must divide the encoder's stride 4"):
         module_for(["occupancy=none", "fusion=none", "model.silhouette_head=true", "model.silhouette_upsample=3"])
+    with pytest.raises(ValueError, match="upsample must be a positive integer, got 0"):
+        module_for(["occupancy=none", "fusion=none", "model.silhouette_head=true", "model.silhouette_upsample=0"])
 
 
 def test_probabilities_upsample_the_logits_with_aligned_pixel_centres():

@@ -3,9 +3,9 @@
 
 ``python experiments/results/transfer_multiviewx/mask_iou.py <synthetic folder> <ckpt> [frames]``
 runs the checkpoint's silhouette head on ``frames`` (default 10) frames of a rendered folder,
-spread over it, every view, exactly as ``pvhdet silhouettes source=learned`` does (the view
-undistorted, resized to the checkpoint's input size, the probabilities put back into the raw
-pixels), and prints, pooled over all those pixels:
+spread over it, every view, through the pipeline of ``pvhdet silhouettes source=learned``
+(:func:`pvhdet.silhouettes.learned.learned_probabilities`: the view undistorted, resized to the
+checkpoint's input size, the probabilities put back into the raw pixels), and prints, pooled over all those pixels:
 
 - the IoU of the learned masks against the renderer's exact ones (``silhouettes/rendered``) at
   several thresholds (``pvhdet silhouettes`` uses 0.5);
@@ -27,13 +27,9 @@ import cv2
 import numpy as np
 import torch
 
-from pvhdet.data.augment import identity_transform
-from pvhdet.data.dataset import network_view, stack_views
 from pvhdet.data.formats import load_index, resolve_layout
-from pvhdet.data.images import read_image
 from pvhdet.data.masks import mask_size, read_mask, silhouette_path
-from pvhdet.data.undistort import Undistorter
-from pvhdet.silhouettes.learned import load_segmenter
+from pvhdet.silhouettes.learned import learned_probabilities, load_segmenter
 
 THRESHOLDS = (0.2, 0.3, 0.4, 0.5, 0.6)
 FINER = (1, 2, 4)  # the resolution bound on the head's grid and on grids this many times finer
@@ -46,25 +42,20 @@ def mask_iou(root: Path, ckpt: Path, frames: int = 10) -> dict:
     chosen = index.frames[:: max(1, len(index.frames) // frames)][:frames]
     net, input_size = load_segmenter(ckpt)
     cells = (input_size[0] // net.silhouette_stride, input_size[1] // net.silhouette_stride)
-    transform, undistort = identity_transform(input_size), Undistorter(index.cameras)
     inter, union = np.zeros(len(THRESHOLDS)), np.zeros(len(THRESHOLDS))
     bound_inter, bound_union = np.zeros(len(FINER)), np.zeros(len(FINER))
-    for frame in chosen:
-        for view in range(index.layout.num_views):
-            truth = read_mask(silhouette_path(root, index.layout, "rendered", view, frame), size) >= 0.5  # H x W
-            image = undistort.image(view, read_image(index.image_paths[frame][view], size))
-            batch = stack_views([network_view(image, index.cameras[view].undistorted(), transform)])["images"]  # 1 x 3 x h x w
-            with torch.inference_mode():
-                p = undistort.distort(view, net.segment(batch, size)[0, 0].numpy())  # H x W probabilities, raw pixels
-            for k, threshold in enumerate(THRESHOLDS):
-                inter[k] += (truth & (p >= threshold)).sum()
-                union[k] += (truth | (p >= threshold)).sum()
-            for k, finer in enumerate(FINER):
-                grid = (cells[1] * finer, cells[0] * finer)  # (w, h), as cv2 takes sizes
-                pooled = cv2.resize(truth.astype(np.float32), grid, interpolation=cv2.INTER_AREA)
-                back = cv2.resize(pooled, size[::-1], interpolation=cv2.INTER_LINEAR) >= 0.5
-                bound_inter[k] += (truth & back).sum()
-                bound_union[k] += (truth | back).sum()
+    todo = [(view, frame) for frame in chosen for view in range(index.layout.num_views)]
+    for view, frame, p in learned_probabilities(index, todo, net, input_size):  # H x W probabilities, raw pixels
+        truth = read_mask(silhouette_path(root, index.layout, "rendered", view, frame), size) >= 0.5  # H x W
+        for k, threshold in enumerate(THRESHOLDS):
+            inter[k] += (truth & (p >= threshold)).sum()
+            union[k] += (truth | (p >= threshold)).sum()
+        for k, finer in enumerate(FINER):
+            grid = (cells[1] * finer, cells[0] * finer)  # (w, h), as cv2 takes sizes
+            pooled = cv2.resize(truth.astype(np.float32), grid, interpolation=cv2.INTER_AREA)
+            back = cv2.resize(pooled, size[::-1], interpolation=cv2.INTER_LINEAR) >= 0.5
+            bound_inter[k] += (truth & back).sum()
+            bound_union[k] += (truth | back).sum()
     return {
         "frames": len(chosen),
         "cells": cells,

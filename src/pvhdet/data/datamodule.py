@@ -100,7 +100,7 @@ class ServedModel:
     image_stride: int
     silhouettes: str | None
     mask_targets: str | None = None
-    silhouette_stride: int | None = None  # None: the image stride
+    silhouette_stride: int = 4
 
 
 class DataSource(Protocol):

@@ -54,14 +54,14 @@ def stack_views(views: list[NetworkView]) -> dict[str, torch.Tensor]:
 @dataclass(frozen=True)
 class TargetSpec:
     """How targets are drawn. ``bev`` is the BEV grid the model predicts on; the image heads'
-    maps are at ``image_stride``, the silhouette head's at ``silhouette_stride`` (None: the same)."""
+    maps are at ``image_stride``, the silhouette head's at ``silhouette_stride``."""
 
     bev: WorldGrid
     bev_sigma_cells: float = 1.0
     image_stride: int = 4
     image_sigma: float = 1.0
     max_objects: int = 128
-    silhouette_stride: int | None = None
+    silhouette_stride: int = 4
 
 
 class MultiviewFrames(Dataset):
@@ -152,7 +152,7 @@ class MultiviewFrames(Dataset):
                 sils.append(self._silhouette(masks[self.silhouette_source], calib_boxes, tf, rng))
             if self.mask_targets is not None:
                 clean = tf.apply_image(masks[self.mask_targets], interpolation=cv2.INTER_AREA)  # input H x W
-                mask_targets.append(encode_silhouette_target(clean, spec.silhouette_stride or spec.image_stride))
+                mask_targets.append(encode_silhouette_target(clean, spec.silhouette_stride))
         sample = {
             **stack_views(views),
             "target_img_center": torch.stack(centers),

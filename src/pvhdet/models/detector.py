@@ -74,9 +74,9 @@ class MultiviewDetector(nn.Module):
         self.decoder = decoder(in_channels=self.z_compressor.out_channels)
         _check_role(self.decoder, Decoder, "decoder")
         self.heads = DetectionHeads(self.decoder.out_channels, encoder.out_channels if image_heads else None, head_channels, head_norm)
-        if silhouette_head and encoder.stride % silhouette_upsample:
-            raise ValueError(f"silhouette_upsample {silhouette_upsample} must divide the encoder's stride {encoder.stride}")
         self.silhouette_head = SilhouetteHead(encoder.out_channels, head_channels, head_norm, silhouette_upsample) if silhouette_head else None
+        if self.silhouette_head is not None and encoder.stride % self.silhouette_head.upsample:
+            raise ValueError(f"silhouette_upsample {silhouette_upsample} must divide the encoder's stride {encoder.stride}")
 
     @property
     def needs_silhouettes(self) -> bool:

@@ -78,9 +78,12 @@ def learned_masks(
     return _masks(index, todo, net.to(device), input_size, threshold, batch_size)
 
 
-def _masks(
-    index: DatasetIndex, todo: Sequence[tuple[int, int]], net: MultiviewDetector, input_size: tuple[int, int], threshold: float, batch_size: int
+def learned_probabilities(
+    index: DatasetIndex, todo: Sequence[tuple[int, int]], net: MultiviewDetector, input_size: tuple[int, int], batch_size: int = 4
 ) -> Iterator[tuple[int, int, np.ndarray]]:
+    """``(view, frame, p)`` for each of ``todo``: the person probabilities of ``net``'s silhouette
+    head (:func:`load_segmenter`) as float H x W in the stored raw pixels (the module docstring's
+    pipeline, before the threshold), ``batch_size`` views per forward pass."""
     size = mask_size(index)
     undistort = Undistorter(index.cameras)
     tf = identity_transform(input_size)
@@ -92,4 +95,11 @@ def _masks(
         with torch.inference_mode():
             probabilities = net.segment(images, size)[:, 0].cpu().numpy()  # N x stored H x W
         for (view, frame), p in zip(chunk, probabilities):
-            yield view, frame, np.where(undistort.distort(view, p) >= threshold, 255, 0).astype(np.uint8)
+            yield view, frame, undistort.distort(view, p)
+
+
+def _masks(
+    index: DatasetIndex, todo: Sequence[tuple[int, int]], net: MultiviewDetector, input_size: tuple[int, int], threshold: float, batch_size: int
+) -> Iterator[tuple[int, int, np.ndarray]]:
+    for view, frame, p in learned_probabilities(index, todo, net, input_size, batch_size):
+        yield view, frame, np.where(p >= threshold, 255, 0).astype(np.uint8)
