@@ -118,6 +118,26 @@ def test_wildtrack_is_read_by_the_public_layout_and_keeps_the_real_people(wildtr
         assert sorted(zip(ann.person_id.tolist(), ann.position_id.tolist())) == sorted((p, q) for g, p, q in real if g == f)
 
 
+def test_wildtrack_with_num_people_renders_simulated_walkers_on_its_grid(tmp_path):
+    """num_people on the wildtrack rig swaps the real annotated people for that many simulated
+    walkers inside its area, on its positionID grid, with no 400-frame cap (scene only: no pixels)."""
+    from pvhdet.simulator.rigs import load_rig
+    from pvhdet.simulator.scene import build_scene
+
+    rig = load_rig("wildtrack")
+    scene = build_scene(rig, 401, seed=3, num_people=7)
+    assert len(scene.people) == 401
+    x0, x1, y0, y1 = rig.area
+    for frame in scene.people:
+        assert sorted(frame.person_id.tolist()) == list(range(7))
+        assert ((frame.xy[:, 0] >= x0) & (frame.xy[:, 0] <= x1) & (frame.xy[:, 1] >= y0) & (frame.xy[:, 1] <= y1)).all()
+        ids = WILDTRACK.grid.position_id_from_world(frame.xy)
+        assert np.allclose(WILDTRACK.grid.world_from_position_id(ids), frame.xy, atol=1e-6)  # snapped to the grid
+    root = synthesize("wildtrack", tmp_path / "ds", frames=2, image_scale=SCALE, num_people=6, workers=1, progress=False)
+    index = load_index(root, WILDTRACK)
+    assert index.problems == [] and [len(index.annotation(f).person_id) for f in index.frames] == [6, 6]
+
+
 @pytest.mark.parametrize("name", ["ring", "wildtrack", "multiviewx", "ring_dr", "multiviewx_dr"])
 def test_box_bottoms_sit_on_the_projected_ground_positions(name, request):
     root = request.getfixturevalue(f"{name}_root")
@@ -224,7 +244,7 @@ def test_refuses_other_parameters_and_foreign_folders(tmp_path):
         dict(rig="ring", image_scale=0.0),
         dict(rig="ring", image_scale=1.5),
         dict(rig="wildtrack", frames=401),
-        dict(rig="wildtrack", num_people=5),
+        dict(rig="wildtrack", num_people=0),
         dict(rig="ring", ring_cameras=0),
         dict(rig="ring", workers=0),
     ],

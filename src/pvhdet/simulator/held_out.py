@@ -45,9 +45,10 @@ class HeldOutScenes(SyntheticDataset):
             raise ConfigError(
                 "data.synth: rig=random draws its cameras from the seed, so its test scenes would be other rigs (a held-out rig is synth.count with data.split=folders)"
             )
-        if load_rig(self.rig, self.ring_cameras, self.seed, self.random_area).default_people is None:
+        if self.num_people is None and load_rig(self.rig, self.ring_cameras, self.seed, self.random_area).default_people is None:
             raise ConfigError(
                 f"data.synth: the {self.rig} rig's people are its real annotated ones, so its test scenes would repeat the training walkers' paths"
+                " (give data.synth.num_people for simulated walkers)"
             )
 
     def parts(self, root: Path | str) -> list[tuple[Path, dict]]:

@@ -46,14 +46,15 @@ class Scene:
 def build_scene(
     rig: Rig, num_frames: int, seed: int, num_people: int | None = None, texel: float = 0.02, randomize: DomainRandomization = NO_RANDOMIZATION
 ) -> Scene:
-    """The scene of ``rig``: real Wildtrack people or ``num_people`` simulated walkers, occluders,
+    """The scene of ``rig``: real Wildtrack people (``num_people`` None on the packaged wildtrack
+    rig) or ``num_people`` simulated walkers (default the rig's ``default_people``), occluders,
     ground (paving ``texel`` metres per texel), backdrop and lighting, all from ``seed``, widened
     by the switches of ``randomize`` (``people_postures`` applies to the simulated rigs: some of
     their ``num_people`` stand still or sit on benches)."""
     if num_frames < 1:
         raise ValueError(f"frames must be >= 1, got {num_frames}")
     grid = rig.layout.grid
-    if rig.default_people is None:  # the real annotated people (the packaged wildtrack rig)
+    if rig.default_people is None and num_people is None:  # the real annotated people (the packaged wildtrack rig)
         rows = wildtrack_rows()
         people = wildtrack_people(rows, grid, num_frames, seed)
         solids, _ = place_occluders(rig, grid.world_from_position_id(rows[:, 2]), seed, randomize.scene_objects)

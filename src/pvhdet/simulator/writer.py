@@ -78,16 +78,14 @@ def synth_params(
         frames = rig.default_frames
     if int(frames) != frames or frames < 1:
         raise ConfigError(f"frames must be a positive integer, got {frames!r}")
-    if rig.max_frames is not None and frames > rig.max_frames:
+    annotated = rig.default_people is None and num_people is None  # the rig's real annotated people
+    if annotated and rig.max_frames is not None and frames > rig.max_frames:
         raise ConfigError(f"frames={frames}: the {rig.name} rig has {rig.max_frames} annotated frames")
     if not (isinstance(image_scale, (int, float)) and 0 < image_scale <= 1):
         raise ConfigError(f"image_scale must be in (0, 1], got {image_scale!r}")
     if int(seed) != seed or seed < 0:
         raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")
-    if rig.default_people is None:
-        if num_people is not None:
-            raise ConfigError(f"num_people does not apply to the {rig.name} rig (its people are the real annotated ones)")
-    else:
+    if not annotated:
         num_people = rig.default_people if num_people is None else num_people
         if int(num_people) != num_people or num_people < 1:
             raise ConfigError(f"num_people must be a positive integer, got {num_people!r}")
@@ -317,7 +315,7 @@ def synthesize(
 
     ``frames``: number of frames (default: 400, ring, random and folders 60; wildtrack takes its
     first annotated frames 0, 5, ...). ``num_people``: simulated walkers (multiviewx 40, the
-    others 10; not for wildtrack). ``ring_cameras``: camera count of the ring and random rigs.
+    others 10; wildtrack: its real annotated people unless given). ``ring_cameras``: camera count of the ring and random rigs.
     ``randomize``: domain randomization (:meth:`DomainRandomization.of`: none, full, or a mapping
     of switches; default none, the base renderer).
     A bad rig folder raises DatasetError naming the file before anything is written. ``workers`` processes render
