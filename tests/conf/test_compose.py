@@ -82,3 +82,17 @@ def test_a_sweep_composes_with_the_submitit_slurm_launcher():
     assert cfg.hydra.launcher._target_ == "hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher"
     assert cfg.hydra.launcher.partition == "gpu" and cfg.hydra.launcher.gpus_per_node == 1
     assert compose_cfg(["+sweep=fusion"]).hydra.launcher._target_ == "hydra._internal.core_plugins.basic_launcher.BasicLauncher"  # the default
+
+
+def test_transfer_wildtrack_is_the_transfer_recipe_on_the_wildtrack_rig_with_walkers_of_its_own():
+    base = compose_cfg(["experiment=transfer_multiviewx"])
+    cfg = compose_cfg(["experiment=transfer_wildtrack"])
+    assert (cfg.data.format, cfg.data.num_views, cfg.data.synth.rig) == ("wildtrack", 7, "wildtrack")
+    assert cfg.data.synth.num_people == 24  # simulated walkers, so the 8 scenes do not repeat the annotated paths
+    randomize = OmegaConf.to_container(cfg.data.synth.randomize)
+    assert randomize.pop("_target_").endswith("DomainRandomization") and all(randomize.values())
+    for key in ("photometric", "split", "test_folders", "val_fraction", "input_size", "mask_errors"):
+        assert cfg.data[key] == base.data[key], key
+    assert (cfg.data.synth.count, cfg.data.synth.frames) == (base.data.synth.count, base.data.synth.frames)
+    assert cfg.model == base.model and cfg.trainer == base.trainer and cfg.grid == base.grid
+    assert cfg.data.root != base.data.root

@@ -10,7 +10,7 @@ out: null             # default: ${paths.data_dir}/synthetic_<rig> (a folder: it
 frames: null          # default: the rig's (wildtrack 400, multiviewx 400, ring, random and folders 60)
 image_scale: 0.25     # images at this scale of the rig's calibration size
 seed: 0               # the scene's (and rig=random's cameras')
-num_people: null      # simulated walkers (default multiviewx 40, the others 10; wildtrack: the real people)
+num_people: null      # simulated walkers (default multiviewx 40, the others 10; wildtrack: its real annotated people unless given)
 ring_cameras: 4       # camera count of rig=ring and rig=random
 random_area: null     # rig=random: the rig (or rig folder) whose ground area and positionID grid the cameras look at (null: a 12 x 12 m square)
 workers: 2
