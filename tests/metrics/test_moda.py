@@ -10,12 +10,14 @@ import math
 import os
 import socket
 
+import numpy as np
 import pytest
 import torch
 import torch.distributed as dist
 import torch.multiprocessing as mp
 
 from pvhdet.metrics import MODA
+from pvhdet.metrics.moda import match_pairs
 from tests.metrics.scores import check
 
 
@@ -205,3 +207,16 @@ def test_ddp_gathers_rows_and_counts_padded_frames_once(tmp_path):
     check(got["full"], tp=3, fp=1, fn=1, n_gt=4, moda=50, precision=75, recall=75)
     # rank 0 alone has frames {0, 1}: TP 3, FP 0, FN 1, N_gt 4
     check(got["lopsided"], tp=3, fp=0, fn=1, n_gt=4, moda=75)
+
+
+def test_match_pairs_takes_the_most_matches_then_the_least_distance():
+    """Hand-worked: a greedy nearest match would give gt 1 the prediction at 0.4 (0.4 away, as far
+    as from gt 0) and leave one person unmatched; the most-matches rule pairs both."""
+    gt = np.array([[0.0, 0.0], [0.8, 0.0]])
+    pred = np.array([[0.4, 0.0], [1.2, 0.0], [9.0, 9.0]])
+    g, p, d = match_pairs(pred, gt, threshold=0.5)
+    assert sorted(zip(g.tolist(), p.tolist())) == [(0, 0), (1, 1)] and np.allclose(np.sort(d), [0.4, 0.4])
+    g, p, d = match_pairs(np.array([[0.5, 0.0]]), gt[:1], threshold=0.5)  # exactly at the threshold
+    assert (len(g), len(d)) == (1, 1)
+    assert len(match_pairs(np.array([[0.5, 0.0]]), gt[:1], threshold=0.5, inclusive=False)[0]) == 0
+    assert len(match_pairs(np.zeros((0, 2)), gt, threshold=0.5)[0]) == 0

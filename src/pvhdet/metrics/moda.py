@@ -51,22 +51,29 @@ ROW_WIDTH = 7
 NO_FRAME_ID = -1.0  # rows updated without frame ids: never deduplicated
 
 
-def match_frame(pred: np.ndarray, gt: np.ndarray, threshold: float, inclusive: bool = True) -> tuple[int, float]:
+def match_pairs(pred: np.ndarray, gt: np.ndarray, threshold: float, inclusive: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Hungarian matching of one frame: P x 2 predictions to G x 2 ground truth (same units).
 
-    Returns (TP, sum over matches of ``1 - d / threshold``). Pairs with ``d > threshold`` are
-    forbidden; among the assignments with the most allowed pairs the one of least total distance is
-    taken (as the reference's 1e6 penalty does). A pair at exactly ``d == threshold`` counts as a
-    match when ``inclusive`` (MATLAB devkit) and not otherwise (MVDet's Python port).
+    Returns the matched pairs as (ground-truth indices, prediction indices, distances), M each.
+    Pairs with ``d > threshold`` are forbidden; among the assignments with the most allowed pairs
+    the one of least total distance is taken (as the reference's 1e6 penalty does). A pair at
+    exactly ``d == threshold`` counts as a match when ``inclusive`` (MATLAB devkit) and not
+    otherwise (MVDet's Python port).
     """
     if len(pred) == 0 or len(gt) == 0:
-        return 0, 0.0
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
     dist = np.linalg.norm(gt[:, None, :] - pred[None, :, :], axis=-1)  # G x P
     allowed = dist <= threshold
     penalty = (min(dist.shape) + 1) * threshold + 1.0  # exceeds any sum of allowed distances
     rows, cols = linear_sum_assignment(np.where(allowed, dist, penalty))
     d = dist[rows, cols]
-    d = d[d <= threshold] if inclusive else d[d < threshold]
+    keep = d <= threshold if inclusive else d < threshold
+    return rows[keep], cols[keep], d[keep]
+
+
+def match_frame(pred: np.ndarray, gt: np.ndarray, threshold: float, inclusive: bool = True) -> tuple[int, float]:
+    """:func:`match_pairs` as (TP, sum over matches of ``1 - d / threshold``)."""
+    _, _, d = match_pairs(pred, gt, threshold, inclusive)
     return len(d), float(np.sum(1.0 - d / threshold))
 
 
