@@ -66,6 +66,13 @@ def test_held_out_scenes_refuse_what_would_not_be_unseen_scenes(options, message
         HeldOutScenes(**(RING | options))
 
 
+def test_held_out_scenes_on_the_wildtrack_rig_take_simulated_walkers():
+    """With num_people the wildtrack rig's scenes have walkers of their own, so test scenes are unseen."""
+    scenes = HeldOutScenes(**(RING | {"test_seeds": (1,), "rig": "wildtrack", "ring_cameras": 4, "num_people": 5}))
+    (_, train), (_, test) = scenes.parts("/data/x")
+    assert (train["num_people"], test["num_people"], test["seed"]) == (5, 5, 1)
+
+
 def test_views_keep_a_subset_of_the_cameras_and_every_person(ring_root):
     whole, dm = ring(ring_root), ring(ring_root, views=[2, 0])
     dm.setup("fit")
