@@ -15,7 +15,7 @@ import pytest
 from pvhdet.data.formats import MULTIVIEWX, WILDTRACK, DatasetIndex, Layout, load_index, resolve_layout
 from pvhdet.errors import DatasetError
 from pvhdet.resources import resource_path
-from pvhdet.simulator import synthesize
+from pvhdet.simulator import build_scene, load_rig, synthesize
 from pvhdet.simulator.people import Obstacle, simulate_walkers
 
 SCALE = 0.1
@@ -121,9 +121,6 @@ def test_wildtrack_is_read_by_the_public_layout_and_keeps_the_real_people(wildtr
 def test_wildtrack_with_num_people_renders_simulated_walkers_on_its_grid(tmp_path):
     """num_people on the wildtrack rig swaps the real annotated people for that many simulated
     walkers inside its area, on its positionID grid, with no 400-frame cap (scene only: no pixels)."""
-    from pvhdet.simulator.rigs import load_rig
-    from pvhdet.simulator.scene import build_scene
-
     rig = load_rig("wildtrack")
     scene = build_scene(rig, 401, seed=3, num_people=7)
     assert len(scene.people) == 401

@@ -16,18 +16,17 @@ import cv2
 import numpy as np
 
 from pvhdet.data.formats import load_index, resolve_layout
-from pvhdet.data.masks import silhouette_path
-from pvhdet.errors import DatasetError
+from pvhdet.data.images import read_image
+from pvhdet.data.masks import read_mask, silhouette_path
 
 TILE_WIDTH = 480  # pixels per photograph in the figure
 TINT = np.array([0, 0, 255], np.float32)  # BGR red where the head says person
 
 
 def overlay(image: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """``image`` (H x W x 3 BGR) with the pixels of ``mask`` (H x W, nonzero: person) tinted red."""
+    """``image`` (H x W x 3 BGR) with the pixels of ``mask`` (H x W bool: person) tinted red."""
     out = image.astype(np.float32)
-    on = mask > 0
-    out[on] = 0.45 * out[on] + 0.55 * TINT
+    out[mask] = 0.45 * out[mask] + 0.55 * TINT
     return out.astype(np.uint8)
 
 
@@ -36,12 +35,9 @@ def main(root: Path, out: Path) -> None:
     frame = index.frames[0]
     tiles = []
     for view in range(index.num_views):
-        mask_path = silhouette_path(root, index.layout, "learned", view, frame)
-        mask = cv2.imread(str(mask_path), cv2.IMREAD_GRAYSCALE)
-        if mask is None:
-            raise DatasetError(f"{mask_path}: no learned mask (run pvhdet silhouettes source=learned on {root} first)")
-        image = cv2.imread(str(index.image_paths[frame][view]))
-        tile = overlay(image, cv2.resize(mask, (image.shape[1], image.shape[0]), interpolation=cv2.INTER_NEAREST))
+        image = read_image(index.image_paths[frame][view], index.image_size)  # H x W x 3 BGR
+        mask = read_mask(silhouette_path(root, index.layout, "learned", view, frame), index.image_size)  # H x W in [0, 1]
+        tile = overlay(image, mask >= 0.5)
         tiles.append(cv2.resize(tile, (TILE_WIDTH, TILE_WIDTH * image.shape[0] // image.shape[1]), interpolation=cv2.INTER_AREA))
     tiles += [np.zeros_like(tiles[0])] * (-len(tiles) % 4)
     rows = [np.concatenate(tiles[i : i + 4], axis=1) for i in range(0, len(tiles), 4)]

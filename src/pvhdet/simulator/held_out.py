@@ -45,7 +45,7 @@ class HeldOutScenes(SyntheticDataset):
             raise ConfigError(
                 "data.synth: rig=random draws its cameras from the seed, so its test scenes would be other rigs (a held-out rig is synth.count with data.split=folders)"
             )
-        if self.num_people is None and load_rig(self.rig, self.ring_cameras, self.seed, self.random_area).default_people is None:
+        if load_rig(self.rig, self.ring_cameras, self.seed, self.random_area).annotated_people(self.num_people):
             raise ConfigError(
                 f"data.synth: the {self.rig} rig's people are its real annotated ones, so its test scenes would repeat the training walkers' paths"
                 " (give data.synth.num_people for simulated walkers)"

@@ -69,6 +69,11 @@ class Rig:
     def __post_init__(self) -> None:
         object.__setattr__(self, "key", self.key or self.name)
 
+    def annotated_people(self, num_people: int | None) -> bool:
+        """Whether a scene of this rig asked for ``num_people`` walkers (None: the rig's default)
+        has the rig's real annotated people (the packaged wildtrack rig unless walkers are asked for)."""
+        return self.default_people is None and num_people is None
+
 
 def _grid_area(grid: WorldGrid) -> tuple[float, float, float, float]:
     """The extent of the positionID nodes (the last node included)."""

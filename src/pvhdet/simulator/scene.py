@@ -54,7 +54,7 @@ def build_scene(
     if num_frames < 1:
         raise ValueError(f"frames must be >= 1, got {num_frames}")
     grid = rig.layout.grid
-    if rig.default_people is None and num_people is None:  # the real annotated people (the packaged wildtrack rig)
+    if rig.annotated_people(num_people):
         rows = wildtrack_rows()
         people = wildtrack_people(rows, grid, num_frames, seed)
         solids, _ = place_occluders(rig, grid.world_from_position_id(rows[:, 2]), seed, randomize.scene_objects)

@@ -78,7 +78,7 @@ def synth_params(
         frames = rig.default_frames
     if int(frames) != frames or frames < 1:
         raise ConfigError(f"frames must be a positive integer, got {frames!r}")
-    annotated = rig.default_people is None and num_people is None  # the rig's real annotated people
+    annotated = rig.annotated_people(num_people)
     if annotated and rig.max_frames is not None and frames > rig.max_frames:
         raise ConfigError(f"frames={frames}: the {rig.name} rig has {rig.max_frames} annotated frames")
     if not (isinstance(image_scale, (int, float)) and 0 < image_scale <= 1):
