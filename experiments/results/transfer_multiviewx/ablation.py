@@ -3,12 +3,13 @@ from the committed job files alone: ``python experiments/results/transfer_multiv
 
 Each variant is the baseline of ``experiment=transfer_multiviewx`` (seed 0) with one change: a
 ``randomize`` group off (``jobs/abl_no_<group>_*``: the randomization ablation) or the silhouette
-head on a grid twice as fine (``jobs/base_up2_*``: ``model.silhouette_upsample=2``). For each it
+head on a grid twice as fine (``jobs/base_up2_*``: ``model.silhouette_upsample=2``) or a larger
+network input (``jobs/base208_*``: ``data.input_size=[208,368]``). For each it
 reads the tests ``<job>_<frames>/`` and ``<job>_mask_iou.json``, and against the full recipe's
 baseline (``jobs/base*_<frames>/``, seeds 0-2) computes the paired frame-bootstrap difference from
 seed 0 (2000 resamples) and whether the variant lies outside the three seeds. Writes the keys
-``randomization_ablation`` and ``finer_silhouette_head`` of ``results.json`` and prints one row
-per variant."""
+``randomization_ablation``, ``finer_silhouette_head`` and ``larger_input`` of ``results.json``
+and prints one row per variant."""
 
 import json
 from pathlib import Path
@@ -86,13 +87,16 @@ def main() -> None:
     ablation["groups"] = {g: variant(f"abl_no_{g}", seeds, ("ablated_heldout",)) for g in GROUPS}
     finer = {"method": METHOD + " Change: model.silhouette_upsample=2 (the silhouette head on a stride-2 grid).", "base_seeds": seeds}
     finer["silhouette_upsample_2"] = variant("base_up2", seeds)
+    larger = {"method": METHOD + " Change: data.input_size=[208,368] (2.08 times the pixels of 144 x 256).", "base_seeds": seeds}
+    larger["input_208x368"] = variant("base208", seeds)
     res = json.loads((R / "results.json").read_text())
-    res["randomization_ablation"], res["finer_silhouette_head"] = ablation, finer
+    res["randomization_ablation"], res["finer_silhouette_head"], res["larger_input"] = ablation, finer, larger
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
     for g, entry in ablation["groups"].items():
         show(f"no_{g}", entry)
     show("silhouette_upsample=2", finer["silhouette_upsample_2"])
+    show("input_size=[208,368]", larger["input_208x368"])
 
 
 if __name__ == "__main__":
