@@ -1,6 +1,6 @@
 """Where a tracker's errors on the perturbed Wildtrack case come from (a diagnostic, not a test).
 
-``python -m tests.tracking.errors <wildtrack root> [--seeds 0 1] [--tracker offline|online|nearest]``
+``python -m tests.tracking.errors <wildtrack root> [--seeds 0 1] [--tracker offline|online|nearest] [--noise-free]``
 tracks the case of :mod:`tests.tracking.perturbed` and, with the detections' true identities
 (which the tracker never sees), splits its misses and false positives by cause. Per frame, the
 tracker's points are matched to the annotated people (Hungarian, 1 m; TrackEval's own matching,
@@ -9,7 +9,11 @@ which prefers to continue earlier matches, counts a few more):
 - a missed person was **detected** (the tracker had the detection and left it out) or
   **dropped** (the perturbation removed it, and no track filled the frame), each at the first,
   a middle or the last frame of the person's annotated track;
-- a false positive is a point **filled** in a gap (score 0) or a **detected** one.
+- a false positive is a point **filled** in a gap (score 0) or a **detected** one;
+- an identity switch is an **annotated jump**, a **swap** or a **track ended**
+  (:func:`switch_causes`).
+
+``--noise-free`` tracks the annotations themselves (nothing dropped, moved or added).
 
 Beside it, the **identity oracle**: the same detections linked by their true identities (false
 positives left out) and smoothed by the tracker's own motion model
@@ -90,18 +94,58 @@ def error_causes(truth: dict, detections: list[Detections], identities: list[np.
     return dict(sorted(counts.items()))
 
 
+def switch_causes(truth: dict, points: list[TrackPoint], jump_m: float = 1.5) -> dict[str, int]:
+    """The identity switches of ``points``, counted by cause. Per frame, the annotated people are
+    matched to the points within ``MATCH_M`` (Hungarian on distance, a person's previous track
+    preferred, as CLEAR MOT does); a switch is a person matched to another track than at their
+    previous match: an **annotated jump** where the person moved more than ``jump_m`` per frame
+    since then (no tracker of walking people follows that), else a **swap** where the previous
+    track has a point in this frame (it went on with someone else), else a **track ended**."""
+    by_frame: dict[int, list[TrackPoint]] = {}
+    for p in points:
+        by_frame.setdefault(p.frame, []).append(p)
+    frames = sorted(truth)
+    last: dict[int, tuple[int, np.ndarray, int]] = {}  # person -> (track, position, frame index)
+    counts: Counter = Counter()
+    for step, frame in enumerate(frames):
+        person_id, xy = truth[frame]
+        found = by_frame.get(frame, [])
+        pred = np.array([(p.x_m, p.y_m) for p in found]).reshape(-1, 2)
+        if not len(pred) or not len(xy):
+            continue
+        dist = np.linalg.norm(xy[:, None] - pred[None], axis=-1)
+        cost = np.where(dist <= MATCH_M, dist, 1e9)
+        for r, pid in enumerate(person_id.tolist()):
+            for c, p in enumerate(found):
+                if pid in last and last[pid][0] == p.track_id and dist[r, c] <= MATCH_M:
+                    cost[r, c] -= 1e3  # continuing a match first
+        present = {p.track_id for p in found}
+        for r, c in zip(*linear_sum_assignment(cost)):
+            if dist[r, c] > MATCH_M:
+                continue
+            pid, track = int(person_id[r]), found[c].track_id
+            if pid in last and last[pid][0] != track:
+                previous, where, at = last[pid]
+                moved = np.linalg.norm(xy[r] - where) / (step - at)
+                counts["annotated jump" if moved > jump_m else "swap" if previous in present else "track ended"] += 1
+            last[pid] = (track, xy[r], step)
+    return dict(sorted(counts.items()))
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("root", type=Path, help="the Wildtrack folder (annotations_positions, calibrations)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--tracker", choices=sorted(TRACKERS), default="offline")
+    parser.add_argument("--noise-free", action="store_true", help="the annotations themselves: nothing dropped, moved or added")
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args(argv)
     truth = wildtrack_truth(args.root)
     frames = sorted(truth)
     result = {}
     for seed in args.seeds:
-        detections, identities = perturbed_with_identities(truth, seed)
+        exact = {"drop": 0.0, "noise_m": 0.0, "false_per_frame": 0} if args.noise_free else {}
+        detections, identities = perturbed_with_identities(truth, seed, **exact)
         points = TRACKERS[args.tracker]().track(detections)
         scores = mot_metrics(truth, frame_tracks(points), frames=frames)
         oracle = mot_metrics(truth, frame_tracks(oracle_points(detections, identities, OfflineTracker().motion)), frames=frames)
@@ -109,6 +153,7 @@ def main(argv: list[str] | None = None) -> dict:
             "tracker": {k: scores[k] for k in ("IDF1", "MOTA", "IDSW", "FN", "FP")},
             "identity_oracle": {k: oracle[k] for k in ("IDF1", "MOTA", "IDSW", "FN", "FP")},
             "causes": error_causes(truth, detections, identities, points),
+            "switches": switch_causes(truth, points),
         }
     table = Table(title=f"tracker={args.tracker} on perturbed Wildtrack annotations: errors by cause")
     table.add_column("")
@@ -118,8 +163,10 @@ def main(argv: list[str] | None = None) -> dict:
         table.add_row(key, *(f"{result[s]['tracker'][key]:.4g}" for s in args.seeds))
     for key in ("IDF1", "MOTA"):
         table.add_row(f"identity oracle {key}", *(f"{result[s]['identity_oracle'][key]:.4g}" for s in args.seeds))
-    for cause in sorted({c for r in result.values() for c in r["causes"]}):
-        table.add_row(cause, *(str(result[s]["causes"].get(cause, 0)) for s in args.seeds))
+    for part in ("causes", "switches"):
+        for cause in sorted({c for r in result.values() for c in r[part]}):
+            name = cause if part == "causes" else f"ID switch, {cause}"
+            table.add_row(name, *(str(result[s][part].get(cause, 0)) for s in args.seeds))
     Console().print(table)
     if args.out:
         args.out.write_text(json.dumps(result, indent=2))
