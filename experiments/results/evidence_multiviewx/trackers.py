@@ -23,7 +23,8 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
+
+from pvhdet.metrics.statistics import seed_difference
 
 HERE = Path(__file__).resolve().parent
 TRACKERS = ("offline", "online", "nearest")
@@ -33,11 +34,13 @@ COLUMNS = (("HOTA", 100), ("MOTA", 100), ("IDF1", 100), ("IDSW", 1))  # (metric,
 def track(detections: Path, tracker: str) -> dict:
     """``pvhdet track``'s metrics (``track_metrics.json``) for one detections file and tracker."""
     with tempfile.TemporaryDirectory() as out:
-        subprocess.run(
+        run = subprocess.run(
             [sys.executable, "-m", "pvhdet", "track", f"detections='{detections}'", "data=synthetic_multiviewx_scenes",
              f"tracker={tracker}", f"hydra.run.dir='{out}'"],
-            check=True, capture_output=True,
+            capture_output=True, text=True,
         )  # fmt: skip
+        if run.returncode:
+            raise SystemExit(f"pvhdet track tracker={tracker} failed on {detections}:\n{run.stderr[-2000:]}")
         return json.loads((Path(out) / "track_metrics.json").read_text())
 
 
@@ -49,21 +52,20 @@ def job_key(job: Path) -> tuple[str, str, int]:
     return condition or "default", model, int(parts["seed"])
 
 
-def paired(a: np.ndarray, b: np.ndarray) -> str:
-    """``mean(a - b) [95 % Student t interval over the pairs]`` (seeds paired)."""
-    d = a - b
-    half = stats.t.ppf(0.975, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d)) if len(d) > 1 else np.nan
-    return f"{d.mean():+.1f} [{d.mean() - half:+.1f}, {d.mean() + half:+.1f}]"
+def paired(a: dict[int, float], b: dict[int, float]) -> str:
+    """``a - b`` by seed: ``mean [95 % Student t interval over the seeds]`` (``seed_difference``)."""
+    d = seed_difference(a, b)
+    return "-" if d is None else f"{d['difference']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]"
 
 
 def table(results: dict[str, dict[str, dict]]) -> str:
     """trackers.md: one row per condition, model and tracker (mean +- std over the seeds), then
     the offline tracker minus each other one, paired by seed."""
-    groups: dict[tuple[str, str, str], list[dict]] = {}
+    groups: dict[tuple[str, str, str], dict[int, dict]] = {}  # -> {seed: metrics}
     for name in sorted(results, key=lambda n: job_key(Path(n))):
-        condition, model, _ = job_key(Path(name))
+        condition, model, seed = job_key(Path(name))
         for tracker in TRACKERS:
-            groups.setdefault((condition, model, tracker), []).append(results[name][tracker])
+            groups.setdefault((condition, model, tracker), {})[seed] = results[name][tracker]
     lines = [
         "The sweep's test detections (400 frames in 10 held-out scenes, 16,000 people a job) tracked by each tracker,",
         "scored by TrackEval at 1 m; mean +- standard deviation over the seeds (written by trackers.py).",
@@ -74,7 +76,7 @@ def table(results: dict[str, dict[str, dict]]) -> str:
     for (condition, model, tracker), rows in groups.items():
         cells = []
         for metric, scale in COLUMNS:
-            v = np.array([r[metric] for r in rows]) * scale
+            v = np.array([r[metric] for r in rows.values()]) * scale
             cells.append(f"{v.mean():.1f} ± {v.std(ddof=1):.1f}" if len(v) > 1 else f"{v.mean():.1f}")
         lines.append(f"| {condition} | {model} | `tracker={tracker}` | {len(rows)} | " + " | ".join(cells) + " |")
     lines += [
@@ -88,7 +90,7 @@ def table(results: dict[str, dict[str, dict]]) -> str:
         if tracker == "offline":
             continue
         offline = groups[condition, model, "offline"]
-        cells = [paired(*(np.array([r[m] for r in g]) * scale for g in (offline, rows))) for m, scale in COLUMNS[1:]]
+        cells = [paired(*({k: r[m] * scale for k, r in g.items()} for g in (offline, rows))) for m, scale in COLUMNS[1:]]
         lines.append(f"| {condition} | {model} | `tracker={tracker}` | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
