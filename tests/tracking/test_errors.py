@@ -39,13 +39,15 @@ def test_misses_and_false_positives_are_split_by_cause():
 
 def test_identity_switches_are_split_by_cause():
     """Frames 0-3. Person 1 walks along y = 0 (0.5 m a frame) and is followed by track 10 until
-    frame 2, where track 20 takes them while track 10 goes on elsewhere: a swap. Person 2 stands at
+    frame 2, where track 20 takes them while track 10 goes on elsewhere: a swap. Person 5 likewise
+    at frame 1 (track 90 goes on 5 m away, 91 takes them): a second swap. Person 2 stands at
     (0, 5), tracked by 30 until it ends after frame 1 and 40 takes over at frame 2: a track ended.
     Person 3 is annotated at (0, -5), then 3 m away at frame 1 (an annotation jump), where track 60
-    (not 50) is: an annotated jump. Person 1's frame 3 stays on track 20: no more switches."""
+    (not 50) is: an annotated jump. Person 4 keeps track 70 at frame 1 although track 80 is nearer
+    (a match is continued first): no switch. Person 1's frame 3 stays on track 20."""
     truth = {
-        0: (np.array([1, 2, 3]), np.array([[0.0, 0.0], [0.0, 5.0], [0.0, -5.0]])),
-        1: (np.array([1, 2, 3]), np.array([[0.5, 0.0], [0.0, 5.0], [3.0, -5.0]])),
+        0: (np.array([1, 2, 3, 4, 5]), np.array([[0.0, 0.0], [0.0, 5.0], [0.0, -5.0], [10.0, 0.0], [20.0, 0.0]])),
+        1: (np.array([1, 2, 3, 4, 5]), np.array([[0.5, 0.0], [0.0, 5.0], [3.0, -5.0], [10.2, 0.0], [20.0, 0.0]])),
         2: (np.array([1, 2]), np.array([[1.0, 0.0], [0.0, 5.0]])),
         3: (np.array([1]), np.array([[1.5, 0.0]])),
     }
@@ -54,7 +56,9 @@ def test_identity_switches_are_split_by_cause():
         TrackPoint(2, 20, 1.0, 0.1, 1.0), TrackPoint(3, 20, 1.5, 0.0, 1.0),
         TrackPoint(0, 30, 0.0, 5.0, 1.0), TrackPoint(1, 30, 0.0, 5.0, 1.0), TrackPoint(2, 40, 0.0, 5.0, 1.0),
         TrackPoint(0, 50, 0.0, -5.0, 1.0), TrackPoint(1, 60, 3.0, -5.0, 1.0),
+        TrackPoint(0, 70, 10.0, 0.0, 1.0), TrackPoint(1, 70, 10.5, 0.0, 1.0), TrackPoint(1, 80, 10.2, 0.0, 1.0),
+        TrackPoint(0, 90, 20.0, 0.0, 1.0), TrackPoint(1, 90, 25.0, 0.0, 1.0), TrackPoint(1, 91, 20.0, 0.0, 1.0),
     ]  # fmt: skip
-    assert switch_causes(truth, points) == {"annotated jump": 1, "swap": 1, "track ended": 1}
+    assert switch_causes(truth, points) == {"annotated jump": 1, "swap": 2, "track ended": 1}
     # The same tracks, continued in the CLEAR way, are counted as TrackEval counts them.
-    assert mot_metrics(truth, frame_tracks(points), frames=[0, 1, 2, 3])["IDSW"] == 3
+    assert mot_metrics(truth, frame_tracks(points), frames=[0, 1, 2, 3])["IDSW"] == 4
