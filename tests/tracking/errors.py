@@ -31,9 +31,9 @@ from pathlib import Path
 import numpy as np
 from rich.console import Console
 from rich.table import Table
-from scipy.optimize import linear_sum_assignment
 
 from pvhdet.tracking import NearestNeighbourTracker, OfflineTracker, OnlineTracker, TrackPoint, frame_tracks, mot_metrics
+from pvhdet.tracking.association import assign
 from pvhdet.tracking.kalman import MotionModel
 from pvhdet.tracking.tracker import Detections
 from tests.tracking.perturbed import perturbed_with_identities, wildtrack_truth
@@ -78,8 +78,7 @@ def error_causes(truth: dict, detections: list[Detections], identities: list[np.
         found = by_frame.get(d.frame, [])
         pred = np.array([(p.x_m, p.y_m) for p in found]).reshape(-1, 2)
         dist = np.linalg.norm(xy[:, None] - pred[None], axis=-1) if len(pred) and len(xy) else np.zeros((len(xy), len(pred)))
-        rows, cols = linear_sum_assignment(np.where(dist <= MATCH_M, dist, 1e9)) if dist.size else ([], [])
-        matched = [(r, c) for r, c in zip(rows, cols) if dist[r, c] <= MATCH_M]
+        matched = assign(dist, dist <= MATCH_M)
         hit_people, hit_points = {r for r, _ in matched}, {c for _, c in matched}
         detected = set(ids[ids >= 0].tolist())
         for k, pid in enumerate(person_id.tolist()):
@@ -101,33 +100,22 @@ def switch_causes(truth: dict, points: list[TrackPoint], jump_m: float = 1.5) ->
     previous match: an **annotated jump** where the person moved more than ``jump_m`` per frame
     since then (no tracker of walking people follows that), else a **swap** where the previous
     track has a point in this frame (it went on with someone else), else a **track ended**."""
-    by_frame: dict[int, list[TrackPoint]] = {}
-    for p in points:
-        by_frame.setdefault(p.frame, []).append(p)
-    frames = sorted(truth)
+    tracks = frame_tracks(points)
     last: dict[int, tuple[int, np.ndarray, int]] = {}  # person -> (track, position, frame index)
     counts: Counter = Counter()
-    for step, frame in enumerate(frames):
+    for step, frame in enumerate(sorted(truth)):
         person_id, xy = truth[frame]
-        found = by_frame.get(frame, [])
-        pred = np.array([(p.x_m, p.y_m) for p in found]).reshape(-1, 2)
-        if not len(pred) or not len(xy):
+        if frame not in tracks or not len(xy):
             continue
-        dist = np.linalg.norm(xy[:, None] - pred[None], axis=-1)
-        cost = np.where(dist <= MATCH_M, dist, 1e9)
-        for r, pid in enumerate(person_id.tolist()):
-            for c, p in enumerate(found):
-                if pid in last and last[pid][0] == p.track_id and dist[r, c] <= MATCH_M:
-                    cost[r, c] -= 1e3  # continuing a match first
-        present = {p.track_id for p in found}
-        for r, c in zip(*linear_sum_assignment(cost)):
-            if dist[r, c] > MATCH_M:
-                continue
-            pid, track = int(person_id[r]), found[c].track_id
+        ids, pred = tracks[frame]
+        dist = np.linalg.norm(xy[:, None] - pred[None], axis=-1)  # people x points
+        continuing = np.array([[pid in last and last[pid][0] == t for t in ids.tolist()] for pid in person_id.tolist()])
+        for r, c in assign(dist - 1e3 * continuing, dist <= MATCH_M):  # a person's previous track first
+            pid, track = int(person_id[r]), int(ids[c])
             if pid in last and last[pid][0] != track:
                 previous, where, at = last[pid]
                 moved = np.linalg.norm(xy[r] - where) / (step - at)
-                counts["annotated jump" if moved > jump_m else "swap" if previous in present else "track ended"] += 1
+                counts["annotated jump" if moved > jump_m else "swap" if previous in ids else "track ended"] += 1
             last[pid] = (track, xy[r], step)
     return dict(sorted(counts.items()))
 
@@ -142,9 +130,9 @@ def main(argv: list[str] | None = None) -> dict:
     args = parser.parse_args(argv)
     truth = wildtrack_truth(args.root)
     frames = sorted(truth)
+    exact = {"drop": 0.0, "noise_m": 0.0, "false_per_frame": 0} if args.noise_free else {}
     result = {}
     for seed in args.seeds:
-        exact = {"drop": 0.0, "noise_m": 0.0, "false_per_frame": 0} if args.noise_free else {}
         detections, identities = perturbed_with_identities(truth, seed, **exact)
         points = TRACKERS[args.tracker]().track(detections)
         scores = mot_metrics(truth, frame_tracks(points), frames=frames)

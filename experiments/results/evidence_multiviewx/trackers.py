@@ -8,7 +8,8 @@ committed), runs ``pvhdet track`` with ``tracker=offline``, ``online`` and ``nea
 (the held-out test scenes, ``data=synthetic_multiviewx_scenes``: each scene tracked on its own,
 scored by TrackEval at 1 m against the rendered walkers' identities), then writes
 ``trackers.json`` (every job's metrics per tracker) and ``trackers.md`` (mean +- standard
-deviation over seeds per condition, model and tracker) beside this file. A job already in
+deviation over seeds per row of the sweep, labelled as ``pvhdet collect`` does, and tracker)
+beside this file. A job already in
 ``trackers.json`` is not tracked again, so the file grows as jobs finish; ``--rebuild`` only
 rewrites ``trackers.md`` from ``trackers.json``.
 """
@@ -24,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pvhdet.commands.collect import row_label, swept_axes
+from pvhdet.commands.jobs import job_axes, read_job
 from pvhdet.metrics.statistics import seed_difference
 
 HERE = Path(__file__).resolve().parent
@@ -44,54 +47,48 @@ def track(detections: Path, tracker: str) -> dict:
         return json.loads((Path(out) / "track_metrics.json").read_text())
 
 
-def job_key(job: Path) -> tuple[str, str, int]:
-    """(condition, model, seed) of a sweep job folder named by its overrides."""
-    parts = dict(p.split("=", 1) for p in job.name.split(","))
-    condition = ",".join(f"{k.lstrip('+')}={v}" for k, v in parts.items() if k not in ("experiment", "fusion", "occupancy", "seed"))
-    model = "Mult & Concat PVH" if parts["fusion"] == "mult_concat" else "Baseline"
-    return condition or "default", model, int(parts["seed"])
-
-
-def paired(a: dict[int, float], b: dict[int, float]) -> str:
+def paired(a: dict[str, float], b: dict[str, float]) -> str:
     """``a - b`` by seed: ``mean [95 % Student t interval over the seeds]`` (``seed_difference``)."""
     d = seed_difference(a, b)
     return "-" if d is None else f"{d['difference']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]"
 
 
-def table(results: dict[str, dict[str, dict]]) -> str:
-    """trackers.md: one row per condition, model and tracker (mean +- std over the seeds), then
-    the offline tracker minus each other one, paired by seed."""
-    groups: dict[tuple[str, str, str], dict[int, dict]] = {}  # -> {seed: metrics}
-    for name in sorted(results, key=lambda n: job_key(Path(n))):
-        condition, model, seed = job_key(Path(name))
+def table(results: dict[str, dict[str, dict]], jobs: Path) -> str:
+    """trackers.md: one row per job row of the sweep (``pvhdet collect``'s label, from each job's
+    ``job.json``) and tracker, mean +- std over the seeds; then the offline tracker minus each
+    other one, paired by seed."""
+    axes = {name: job_axes(read_job(jobs / name)) for name in results}
+    swept = swept_axes([{"axes": a} for a in axes.values()])
+    groups: dict[tuple[str, str], dict[str, dict]] = {}  # (row, tracker) -> {seed: metrics}
+    for name in sorted(results, key=lambda n: row_label(axes[n], swept)):
         for tracker in TRACKERS:
-            groups.setdefault((condition, model, tracker), {})[seed] = results[name][tracker]
+            groups.setdefault((row_label(axes[name], swept), tracker), {})[axes[name]["seed"]] = results[name][tracker]
     lines = [
         "The sweep's test detections (400 frames in 10 held-out scenes, 16,000 people a job) tracked by each tracker,",
         "scored by TrackEval at 1 m; mean +- standard deviation over the seeds (written by trackers.py).",
         "",
-        "| condition | model | tracker | seeds | HOTA | MOTA | IDF1 | IDSW |",
-        "|---|---|---|---|---|---|---|---|",
+        "| row | tracker | seeds | HOTA | MOTA | IDF1 | IDSW |",
+        "|---|---|---|---|---|---|---|",
     ]
-    for (condition, model, tracker), rows in groups.items():
+    for (row, tracker), runs in groups.items():
         cells = []
         for metric, scale in COLUMNS:
-            v = np.array([r[metric] for r in rows.values()]) * scale
+            v = np.array([r[metric] for r in runs.values()]) * scale
             cells.append(f"{v.mean():.1f} ± {v.std(ddof=1):.1f}" if len(v) > 1 else f"{v.mean():.1f}")
-        lines.append(f"| {condition} | {model} | `tracker={tracker}` | {len(rows)} | " + " | ".join(cells) + " |")
+        lines.append(f"| {row} | `tracker={tracker}` | {len(runs)} | " + " | ".join(cells) + " |")
     lines += [
         "",
         "`tracker=offline` minus the other trackers on the same detections, paired by seed, 95 % Student t interval over the seeds:",
         "",
-        "| condition | model | minus | Δ MOTA | Δ IDF1 | Δ IDSW |",
-        "|---|---|---|---|---|---|",
+        "| row | minus | Δ MOTA | Δ IDF1 | Δ IDSW |",
+        "|---|---|---|---|---|",
     ]
-    for (condition, model, tracker), rows in groups.items():
+    for (row, tracker), runs in groups.items():
         if tracker == "offline":
             continue
-        offline = groups[condition, model, "offline"]
-        cells = [paired(*({k: r[m] * scale for k, r in g.items()} for g in (offline, rows))) for m, scale in COLUMNS[1:]]
-        lines.append(f"| {condition} | {model} | `tracker={tracker}` | " + " | ".join(cells) + " |")
+        offline = groups[row, "offline"]
+        cells = [paired(*({k: r[m] * scale for k, r in g.items()} for g in (offline, runs))) for m, scale in COLUMNS[1:]]
+        lines.append(f"| {row} | `tracker={tracker}` | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -110,8 +107,9 @@ def main(argv: list[str] | None = None) -> None:
                 results[job.name] = {t: track(job / "detections.csv", t) for t in TRACKERS}
                 out.write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
                 print("tracked", job.name, flush=True)
-    (HERE / "trackers.md").write_text(table(results))
-    print(table(results))
+    text = table(results, args.jobs)
+    (HERE / "trackers.md").write_text(text)
+    print(text)
 
 
 if __name__ == "__main__":
