@@ -64,6 +64,11 @@ def variant(job: str, seeds: dict, extra: tuple[str, ...] = ()) -> dict:
     return entry
 
 
+def one_change(change: str, key: str, job: str, seeds: dict) -> dict:
+    """A results.json entry for a variant with one change: the method, the baseline's seeds and ``key``: the variant."""
+    return {"method": f"{METHOD} Change: {change}.", "base_seeds": seeds, key: variant(job, seeds)}
+
+
 def show(name: str, entry: dict) -> None:
     cells = []
     for f, e in entry.items():
@@ -85,10 +90,8 @@ def main() -> None:
         "base_seeds": seeds,
     }
     ablation["groups"] = {g: variant(f"abl_no_{g}", seeds, ("ablated_heldout",)) for g in GROUPS}
-    finer = {"method": METHOD + " Change: model.silhouette_upsample=2 (the silhouette head on a stride-2 grid).", "base_seeds": seeds}
-    finer["silhouette_upsample_2"] = variant("base_up2", seeds)
-    larger = {"method": METHOD + " Change: data.input_size=[208,368] (2.08 times the pixels of 144 x 256).", "base_seeds": seeds}
-    larger["input_208x368"] = variant("base208", seeds)
+    finer = one_change("model.silhouette_upsample=2 (the silhouette head on a stride-2 grid)", "silhouette_upsample_2", "base_up2", seeds)
+    larger = one_change("data.input_size=[208,368] (2.08 times the pixels of 144 x 256)", "input_208x368", "base208", seeds)
     res = json.loads((R / "results.json").read_text())
     res["randomization_ablation"], res["finer_silhouette_head"], res["larger_input"] = ablation, finer, larger
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
