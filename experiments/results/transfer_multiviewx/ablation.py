@@ -4,18 +4,22 @@ from the committed job files alone: ``python experiments/results/transfer_multiv
 Each variant is the baseline of ``experiment=transfer_multiviewx`` (seed 0) with one change: a
 ``randomize`` group off (``jobs/abl_no_<group>_*``: the randomization ablation) or the silhouette
 head on a grid twice as fine (``jobs/base_up2_*``: ``model.silhouette_upsample=2``) or a larger
-network input (``jobs/base208_*``: ``data.input_size=[208,368]``). For each it
-reads the tests ``<job>_<frames>/`` and ``<job>_mask_iou.json``, and against the full recipe's
-baseline (``jobs/base*_<frames>/``, seeds 0-2) computes the paired frame-bootstrap difference from
-seed 0 (2000 resamples) and whether the variant lies outside the three seeds. Writes the keys
-``randomization_ablation``, ``finer_silhouette_head`` and ``larger_input`` of ``results.json``
-and prints one row per variant."""
+network input (``jobs/base208*_*``: ``data.input_size=[208,368]``; ``jobs/base272_*``:
+``[272,480]``). For each it reads the tests ``<job>_<frames>/`` and ``<job>_mask_iou.json``, and
+against the full recipe's baseline (``jobs/base*_<frames>/``, seeds 0-2) computes the paired
+frame-bootstrap difference from seed 0 (2000 resamples) and whether the variant lies outside the
+three seeds; the 272 x 480 input also against the 208 x 368 one (seed 0 each, paired frame
+bootstrap). The 208 x 368 input has further seeds (``jobs/base208_s<seed>_*``): for it, also the
+difference over the seeds both inputs have, paired by seed, by the hierarchical bootstrap
+(seeds, then blocks of 10 frames; a realistic folder is one block, so there only the seeds).
+Writes the keys ``randomization_ablation``, ``finer_silhouette_head`` and ``larger_input`` of
+``results.json`` and prints one row per variant."""
 
 import json
 from pathlib import Path
 
 from pvhdet.frame_ids import FOLDER_STRIDE
-from pvhdet.metrics.statistics import mean_std, paired_difference, read_per_frame
+from pvhdet.metrics.statistics import hierarchical_difference, mean_std, paired_difference, read_per_frame
 
 R = Path(__file__).resolve().parent
 J = R / "jobs"
@@ -36,12 +40,34 @@ def rows(path: Path):
     return r
 
 
+def seed_jobs(job: str) -> dict[str, str]:
+    """Seed label -> job name of ``job``'s seeds with every test of FOLDERS: ``job`` is seed 0,
+    ``<job>_s<seed>`` the others."""
+    names = {"0": job, **{str(s): f"{job}_s{s}" for s in range(1, 10)}}
+    return {s: n for s, n in names.items() if all((J / f"{n}_{f}" / "per_frame.csv").exists() for f in FOLDERS)}
+
+
 def base_seeds() -> dict:
     out = {}
     for f in FOLDERS:
-        vals = [json.loads((J / f"{b}_{f}" / "metrics.json").read_text())["moda"] for b in ("base", "base_s1", "base_s2")]
+        vals = [json.loads((J / f"{b}_{f}" / "metrics.json").read_text())["moda"] for b in seed_jobs("base").values()]
         m, s = mean_std(vals)
         out[f] = {"moda": vals, "mean": m, "std": s}
+    return out
+
+
+def over_seeds(job: str) -> dict:
+    """``job`` and the baseline over the seeds both have: MODA per seed, mean and std, and
+    ``job`` minus the baseline by :func:`hierarchical_difference` (seeds paired by label)."""
+    mine, base = seed_jobs(job), seed_jobs("base")
+    common = sorted(set(mine) & set(base))
+    out = {"seeds": common}
+    for f in FOLDERS:
+        vals = [json.loads((J / f"{mine[s]}_{f}" / "metrics.json").read_text())["moda"] for s in common]
+        m, sd = mean_std(vals)
+        runs = {s: rows(J / f"{mine[s]}_{f}" / "per_frame.csv") for s in common}
+        reference = {s: rows(J / f"{base[s]}_{f}" / "per_frame.csv") for s in common}
+        out[f] = {"moda": vals, "mean": m, "std": sd, "minus_base": hierarchical_difference(runs, reference)}
     return out
 
 
@@ -92,6 +118,12 @@ def main() -> None:
     ablation["groups"] = {g: variant(f"abl_no_{g}", seeds, ("ablated_heldout",)) for g in GROUPS}
     finer = one_change("model.silhouette_upsample=2 (the silhouette head on a stride-2 grid)", "silhouette_upsample_2", "base_up2", seeds)
     larger = one_change("data.input_size=[208,368] (2.08 times the pixels of 144 x 256)", "input_208x368", "base208", seeds)
+    larger["input_208x368_seeds"] = over_seeds("base208")
+    if seed_jobs("base272"):
+        larger["input_272x480"] = variant("base272", seeds)
+        larger["input_272x480_minus_208x368"] = {
+            f: paired_difference(*([rows(J / f"{j}_{f}" / "per_frame.csv")] for j in ("base272", "base208"))) for f in FOLDERS
+        }
     res = json.loads((R / "results.json").read_text())
     res["randomization_ablation"], res["finer_silhouette_head"], res["larger_input"] = ablation, finer, larger
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
@@ -100,6 +132,15 @@ def main() -> None:
         show(f"no_{g}", entry)
     show("silhouette_upsample=2", finer["silhouette_upsample_2"])
     show("input_size=[208,368]", larger["input_208x368"])
+    for f, e in larger["input_208x368_seeds"].items():
+        if f != "seeds":
+            d = e["minus_base"]
+            interval = f"{d['difference']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]" if d else "one seed: no interval"
+            print(f"  208x368 seeds {larger['input_208x368_seeds']['seeds']} {f}: {e['mean']:.1f} +- {e['std']:.1f}, minus base {interval}")
+    if "input_272x480" in larger:
+        show("input_size=[272,480]", larger["input_272x480"])
+        for f, d in larger["input_272x480_minus_208x368"].items():
+            print(f"  272x480 - 208x368 (seed 0) {f}: {d['difference']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]")
 
 
 if __name__ == "__main__":
