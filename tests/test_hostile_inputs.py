@@ -572,6 +572,20 @@ def test_corrupted_mask_is_reported_with_its_file(tmp_path, data):
         assert out.shape == MASK_SIZE and out.dtype == np.float32 and ((out >= 0) & (out <= 1)).all()
 
 
+def test_mask_with_a_broken_png_chunk_is_reported_with_its_file(tmp_path):
+    """A PNG whose compressed data runs past its IDAT chunk into bytes that are no chunk: PIL
+    raises SyntaxError (not OSError) while decoding. Found by the suite above on a fresh clone."""
+    target = tmp_path / "silhouettes" / "boxes" / "C1" / "0001.png"
+    target.parent.mkdir(parents=True)
+    target.write_bytes(
+        b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x08\x00\x00\x00\x06\x08\x00\x00\x00\x00\xdbn\x80'\x00\x00\x00\x11IDAT"
+        b"\x08\x1d\r\xc1\x01\x01\x00\x00\x08\xc3 \xd6?\xf4\x152\xafe^\x1a-\xb2,baa\x99\x03\x1e\xb6\x0b\x04\xc6u> \x00\x00\x00\x00IEND\xaeB`\x82"
+    )
+    with pytest.raises(DatasetError, match="not a readable mask image") as exc:
+        read_mask(target, MASK_SIZE)
+    assert exc.value.path == target
+
+
 # --------------------------------------------------------------------------------------------
 # 5. Reference result files
 

@@ -114,7 +114,7 @@ def read_mask(path: Path | str, size: tuple[int, int]) -> np.ndarray:
         with Image.open(path) as im:
             im.load()
             mode, array = im.mode, np.asarray(im)
-    except (OSError, ValueError, Image.DecompressionBombError) as exc:
+    except (OSError, ValueError, SyntaxError, Image.DecompressionBombError) as exc:  # SyntaxError: PIL's broken PNG chunk
         raise DatasetError(path, f"not a readable mask image ({exc.__class__.__name__}: {exc})") from None
     if mode != "L":
         raise DatasetError(path, f"mask must be 8-bit single-channel (PIL mode 'L'), got mode {mode!r}")
