@@ -40,20 +40,29 @@ def rows(path: Path):
     return r
 
 
+def frame_rows(job: str, folder: str):
+    """The per-frame rows of ``job``'s test on ``folder``."""
+    return rows(J / f"{job}_{folder}" / "per_frame.csv")
+
+
 def seed_jobs(job: str) -> dict[str, str]:
     """Seed label -> job name of ``job``'s seeds with every test of FOLDERS: ``job`` is seed 0,
     ``<job>_s<seed>`` the others."""
-    names = {"0": job, **{str(s): f"{job}_s{s}" for s in range(1, 10)}}
+    first = f"{job}_s"
+    labels = {d.name[len(first) :].split("_")[0] for d in J.glob(f"{first}*_{FOLDERS[0]}")}
+    names = {"0": job, **{s: f"{first}{s}" for s in sorted((s for s in labels if s.isdigit()), key=int)}}
     return {s: n for s, n in names.items() if all((J / f"{n}_{f}" / "per_frame.csv").exists() for f in FOLDERS)}
 
 
+def seed_spread(jobs, folder: str) -> dict:
+    """MODA of each of ``jobs`` on ``folder``, their mean and standard deviation."""
+    vals = [json.loads((J / f"{j}_{folder}" / "metrics.json").read_text())["moda"] for j in jobs]
+    m, s = mean_std(vals)
+    return {"moda": vals, "mean": m, "std": s}
+
+
 def base_seeds() -> dict:
-    out = {}
-    for f in FOLDERS:
-        vals = [json.loads((J / f"{b}_{f}" / "metrics.json").read_text())["moda"] for b in seed_jobs("base").values()]
-        m, s = mean_std(vals)
-        out[f] = {"moda": vals, "mean": m, "std": s}
-    return out
+    return {f: seed_spread(seed_jobs("base").values(), f) for f in FOLDERS}
 
 
 def over_seeds(job: str) -> dict:
@@ -63,11 +72,8 @@ def over_seeds(job: str) -> dict:
     common = sorted(set(mine) & set(base))
     out = {"seeds": common}
     for f in FOLDERS:
-        vals = [json.loads((J / f"{mine[s]}_{f}" / "metrics.json").read_text())["moda"] for s in common]
-        m, sd = mean_std(vals)
-        runs = {s: rows(J / f"{mine[s]}_{f}" / "per_frame.csv") for s in common}
-        reference = {s: rows(J / f"{base[s]}_{f}" / "per_frame.csv") for s in common}
-        out[f] = {"moda": vals, "mean": m, "std": sd, "minus_base": hierarchical_difference(runs, reference)}
+        runs, reference = ({s: frame_rows(jobs[s], f) for s in common} for jobs in (mine, base))
+        out[f] = {**seed_spread([mine[s] for s in common], f), "minus_base": hierarchical_difference(runs, reference)}
     return out
 
 
@@ -81,7 +87,7 @@ def variant(job: str, seeds: dict, extra: tuple[str, ...] = ()) -> dict:
         m = json.loads((d / "metrics.json").read_text())
         e = {"metrics": {k: m[k] for k in KEYS}}
         if f in FOLDERS:
-            e["minus_base"] = paired_difference([rows(d / "per_frame.csv")], [rows(J / f"base_{f}" / "per_frame.csv")])
+            e["minus_base"] = paired_difference([frame_rows(job, f)], [frame_rows("base", f)])
             e["outside_base_seed_range"] = not min(seeds[f]["moda"]) <= m["moda"] <= max(seeds[f]["moda"])
         entry[f] = e
     iou = J / f"{job}_mask_iou.json"
@@ -95,6 +101,11 @@ def one_change(change: str, key: str, job: str, seeds: dict) -> dict:
     return {"method": f"{METHOD} Change: {change}.", "base_seeds": seeds, key: variant(job, seeds)}
 
 
+def interval(d: dict) -> str:
+    """A difference and its interval, one decimal."""
+    return f"{d['difference']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]"
+
+
 def show(name: str, entry: dict) -> None:
     cells = []
     for f, e in entry.items():
@@ -104,7 +115,7 @@ def show(name: str, entry: dict) -> None:
         c = f"{f}: {m['moda']:.1f} (P {m['precision']:.1f} R {m['recall']:.1f})"
         if "minus_base" in e:
             d = e["minus_base"]
-            c += f" d {d['difference']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]{' outside seeds' if e['outside_base_seed_range'] else ''}"
+            c += f" d {interval(d)}{' outside seeds' if e['outside_base_seed_range'] else ''}"
         cells.append(c)
     print(name, "| mask", round(entry.get("mask_iou", float("nan")), 3), "|", " | ".join(cells))
 
@@ -121,9 +132,7 @@ def main() -> None:
     larger["input_208x368_seeds"] = over_seeds("base208")
     if seed_jobs("base272"):
         larger["input_272x480"] = variant("base272", seeds)
-        larger["input_272x480_minus_208x368"] = {
-            f: paired_difference(*([rows(J / f"{j}_{f}" / "per_frame.csv")] for j in ("base272", "base208"))) for f in FOLDERS
-        }
+        larger["input_272x480_minus_208x368"] = {f: paired_difference([frame_rows("base272", f)], [frame_rows("base208", f)]) for f in FOLDERS}
     res = json.loads((R / "results.json").read_text())
     res["randomization_ablation"], res["finer_silhouette_head"], res["larger_input"] = ablation, finer, larger
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
@@ -132,15 +141,15 @@ def main() -> None:
         show(f"no_{g}", entry)
     show("silhouette_upsample=2", finer["silhouette_upsample_2"])
     show("input_size=[208,368]", larger["input_208x368"])
-    for f, e in larger["input_208x368_seeds"].items():
-        if f != "seeds":
-            d = e["minus_base"]
-            interval = f"{d['difference']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]" if d else "one seed: no interval"
-            print(f"  208x368 seeds {larger['input_208x368_seeds']['seeds']} {f}: {e['mean']:.1f} +- {e['std']:.1f}, minus base {interval}")
+    over = larger["input_208x368_seeds"]
+    for f in FOLDERS:
+        e = over[f]
+        d = interval(e["minus_base"]) if e["minus_base"] else "one seed: no interval"
+        print(f"  208x368 seeds {over['seeds']} {f}: {e['mean']:.1f} +- {e['std']:.1f}, minus base {d}")
     if "input_272x480" in larger:
         show("input_size=[272,480]", larger["input_272x480"])
         for f, d in larger["input_272x480_minus_208x368"].items():
-            print(f"  272x480 - 208x368 (seed 0) {f}: {d['difference']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]")
+            print(f"  272x480 - 208x368 (seed 0) {f}: {interval(d)}")
 
 
 if __name__ == "__main__":
