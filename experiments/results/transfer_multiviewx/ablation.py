@@ -12,8 +12,12 @@ three seeds; the 272 x 480 input also against the 208 x 368 one (seed 0 each, pa
 bootstrap). The 208 x 368 input has further seeds (``jobs/base208_s<seed>_*``): for it, also the
 difference over the seeds both inputs have, paired by seed, by the hierarchical bootstrap
 (seeds, then blocks of 10 frames; a realistic folder is one block, so there only the seeds).
-Writes the keys ``randomization_ablation``, ``finer_silhouette_head`` and ``larger_input`` of
-``results.json`` and prints one row per variant."""
+The PVH model (Mult & Concat) at 208 x 368 (``jobs/pvh208_*``, seed 0) is tested with the masks
+its own silhouette head draws (``<job>_learned_synthetic_heldout`` on scene 7, and the realistic
+folders) and, on scene 7, with the ``maskrcnn_like`` masks it trained on (``<job>_synthetic_heldout``);
+against the 208 x 368 baseline and the 144 x 256 PVH model (``jobs/pvh_*``), seed 0 each, paired
+frame bootstrap. Writes the keys ``randomization_ablation``, ``finer_silhouette_head``,
+``larger_input`` and ``pvh_208x368`` of ``results.json`` and prints one row per variant."""
 
 import json
 from pathlib import Path
@@ -96,6 +100,39 @@ def variant(job: str, seeds: dict, extra: tuple[str, ...] = ()) -> dict:
     return entry
 
 
+def pvh_tests(job: str) -> dict[str, str]:
+    """Folder label -> test folder of a PVH job: its own learned masks everywhere, and on scene 7
+    also the ``maskrcnn_like`` masks it trained on."""
+    return {
+        "synthetic_heldout": f"{job}_learned_synthetic_heldout",
+        "synthetic_heldout_maskrcnn_like": f"{job}_synthetic_heldout",
+        **{f: f"{job}_{f}" for f in FOLDERS[1:]},
+    }
+
+
+def pvh_at_208() -> dict:
+    """The PVH model at 208 x 368 (seed 0) against the same input's baseline and the 144 x 256 PVH model."""
+    mine, earlier = pvh_tests("pvh208"), pvh_tests("pvh")
+    out: dict = {
+        "method": "PVH (Mult & Concat) of experiment=transfer_multiviewx with data.input_size=[208,368], seed 0, tested with "
+        "the masks of its own silhouette head (pvhdet silhouettes source=learned) and on scene 7 also with the maskrcnn_like "
+        "masks it trained on; paired frame bootstrap (2000 resamples) against the 208 x 368 baseline (seed 0) and the "
+        "144 x 256 PVH model (seed 0, the same tests)."
+    }
+    for label, d in mine.items():
+        m = json.loads((J / d / "metrics.json").read_text())
+        base = FOLDERS[0] if label.startswith(FOLDERS[0]) else label
+        out[label] = {
+            "metrics": {k: m[k] for k in KEYS},
+            "minus_base208": paired_difference([rows(J / d / "per_frame.csv")], [frame_rows("base208", base)]),
+            "minus_pvh_144x256": paired_difference([rows(J / d / "per_frame.csv")], [rows(J / earlier[label] / "per_frame.csv")]),
+        }
+    iou = J / "pvh208_mask_iou.json"
+    if iou.exists():
+        out["mask_iou"] = json.loads(iou.read_text())["learned_iou"]["0.5"]
+    return out
+
+
 def one_change(change: str, key: str, job: str, seeds: dict) -> dict:
     """A results.json entry for a variant with one change: the method, the baseline's seeds and ``key``: the variant."""
     return {"method": f"{METHOD} Change: {change}.", "base_seeds": seeds, key: variant(job, seeds)}
@@ -135,6 +172,8 @@ def main() -> None:
         larger["input_272x480_minus_208x368"] = {f: paired_difference([frame_rows("base272", f)], [frame_rows("base208", f)]) for f in FOLDERS}
     res = json.loads((R / "results.json").read_text())
     res["randomization_ablation"], res["finer_silhouette_head"], res["larger_input"] = ablation, finer, larger
+    if (J / "pvh208_multiviewx_zichengduan" / "per_frame.csv").exists():
+        res["pvh_208x368"] = pvh_at_208()
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
     for g, entry in ablation["groups"].items():
@@ -150,6 +189,16 @@ def main() -> None:
         show("input_size=[272,480]", larger["input_272x480"])
         for f, d in larger["input_272x480_minus_208x368"].items():
             print(f"  272x480 - 208x368 (seed 0) {f}: {interval(d)}")
+    if "pvh_208x368" in res:
+        pvh = res["pvh_208x368"]
+        print("PVH 208x368 | mask", round(pvh.get("mask_iou", float("nan")), 3))
+        for label, e in pvh.items():
+            if isinstance(e, dict) and "metrics" in e:
+                m = e["metrics"]
+                print(
+                    f"  {label}: {m['moda']:.1f} (P {m['precision']:.1f} R {m['recall']:.1f}) minus base208 "
+                    f"{interval(e['minus_base208'])}, minus PVH 144x256 {interval(e['minus_pvh_144x256'])}"
+                )
 
 
 if __name__ == "__main__":
