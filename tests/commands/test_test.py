@@ -21,6 +21,17 @@ def test_reloaded_checkpoint_gives_the_same_metrics(smoke_run, data_dir, tmp_pat
     assert (tmp_path / "test.txt").read_text() == (smoke_run / "test.txt").read_text()
 
 
+def test_frame_statistics_are_a_test_option_recorded_in_the_metrics(smoke_run, data_dir, tmp_path):
+    """`pvhdet test norm_stats=frame` tests the same frames with the encoder's BatchNorms on each
+    frame's own statistics, and metrics.json says which statistics it ran with."""
+    best = next((smoke_run / "checkpoints").glob("epoch*.ckpt"))
+    run(["test", "experiment=smoke", f"paths.data_dir={data_dir}", f"ckpt_path={best}", "norm_stats=frame", f"hydra.run.dir={tmp_path}"])
+    before = json.loads((smoke_run / "metrics.json").read_text())
+    after = json.loads((tmp_path / "metrics.json").read_text())
+    assert before["run"]["norm_stats"] == "running" and after["run"]["norm_stats"] == "frame"
+    assert after["frames"] == before["frames"] and after["n_gt"] == before["n_gt"]
+
+
 def test_checkpoint_on_another_bev_grid_is_refused(smoke_run, data_dir, tmp_path):
     best = next((smoke_run / "checkpoints").glob("epoch*.ckpt"))
     proc = run(

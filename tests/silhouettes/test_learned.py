@@ -62,7 +62,12 @@ def test_learned_masks_are_written_at_the_image_size_and_read_by_a_dataset(tmp_p
     values = np.unique(np.concatenate([np.unique(read_mask(p, IMG_SIZE)) for p in files]))
     assert set(values) <= {0.0, 1.0}
     manifest = json.loads((tmp_path / "silhouettes" / "learned" / "source.json").read_text())
-    assert manifest["values"] == "binary" and manifest["options"] == {"ckpt_path": str(head), "threshold": 0.1, "device": "cpu"}
+    assert manifest["values"] == "binary" and manifest["options"] == {
+        "ckpt_path": str(head),
+        "threshold": 0.1,
+        "device": "cpu",
+        "norm_stats": "running",
+    }
     sample = MultiviewFrames(index, index.frames, (48, 64), TargetSpec(TINY_BEV), silhouette_source="learned")[0]
     assert sample["silhouettes"].shape == (2, 1, 48, 64)
     # the masks are the head's probabilities at the image size, thresholded
@@ -78,6 +83,28 @@ def test_learned_masks_are_written_at_the_image_size_and_read_by_a_dataset(tmp_p
     files[0].unlink()
     with pytest.raises(DatasetError, match=r"source\.json: 7 masks here were written with threshold=0\.1 \(now 0\.5\)"):
         compute_silhouettes(index, "learned", progress=False, ckpt_path=str(head))  # would mix two thresholds
+
+
+def test_frame_statistics_masks_are_each_frames_own(tmp_path, untrained, one_thread):
+    """``norm_stats=frame``: the masks are the head's probabilities with the encoder's BatchNorms
+    normalised by the frame's own views (one frame per pass, however ``batch_size`` groups views),
+    recorded in the manifest; an unknown value is refused before anything is written."""
+    head, _ = untrained
+    index = toy_dataset(tmp_path)
+    with pytest.raises(ConfigError, match="options.norm_stats must be running or frame"):
+        compute_silhouettes(index, "learned", progress=False, ckpt_path=str(head), norm_stats="batch")
+    assert not (tmp_path / "silhouettes" / "learned").exists()
+    compute_silhouettes(index, "learned", batch_size=3, progress=False, ckpt_path=str(head), threshold=0.1, norm_stats="frame")
+    manifest = json.loads((tmp_path / "silhouettes" / "learned" / "source.json").read_text())
+    assert manifest["options"]["norm_stats"] == "frame"
+    net = DetectorLitModule.load_from_checkpoint(head, map_location="cpu").net.eval()
+    net.use_frame_statistics()
+    for frame in (0, 3):
+        images = MultiviewFrames(index, [frame], (48, 64), TargetSpec(TINY_BEV))[0]["images"]
+        with torch.no_grad():
+            expected = net.segment(images, IMG_SIZE)[:, 0].numpy() >= 0.1
+        stored = np.stack([read_mask(silhouette_path(tmp_path, LAYOUT, "learned", v, frame), IMG_SIZE) > 0.5 for v in range(2)])
+        assert (stored == expected).mean() > 0.999
 
 
 def test_bad_checkpoints_are_one_line_errors_naming_the_file(tmp_path, untrained):

@@ -35,12 +35,15 @@ THRESHOLDS = (0.2, 0.3, 0.4, 0.5, 0.6)
 FINER = (1, 2, 4)  # the resolution bound on the head's grid and on grids this many times finer
 
 
-def mask_iou(root: Path, ckpt: Path, frames: int = 10) -> dict:
-    """``{"frames": n, "cells": (h, w), "learned_iou": {threshold: IoU}, "resolution_bound_iou": {finer: IoU}}``."""
+def mask_iou(root: Path, ckpt: Path, frames: int = 10, norm_stats: str = "running") -> dict:
+    """``norm_stats=frame``: the encoder's BatchNorms normalise each frame by its own views (as
+    ``pvhdet silhouettes source=learned options.norm_stats=frame``). Returns
+    ``{"frames": n, "cells": (h, w), "learned_iou": {threshold: IoU}, "resolution_bound_iou": {finer: IoU}}``."""
     index = load_index(root, resolve_layout(root, "auto"))
     size = mask_size(index)  # stored (H, W)
     chosen = index.frames[:: max(1, len(index.frames) // frames)][:frames]
     net, input_size = load_segmenter(ckpt)
+    net.use_frame_statistics(norm_stats == "frame")
     cells = (input_size[0] // net.silhouette_stride, input_size[1] // net.silhouette_stride)
     inter, union = np.zeros(len(THRESHOLDS)), np.zeros(len(THRESHOLDS))
     bound_inter, bound_union = np.zeros(len(FINER)), np.zeros(len(FINER))
@@ -69,10 +72,11 @@ def main() -> None:
     parser.add_argument("root", type=Path, help="a rendered folder (with silhouettes/rendered)")
     parser.add_argument("ckpt", type=Path, help="a checkpoint trained with model.silhouette_head=true")
     parser.add_argument("frames", type=int, nargs="?", default=10)
+    parser.add_argument("--norm-stats", choices=("running", "frame"), default="running", help="the encoder's BatchNorm statistics")
     parser.add_argument("--out", type=Path, help="also write the result as JSON")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    result = mask_iou(args.root, args.ckpt, args.frames)
+    result = mask_iou(args.root, args.ckpt, args.frames, args.norm_stats)
     print(f"head grid {result['cells'][0]} x {result['cells'][1]} cells, {result['frames']} frames")
     print("learned IoU by threshold", {t: round(v, 3) for t, v in result["learned_iou"].items()})
     print(

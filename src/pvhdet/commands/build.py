@@ -27,6 +27,7 @@ from pvhdet.errors import CheckpointError, ConfigError, PvhdetError, one_line
 from pvhdet.geometry import Camera, VoxelGrid
 from pvhdet.hardware import AUTO, choose_precision, describe, device_of, log_choice
 from pvhdet.lit.module import DetectorLitModule
+from pvhdet.models import MultiviewDetector
 from pvhdet.models.builder import DETECTOR_OPTIONS
 from pvhdet.models.fixed_rig import FixedRigDetector
 
@@ -149,11 +150,24 @@ def load_checkpoint(path: str | Path) -> DetectorLitModule:
         raise CheckpointError(path, f"not a readable pvhdet checkpoint ({exc.__class__.__name__}: {one_line(str(exc))[:300]})") from None
 
 
+NORM_STATS = ("running", "frame")
+
+
+def apply_norm_stats(net: MultiviewDetector, norm_stats: str) -> None:
+    """An inference command's ``norm_stats``: ``running`` (the BatchNorm statistics of training)
+    or ``frame`` (the encoder's BatchNorms normalise each frame by its own views' statistics:
+    :meth:`pvhdet.models.MultiviewDetector.use_frame_statistics`); a ConfigError otherwise."""
+    if norm_stats not in NORM_STATS:
+        raise ConfigError(f"norm_stats must be one of {', '.join(NORM_STATS)}, got {norm_stats!r}")
+    net.use_frame_statistics(norm_stats == "frame")
+
+
 def load_module(cfg: DictConfig) -> tuple[DetectorLitModule, MultiviewDataModule, str]:
-    """The checkpoint's module, a DataModule from ``cfg.data`` checked against its grid, and the
-    checkpoint's path."""
+    """The checkpoint's module (its BatchNorm statistics set by ``cfg.norm_stats``), a DataModule
+    from ``cfg.data`` checked against its grid, and the checkpoint's path."""
     ckpt = resolve_ckpt(cfg, required=True)
     module = load_checkpoint(ckpt)
+    apply_norm_stats(module.net, cfg.get("norm_stats", "running"))
     dm = build_datamodule(cfg)
     if dm.bev_grid != module.bev_grid:
         raise ConfigError(f"the data's BEV grid {dm.bev_grid} differs from the checkpoint's {module.bev_grid}")

@@ -24,3 +24,5 @@ seed: 0               # seeds Python, NumPy, torch and the data loaders
 ckpt_path: null       # fit: checkpoint to resume ("last" = this run's last.ckpt); test/validate/predict: weights
 test_after_fit: true  # fit ends with `test` on the best checkpoint, writing metrics.json
 out: null             # predict: where detections are written (default: the run's output folder)
+norm_stats: running   # test/validate/predict/track: the encoder's BatchNorm statistics, running (training's) | frame (each
+                      # frame's own views': for cameras unlike the training data; README "Pixels it has never seen")

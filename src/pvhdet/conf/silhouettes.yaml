@@ -12,7 +12,8 @@ batch_size: 4
 # The source's options (null: the source's default; `+options.<name>=` for any other option):
 #   maskrcnn: weights (coco | /path/maskrcnn.pth), device, score_threshold
 #   background: method (online | mog2 | knn)
-#   learned: ckpt_path (a checkpoint trained with model.silhouette_head=true), threshold (0.5), device
+#   learned: ckpt_path (a checkpoint trained with model.silhouette_head=true), threshold (0.5), device,
+#            norm_stats (running | frame: each frame's views normalised by their own BatchNorm statistics)
 options:
   ckpt_path: null
   threshold: null
@@ -20,5 +21,6 @@ options:
   weights: null
   score_threshold: null
   method: null
+  norm_stats: null
 hydra:
   output_subdir: null

@@ -8,6 +8,7 @@ defaults:
   - hydra: default
 task_name: video
 ckpt_path: null
+norm_stats: running   # the encoder's BatchNorm statistics: running (training's) | frame (each frame's own views')
 rig: null             # folder with dataset.yaml (depth_sign 1 or -1) and calibrations/
 rig_format: auto      # the rig's layout: auto | generic | wildtrack | multiviewx
 videos: null          # a folder with C1.mp4 ... (or C1/ image folders, or <camera name>.mp4), or a list

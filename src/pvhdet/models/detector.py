@@ -19,6 +19,7 @@ from torch.profiler import record_function
 
 from pvhdet.geometry import stack_projections
 from pvhdet.models.bev import ZCompressor
+from pvhdet.models.frame_norm import set_frame_statistics, uses_frame_statistics
 from pvhdet.models.heads import DetectionHeads, SilhouetteHead
 from pvhdet.models.occupancy import NoOccupancy
 from pvhdet.models.parts import Decoder, Encoder, Fusion, Lifter, Occupancy
@@ -78,6 +79,19 @@ class MultiviewDetector(nn.Module):
         if self.silhouette_head is not None and encoder.stride % self.silhouette_head.upsample:
             raise ValueError(f"silhouette_upsample {silhouette_upsample} must divide the encoder's stride {encoder.stride}")
 
+    def use_frame_statistics(self, enabled: bool = True) -> None:
+        """At inference, normalise the encoder's BatchNorms by each frame's own statistics (over
+        its V views) instead of the running ones of training (:mod:`pvhdet.models.frame_norm`):
+        for cameras whose pixels differ from the training data's. :meth:`forward` then encodes
+        the frames of a batch one at a time, so that a frame's result does not depend on the
+        others; :meth:`segment` normalises by the views it is given. Training is unchanged."""
+        set_frame_statistics(self.encoder, enabled)
+
+    @property
+    def frame_statistics(self) -> bool:
+        """Whether :meth:`use_frame_statistics` is on."""
+        return uses_frame_statistics(self.encoder)
+
     @property
     def needs_silhouettes(self) -> bool:
         """Whether batches must carry silhouettes (an occupancy volume is built and used)."""
@@ -96,7 +110,8 @@ class MultiviewDetector(nn.Module):
     def segment(self, images: torch.Tensor, size: tuple[int, int] | None = None) -> torch.Tensor:
         """Person probabilities of views ``images`` N x 3 x H x W in [0, 1] -> N x 1 x H x W (or at
         ``size``, the logits upsampled to it) from the encoder and the silhouette head alone
-        (ValueError without the head)."""
+        (ValueError without the head). With :meth:`use_frame_statistics`, the N views are
+        normalised together: give it one frame's views."""
         if self.silhouette_head is None:
             raise ValueError("this detector has no silhouette head (build it with silhouette_head=True)")
         return self.silhouette_head.probabilities(self.silhouette_head(self.encoder(images)), size or tuple(images.shape[-2:]))
@@ -118,7 +133,10 @@ class MultiviewDetector(nn.Module):
             raise ValueError("occupancy needs silhouettes but the batch has none; set data.silhouettes=<source>")
         # record_function: the stages as torch.profiler shows them (no cost when it is off)
         with record_function("encoder"):
-            feat = self.encoder(images.flatten(0, 1))  # B*V x C x h x w
+            if self.frame_statistics and not self.training:  # each frame normalised by its own views
+                feat = torch.cat([self.encoder(views) for views in images])  # B*V x C x h x w
+            else:
+                feat = self.encoder(images.flatten(0, 1))  # B*V x C x h x w
         with record_function("plan"):
             plan = self.plan(batch, tuple(feat.shape[-2:]))
         return self.forward_planned(feat, batch.get("silhouettes"), plan, image_heads)

@@ -7,6 +7,8 @@ checkpoint's input size (its ``data.input_size``) and run through the checkpoint
 silhouette head (:meth:`pvhdet.models.MultiviewDetector.segment`); the probabilities, upsampled
 to the stored size, are put back into the raw pixels (:meth:`~pvhdet.data.undistort.Undistorter.distort`)
 and thresholded: binary 0 / 255 masks, person where the probability is at least ``threshold``.
+With ``norm_stats=frame`` the encoder's BatchNorms normalise each frame's views by their own
+statistics (:mod:`pvhdet.models.frame_norm`), one forward pass per frame.
 """
 
 from __future__ import annotations
@@ -67,14 +69,19 @@ def learned_masks(
     threshold: float = 0.5,
     device: str = "cpu",
     batch_size: int = 4,
+    norm_stats: str = "running",
 ) -> Iterator[tuple[int, int, np.ndarray]]:
-    """Source ``learned``: the binary masks of ``todo``, ``batch_size`` views per forward pass.
+    """Source ``learned``: the binary masks of ``todo``, ``batch_size`` views per forward pass
+    (``norm_stats=frame``: one frame's views per pass, normalised by their own statistics).
     The checkpoint and options are checked here, before any mask is produced."""
     if index.image_paths is None:
         raise DatasetError(index.root / "Image_subsets", "learned silhouettes need the camera images")
     if not 0.0 < threshold < 1.0:
         raise ConfigError(f"silhouettes source=learned: options.threshold must be strictly between 0 and 1, got {threshold}")
+    if norm_stats not in ("running", "frame"):
+        raise ConfigError(f"silhouettes source=learned: options.norm_stats must be running or frame, got {norm_stats!r}")
     net, input_size = load_segmenter(ckpt_path)
+    net.use_frame_statistics(norm_stats == "frame")
     return _masks(index, todo, net.to(device), input_size, threshold, batch_size)
 
 
@@ -83,13 +90,20 @@ def learned_probabilities(
 ) -> Iterator[tuple[int, int, np.ndarray]]:
     """``(view, frame, p)`` for each of ``todo``: the person probabilities of ``net``'s silhouette
     head (:func:`load_segmenter`) as float H x W in the stored raw pixels (the module docstring's
-    pipeline, before the threshold), ``batch_size`` views per forward pass."""
+    pipeline, before the threshold), ``batch_size`` views per forward pass; with the net's frame
+    statistics on, the views of one frame per pass (in ``todo``'s order of frames)."""
     size = mask_size(index)
     undistort = Undistorter(index.cameras)
     tf = identity_transform(input_size)
     device = next(net.parameters()).device
-    for start in range(0, len(todo), batch_size):
-        chunk = todo[start : start + batch_size]
+    if net.frame_statistics:
+        by_frame: dict[int, list[tuple[int, int]]] = {}
+        for view, frame in todo:
+            by_frame.setdefault(frame, []).append((view, frame))
+        chunks = list(by_frame.values())
+    else:
+        chunks = [todo[start : start + batch_size] for start in range(0, len(todo), batch_size)]
+    for chunk in chunks:
         views = [network_view(undistort.image(v, read_image(index.image_paths[f][v], size)), index.cameras[v].undistorted(), tf) for v, f in chunk]
         images = stack_views(views)["images"].to(device)  # N x 3 x H x W
         with torch.inference_mode():
