@@ -16,8 +16,12 @@ The PVH model (Mult & Concat) at 208 x 368 (``jobs/pvh208_*``, seed 0) is tested
 its own silhouette head draws (``<job>_learned_synthetic_heldout`` on scene 7, and the realistic
 folders) and, on scene 7, with the ``maskrcnn_like`` masks it trained on (``<job>_synthetic_heldout``);
 against the 208 x 368 baseline and the 144 x 256 PVH model (``jobs/pvh_*``), seed 0 each, paired
-frame bootstrap. Writes the keys ``randomization_ablation``, ``finer_silhouette_head``,
-``larger_input`` and ``pvh_208x368`` of ``results.json`` and prints one row per variant."""
+frame bootstrap. Frame statistics (``norm_stats=frame``, ``jobs/<job>_frame_*``): the larger-input
+baselines' checkpoints tested again with the encoder's BatchNorms on each frame's own statistics,
+against the same checkpoints' running-statistics tests: per model (paired frame bootstrap) and
+over the models (hierarchical bootstrap, paired by model). Writes the keys
+``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``, ``pvh_208x368`` and
+``frame_statistics`` of ``results.json`` and prints one row per variant."""
 
 import json
 from pathlib import Path
@@ -133,6 +137,34 @@ def pvh_at_208() -> dict:
     return out
 
 
+FRAME_MODELS = ("base208_s1", "base208_s2", "base272")  # the larger-input checkpoints kept on this machine
+
+
+def frame_statistics() -> dict:
+    """``norm_stats=frame`` minus the running statistics of the same checkpoints, per model and over them."""
+    models = [m for m in FRAME_MODELS if all((J / f"{m}_frame_{f}" / "per_frame.csv").exists() for f in FOLDERS)]
+    out: dict = {
+        "method": "the same checkpoints tested with norm_stats=frame (the encoder's BatchNorms normalised by each frame's own "
+        "views) minus norm_stats=running; per model a paired frame bootstrap, over the models a hierarchical bootstrap "
+        "paired by model (2000 resamples of models and blocks of 10 frames; a realistic folder is one block).",
+        "models": models,
+    }
+    for f in FOLDERS:
+        frame = {m: frame_rows(f"{m}_frame", f) for m in models}
+        running = {m: frame_rows(m, f) for m in models}
+        moda = {m: json.loads((J / f"{m}_frame_{f}" / "metrics.json").read_text())["moda"] for m in models}
+        out[f] = {
+            "moda_frame": moda,
+            "per_model": {m: paired_difference([frame[m]], [running[m]]) for m in models},
+            "over_models": hierarchical_difference(frame, running),
+        }
+    ious = {
+        m: json.loads((J / f"{m}_frame_mask_iou.json").read_text())["learned_iou"]["0.5"] for m in models if (J / f"{m}_frame_mask_iou.json").exists()
+    }
+    out["mask_iou_frame"] = ious
+    return out
+
+
 def one_change(change: str, key: str, job: str, seeds: dict) -> dict:
     """A results.json entry for a variant with one change: the method, the baseline's seeds and ``key``: the variant."""
     return {"method": f"{METHOD} Change: {change}.", "base_seeds": seeds, key: variant(job, seeds)}
@@ -172,6 +204,7 @@ def main() -> None:
         larger["input_272x480_minus_208x368"] = {f: paired_difference([frame_rows("base272", f)], [frame_rows("base208", f)]) for f in FOLDERS}
     res = json.loads((R / "results.json").read_text())
     res["randomization_ablation"], res["finer_silhouette_head"], res["larger_input"] = ablation, finer, larger
+    res["frame_statistics"] = frame_statistics()
     if (J / "pvh208_multiviewx_zichengduan" / "per_frame.csv").exists():
         res["pvh_208x368"] = pvh_at_208()
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
@@ -189,6 +222,13 @@ def main() -> None:
         show("input_size=[272,480]", larger["input_272x480"])
         for f, d in larger["input_272x480_minus_208x368"].items():
             print(f"  272x480 - 208x368 (seed 0) {f}: {interval(d)}")
+    fs = res["frame_statistics"]
+    print("norm_stats=frame, models", fs["models"], "mask IoU", {m: round(v, 3) for m, v in fs["mask_iou_frame"].items()})
+    for f in FOLDERS:
+        e = fs[f]
+        per = ", ".join(f"{m} {e['moda_frame'][m]:.1f} ({interval(d)})" for m, d in e["per_model"].items())
+        over = interval(e["over_models"]) if e["over_models"] else "one model: no interval"
+        print(f"  {f}: {per}; over models {over}")
     if "pvh_208x368" in res:
         pvh = res["pvh_208x368"]
         print("PVH 208x368 | mask", round(pvh.get("mask_iou", float("nan")), 3))
