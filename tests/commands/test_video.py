@@ -66,6 +66,21 @@ def test_image_folders_with_stored_masks_give_predicts_detections(trained, data_
         assert got[frame] == pytest.approx(want[frame], abs=1e-3)
 
 
+def test_frame_statistics_give_predicts_detections_too(trained, data_dir, tmp_path):
+    """``norm_stats=frame`` reaches the video path's fixed-rig model as it reaches `pvhdet predict`:
+    the same detections on every frame, and not the running statistics' ones."""
+    ckpt, rig = trained
+    video(ckpt, rig, rig / "Image_subsets", tmp_path / "video", "silhouettes=rendered", "views=false", "norm_stats=frame")
+    common = ["experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={rig}", *LEARN, "norm_stats=frame"]
+    run(["predict", *common, f"ckpt_path={ckpt}", f"hydra.run.dir={tmp_path / 'predict'}"])
+    run(["predict", *common[:-1], f"ckpt_path={ckpt}", f"hydra.run.dir={tmp_path / 'running'}"])
+    got, want, running = (detections(tmp_path / d) for d in ("video", "predict", "running"))
+    assert sorted(got) == sorted(want) == list(range(40))
+    for frame in want:
+        assert got[frame] == pytest.approx(want[frame], abs=1e-3)
+    assert any(len(want[f]) != len(running[f]) or not np.allclose(want[f], running[f], atol=1e-3) for f in want)
+
+
 def test_mp4_files_give_the_image_folders_detections_within_codec_tolerance(trained, tmp_path):
     """Per-camera mp4 files (lossy mp4v at 128 x 72 pixels) and the image folders they were made
     from give the same detections up to the codec's noise, silhouettes from the online subtractor;
