@@ -14,9 +14,10 @@ difference over the seeds both inputs have, paired by seed, by the hierarchical 
 (seeds, then blocks of 10 frames; a realistic folder is one block, so there only the seeds).
 The PVH model (Mult & Concat) at 208 x 368 (``jobs/pvh208_*``, seed 0) is tested with the masks
 its own silhouette head draws (``<job>_learned_synthetic_heldout`` on scene 7, and the realistic
-folders) and, on scene 7, with the ``maskrcnn_like`` masks it trained on (``<job>_synthetic_heldout``);
-against the 208 x 368 baseline and the 144 x 256 PVH model (``jobs/pvh_*``), seed 0 each, paired
-frame bootstrap. Frame statistics (``norm_stats=frame``, ``jobs/<job>_frame_*``): the larger-input
+folders), on scene 7 also with the ``maskrcnn_like`` masks it trained on (``<job>_synthetic_heldout``)
+and the renderer's exact ones (``<job>_rendered_synthetic_heldout``, test only); against the 208 x
+368 baseline and the 144 x 256 PVH model (``jobs/pvh_*``), seed 0 each, paired frame bootstrap;
+and with ``norm_stats=frame`` (``jobs/pvh208_frame_*``, its masks drawn so too) against itself. Frame statistics (``norm_stats=frame``, ``jobs/<job>_frame_*``): the larger-input
 baselines' checkpoints tested again with the encoder's BatchNorms on each frame's own statistics,
 against the same checkpoints' running-statistics tests: per model (paired frame bootstrap) and
 over the models (hierarchical bootstrap, paired by model). Writes the keys
@@ -110,6 +111,7 @@ def pvh_tests(job: str) -> dict[str, str]:
     return {
         "synthetic_heldout": f"{job}_learned_synthetic_heldout",
         "synthetic_heldout_maskrcnn_like": f"{job}_synthetic_heldout",
+        "synthetic_heldout_rendered": f"{job}_rendered_synthetic_heldout",
         **{f: f"{job}_{f}" for f in FOLDERS[1:]},
     }
 
@@ -134,6 +136,15 @@ def pvh_at_208() -> dict:
     iou = J / "pvh208_mask_iou.json"
     if iou.exists():
         out["mask_iou"] = json.loads(iou.read_text())["learned_iou"]["0.5"]
+    frame = {"synthetic_heldout": "pvh208_frame_learned_synthetic_heldout", **{f: f"pvh208_frame_{f}" for f in FOLDERS[1:]}}
+    if all((J / d / "per_frame.csv").exists() for d in frame.values()):  # norm_stats=frame, its masks drawn so too
+        out["norm_stats_frame"] = {
+            label: {
+                "metrics": {k: json.loads((J / d / "metrics.json").read_text())[k] for k in KEYS},
+                "minus_running": paired_difference([rows(J / d / "per_frame.csv")], [rows(J / mine[label] / "per_frame.csv")]),
+            }
+            for label, d in frame.items()
+        }
     return out
 
 
@@ -232,6 +243,11 @@ def main() -> None:
     if "pvh_208x368" in res:
         pvh = res["pvh_208x368"]
         print("PVH 208x368 | mask", round(pvh.get("mask_iou", float("nan")), 3))
+        for label, e in pvh.get("norm_stats_frame", {}).items():
+            m = e["metrics"]
+            print(
+                f"  norm_stats=frame {label}: {m['moda']:.1f} (P {m['precision']:.1f} R {m['recall']:.1f}) minus running {interval(e['minus_running'])}"
+            )
         for label, e in pvh.items():
             if isinstance(e, dict) and "metrics" in e:
                 m = e["metrics"]
