@@ -7,6 +7,8 @@ import pytest
 import torch
 from torch import nn
 
+from pvhdet.commands.build import apply_norm_stats
+from pvhdet.errors import ConfigError
 from pvhdet.models.frame_norm import set_frame_statistics, uses_frame_statistics
 from tests.helpers import module_for
 from tests.models.test_detector import tiny_batch
@@ -66,17 +68,12 @@ def test_the_detector_normalises_each_frame_by_its_own_views():
 
 
 @pytest.mark.parametrize("value", ["frame", "running"])
-def test_norm_stats_reaches_the_loaded_network(value, tmp_path):
-    from pvhdet.commands.build import apply_norm_stats
-
+def test_norm_stats_reaches_the_loaded_network(value):
     net = module_for([]).net
     apply_norm_stats(net, value)
     assert net.frame_statistics == (value == "frame")
 
 
 def test_an_unknown_norm_stats_is_refused():
-    from pvhdet.commands.build import apply_norm_stats
-    from pvhdet.errors import ConfigError
-
     with pytest.raises(ConfigError, match="norm_stats must be one of running, frame"):
         apply_norm_stats(module_for([]).net, "batch")

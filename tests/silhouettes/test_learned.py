@@ -91,7 +91,7 @@ def test_frame_statistics_masks_are_each_frames_own(tmp_path, untrained, one_thr
     recorded in the manifest; an unknown value is refused before anything is written."""
     head, _ = untrained
     index = toy_dataset(tmp_path)
-    with pytest.raises(ConfigError, match="options.norm_stats must be running or frame"):
+    with pytest.raises(ConfigError, match="source=learned: options.norm_stats must be one of running, frame"):
         compute_silhouettes(index, "learned", progress=False, ckpt_path=str(head), norm_stats="batch")
     assert not (tmp_path / "silhouettes" / "learned").exists()
     compute_silhouettes(index, "learned", batch_size=3, progress=False, ckpt_path=str(head), threshold=0.1, norm_stats="frame")

@@ -12,10 +12,7 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
-from scipy import stats
-
-from pvhdet.metrics.statistics import hierarchical_difference, mean_std, paired_difference, read_per_frame
+from pvhdet.metrics.statistics import hierarchical_difference, mean_std, paired_difference, read_per_frame, seed_difference
 
 JOBS = Path(__file__).resolve().parent / "jobs"
 
@@ -25,13 +22,6 @@ def job(condition: str, fusion: str, seed: int) -> Path:
     return JOBS / f"{condition}experiment=evidence_multiviewx,fusion={fusion},occupancy=pvh,seed={seed}"
 
 
-def paired_t(a: list[float], b: list[float]) -> tuple[float, float, float]:
-    """Mean of ``a - b`` and its 95 % Student t interval over the pairs."""
-    d = np.asarray(a) - np.asarray(b)
-    half = stats.t.ppf(0.975, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d))
-    return float(d.mean()), float(d.mean() - half), float(d.mean() + half)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("masks", help="the condition's mask source: rendered or background")
@@ -39,7 +29,8 @@ def main() -> None:
     seeds = [s for s in range(10) if (job(condition, "mult_concat", s) / "per_frame.csv").exists()]
     mine = {s: read_per_frame(job(condition, "mult_concat", s) / "per_frame.csv") for s in seeds}
     moda = [json.loads((job(condition, "mult_concat", s) / "metrics.json").read_text())["moda"] for s in seeds]
-    print(f"{condition[1:-1]} PVH, seeds {seeds}: MODA {[round(m, 1) for m in moda]}, {mean_std(moda)[0]:.1f} +- {mean_std(moda)[1]:.1f}")
+    m, sd = mean_std(moda)
+    print(f"{condition[1:-1]} PVH, seeds {seeds}: MODA {[round(v, 1) for v in moda]}, {m:.1f} +- {sd:.1f}")
     for name, fusion in (("the maskrcnn_like PVH", "mult_concat"), ("the baseline", "none")):
         reference = {s: read_per_frame(job("", fusion, s) / "per_frame.csv") for s in seeds}
         d = hierarchical_difference(mine, reference)
@@ -49,10 +40,12 @@ def main() -> None:
         )
         for key in ("MOTA", "IDF1"):
             a, b = (
-                [json.loads((job(c, fu, s) / "track_metrics.json").read_text())[key] * 100 for s in seeds]
+                {s: json.loads((job(c, fu, s) / "track_metrics.json").read_text())[key] * 100 for s in seeds}
                 for c, fu in ((condition, "mult_concat"), ("", fusion))
             )
-            print(f"    {key} {np.mean(a):.1f} +- {np.std(a, ddof=1):.1f}, minus {name} {'{:+.1f} [{:+.1f}, {:+.1f}]'.format(*paired_t(a, b))}")
+            t = seed_difference(a, b)
+            m, sd = mean_std(a.values())
+            print(f"    {key} {m:.1f} +- {sd:.1f}, minus {name} {t['difference']:+.1f} [{t['ci_low']:+.1f}, {t['ci_high']:+.1f}]")
 
 
 if __name__ == "__main__":

@@ -49,6 +49,11 @@ def rows(path: Path):
     return r
 
 
+def test_metrics(folder: str) -> dict:
+    """The ``metrics.json`` of the test folder ``jobs/<folder>``."""
+    return json.loads((J / folder / "metrics.json").read_text())
+
+
 def frame_rows(job: str, folder: str):
     """The per-frame rows of ``job``'s test on ``folder``."""
     return rows(J / f"{job}_{folder}" / "per_frame.csv")
@@ -65,7 +70,7 @@ def seed_jobs(job: str) -> dict[str, str]:
 
 def seed_spread(jobs, folder: str) -> dict:
     """MODA of each of ``jobs`` on ``folder``, their mean and standard deviation."""
-    vals = [json.loads((J / f"{j}_{folder}" / "metrics.json").read_text())["moda"] for j in jobs]
+    vals = [test_metrics(f"{j}_{folder}")["moda"] for j in jobs]
     m, s = mean_std(vals)
     return {"moda": vals, "mean": m, "std": s}
 
@@ -93,7 +98,7 @@ def variant(job: str, seeds: dict, extra: tuple[str, ...] = ()) -> dict:
         d = J / f"{job}_{f}"
         if not (d / "per_frame.csv").exists():
             continue
-        m = json.loads((d / "metrics.json").read_text())
+        m = test_metrics(f"{job}_{f}")
         e = {"metrics": {k: m[k] for k in KEYS}}
         if f in FOLDERS:
             e["minus_base"] = paired_difference([frame_rows(job, f)], [frame_rows("base", f)])
@@ -126,7 +131,7 @@ def pvh_at_208() -> dict:
         "144 x 256 PVH model (seed 0, the same tests)."
     }
     for label, d in mine.items():
-        m = json.loads((J / d / "metrics.json").read_text())
+        m = test_metrics(d)
         base = FOLDERS[0] if label.startswith(FOLDERS[0]) else label
         out[label] = {
             "metrics": {k: m[k] for k in KEYS},
@@ -136,15 +141,15 @@ def pvh_at_208() -> dict:
     iou = J / "pvh208_mask_iou.json"
     if iou.exists():
         out["mask_iou"] = json.loads(iou.read_text())["learned_iou"]["0.5"]
-    frame = {"synthetic_heldout": "pvh208_frame_learned_synthetic_heldout", **{f: f"pvh208_frame_{f}" for f in FOLDERS[1:]}}
+    frame = {label: d for label, d in pvh_tests("pvh208_frame").items() if label in FOLDERS}  # its own masks only
     if all((J / d / "per_frame.csv").exists() for d in frame.values()):  # norm_stats=frame, its masks drawn so too
-        out["norm_stats_frame"] = {
-            label: {
-                "metrics": {k: json.loads((J / d / "metrics.json").read_text())[k] for k in KEYS},
+        out["norm_stats_frame"] = {}
+        for label, d in frame.items():
+            m = test_metrics(d)
+            out["norm_stats_frame"][label] = {
+                "metrics": {k: m[k] for k in KEYS},
                 "minus_running": paired_difference([rows(J / d / "per_frame.csv")], [rows(J / mine[label] / "per_frame.csv")]),
             }
-            for label, d in frame.items()
-        }
     return out
 
 
@@ -163,7 +168,7 @@ def frame_statistics() -> dict:
     for f in FOLDERS:
         frame = {m: frame_rows(f"{m}_frame", f) for m in models}
         running = {m: frame_rows(m, f) for m in models}
-        moda = {m: json.loads((J / f"{m}_frame_{f}" / "metrics.json").read_text())["moda"] for m in models}
+        moda = {m: test_metrics(f"{m}_frame_{f}")["moda"] for m in models}
         out[f] = {
             "moda_frame": moda,
             "per_model": {m: paired_difference([frame[m]], [running[m]]) for m in models},

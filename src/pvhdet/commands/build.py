@@ -30,6 +30,7 @@ from pvhdet.lit.module import DetectorLitModule
 from pvhdet.models import MultiviewDetector
 from pvhdet.models.builder import DETECTOR_OPTIONS
 from pvhdet.models.fixed_rig import FixedRigDetector
+from pvhdet.models.frame_norm import wants_frame_statistics
 
 log = logging.getLogger(__name__)
 
@@ -150,16 +151,11 @@ def load_checkpoint(path: str | Path) -> DetectorLitModule:
         raise CheckpointError(path, f"not a readable pvhdet checkpoint ({exc.__class__.__name__}: {one_line(str(exc))[:300]})") from None
 
 
-NORM_STATS = ("running", "frame")
-
-
 def apply_norm_stats(net: MultiviewDetector, norm_stats: str) -> None:
     """An inference command's ``norm_stats``: ``running`` (the BatchNorm statistics of training)
     or ``frame`` (the encoder's BatchNorms normalise each frame by its own views' statistics:
     :meth:`pvhdet.models.MultiviewDetector.use_frame_statistics`); a ConfigError otherwise."""
-    if norm_stats not in NORM_STATS:
-        raise ConfigError(f"norm_stats must be one of {', '.join(NORM_STATS)}, got {norm_stats!r}")
-    net.use_frame_statistics(norm_stats == "frame")
+    net.use_frame_statistics(wants_frame_statistics(norm_stats))
 
 
 def load_module(cfg: DictConfig) -> tuple[DetectorLitModule, MultiviewDataModule, str]:

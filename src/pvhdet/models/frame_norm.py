@@ -23,6 +23,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from pvhdet.errors import ConfigError
+
+NORM_STATS = ("running", "frame")  # the values of the commands' ``norm_stats`` option
 _FLAG = "_pvhdet_frame_statistics"  # set on each switched BatchNorm2d instance
 
 
@@ -52,3 +55,11 @@ def set_frame_statistics(module: nn.Module, enabled: bool = True) -> int:
 def uses_frame_statistics(module: nn.Module) -> bool:
     """Whether any BatchNorm2d under ``module`` is switched to frame statistics."""
     return any(getattr(m, _FLAG, False) for m in module.modules())
+
+
+def wants_frame_statistics(norm_stats: str, option: str = "norm_stats") -> bool:
+    """Whether a ``norm_stats`` value asks for frame statistics (``frame``) or not (``running``); a
+    ConfigError naming ``option`` for any other value."""
+    if norm_stats not in NORM_STATS:
+        raise ConfigError(f"{option} must be one of {', '.join(NORM_STATS)}, got {norm_stats!r}")
+    return norm_stats == "frame"

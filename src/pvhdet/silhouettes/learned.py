@@ -28,6 +28,7 @@ from pvhdet.data.undistort import Undistorter
 from pvhdet.errors import CheckpointError, ConfigError, DatasetError, one_line
 from pvhdet.geometry import VoxelGrid
 from pvhdet.models import MultiviewDetector, build_detector
+from pvhdet.models.frame_norm import wants_frame_statistics
 
 NET_PREFIX = "net."  # the detector's keys in a checkpoint's state_dict (DetectorLitModule.net)
 
@@ -78,10 +79,9 @@ def learned_masks(
         raise DatasetError(index.root / "Image_subsets", "learned silhouettes need the camera images")
     if not 0.0 < threshold < 1.0:
         raise ConfigError(f"silhouettes source=learned: options.threshold must be strictly between 0 and 1, got {threshold}")
-    if norm_stats not in ("running", "frame"):
-        raise ConfigError(f"silhouettes source=learned: options.norm_stats must be running or frame, got {norm_stats!r}")
+    frame_statistics = wants_frame_statistics(norm_stats, "silhouettes source=learned: options.norm_stats")
     net, input_size = load_segmenter(ckpt_path)
-    net.use_frame_statistics(norm_stats == "frame")
+    net.use_frame_statistics(frame_statistics)
     return _masks(index, todo, net.to(device), input_size, threshold, batch_size)
 
 
