@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pvhdet.frame_ids import FOLDER_STRIDE
-from pvhdet.metrics import mean_std, paired_difference
+from pvhdet.metrics import mean_std, paired_difference, read_per_frame, write_per_frame
 from pvhdet.metrics.statistics import frame_blocks, hierarchical_difference, seed_difference
 from tests.metrics.simulated import Study
 
@@ -140,3 +140,14 @@ def test_seed_difference_is_a_paired_t_interval_over_the_common_seeds():
     assert d["seeds"] == 3 and d["difference"] == pytest.approx(7 / 3)
     assert (d["ci_low"], d["ci_high"]) == pytest.approx((7 / 3 - half, 7 / 3 + half), abs=1e-5)
     assert seed_difference({"0": 1.0}, {"0": 0.0, "1": 2.0}) is None  # one common seed: no interval
+
+
+def test_per_frame_file_round_trip(tmp_path):
+    """write_per_frame keeps the counts as integers and the MODP sum to 1e-6, in the header's column order."""
+    rows = np.array([[700003, 5, 1, 2, 7, 4.1234567, 6], [12, 0, 0, 3, 3, 0.0, 0]], dtype=float)
+    path = tmp_path / "per_frame.csv"
+    write_per_frame(path, rows)
+    assert path.read_text().splitlines()[0] == "frame,tp,fp,fn,n_gt,modp_sum,n_pred"
+    back = read_per_frame(path)
+    np.testing.assert_array_equal(back[:, [0, 1, 2, 3, 4, 6]], rows[:, [0, 1, 2, 3, 4, 6]])
+    assert abs(back[0, 5] - 4.1234567) < 1e-6

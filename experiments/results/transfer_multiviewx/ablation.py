@@ -20,9 +20,10 @@ and the renderer's exact ones (``<job>_rendered_synthetic_heldout``, test only);
 and with ``norm_stats=frame`` (``jobs/pvh208_frame_*``, its masks drawn so too) against itself. Frame statistics (``norm_stats=frame``, ``jobs/<job>_frame_*``): the larger-input
 baselines' checkpoints tested again with the encoder's BatchNorms on each frame's own statistics,
 against the same checkpoints' running-statistics tests: per model (paired frame bootstrap) and
-over the models (hierarchical bootstrap, paired by model). Writes the keys
-``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``, ``pvh_208x368`` and
-``frame_statistics`` of ``results.json`` and prints one row per variant."""
+over the models (hierarchical bootstrap, paired by model). The ensemble of the 208 x 368 seeds 1
+and 2 (``jobs/ens208*_*``, ``ensemble.py``) against each member and either (paired frame bootstrap).
+Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
+``pvh_208x368``, ``frame_statistics`` and ``ensemble`` of ``results.json`` and prints one row per variant."""
 
 import json
 from pathlib import Path
@@ -181,6 +182,32 @@ def frame_statistics() -> dict:
     return out
 
 
+ENSEMBLE = {"ens208": ("base208_s1", "base208_s2"), "ens208_frame": ("base208_s1_frame", "base208_s2_frame")}  # ensemble.py's jobs
+
+
+def ensemble() -> dict:
+    """The 208 x 368 baselines' seeds 1 and 2 as one detector (``ensemble.py``) against its members:
+    per member, and against either member (both pairs pooled), by paired frame bootstrap."""
+    out: dict = {
+        "method": "ensemble.py: the mean of the members' BEV heatmap probabilities (and offsets), decoded as one model; "
+        "minus_member: paired frame bootstrap against each member's own test (2000 resamples); minus_either: "
+        "both pairs pooled, i.e. against a member picked without looking.",
+    }
+    for job, members in ENSEMBLE.items():
+        if not all((J / f"{job}_{f}" / "per_frame.csv").exists() for f in FOLDERS):
+            continue
+        out[job] = {"members": list(members)}
+        for f in FOLDERS:
+            ens, parts = frame_rows(job, f), [frame_rows(m, f) for m in members]
+            out[job][f] = {
+                "metrics": {k: test_metrics(f"{job}_{f}")[k] for k in KEYS},
+                "moda_members": {m: test_metrics(f"{m}_{f}")["moda"] for m in members},
+                "minus_member": {m: paired_difference([ens], [p]) for m, p in zip(members, parts)},
+                "minus_either": paired_difference([ens] * len(parts), parts),
+            }
+    return out
+
+
 def one_change(change: str, key: str, job: str, seeds: dict) -> dict:
     """A results.json entry for a variant with one change: the method, the baseline's seeds and ``key``: the variant."""
     return {"method": f"{METHOD} Change: {change}.", "base_seeds": seeds, key: variant(job, seeds)}
@@ -223,6 +250,7 @@ def main() -> None:
     res["frame_statistics"] = frame_statistics()
     if (J / "pvh208_multiviewx_zichengduan" / "per_frame.csv").exists():
         res["pvh_208x368"] = pvh_at_208()
+    res["ensemble"] = ensemble()
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
     for g, entry in ablation["groups"].items():
@@ -238,6 +266,13 @@ def main() -> None:
         show("input_size=[272,480]", larger["input_272x480"])
         for f, d in larger["input_272x480_minus_208x368"].items():
             print(f"  272x480 - 208x368 (seed 0) {f}: {interval(d)}")
+    for job, e in res["ensemble"].items():
+        if job == "method":
+            continue
+        for f in FOLDERS:
+            x = e[f]
+            members = ", ".join(f"{m} {x['moda_members'][m]:.1f} ({interval(d)})" for m, d in x["minus_member"].items())
+            print(f"{job} {f}: {x['metrics']['moda']:.1f}; minus {members}; minus either {interval(x['minus_either'])}")
     fs = res["frame_statistics"]
     print("norm_stats=frame, models", fs["models"], "mask IoU", {m: round(v, 3) for m, v in fs["mask_iou_frame"].items()})
     for f in FOLDERS:

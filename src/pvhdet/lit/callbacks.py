@@ -7,11 +7,10 @@ import logging
 from pathlib import Path
 
 import lightning as L
-import numpy as np
 
 from pvhdet.data.detections import write_detections
 from pvhdet.hardware import AUTO, choose_precision, machine_line
-from pvhdet.metrics import write_frames, write_reference
+from pvhdet.metrics import write_frames, write_per_frame, write_reference
 from pvhdet.viz.inspect import sample_figures
 
 log = logging.getLogger(__name__)
@@ -47,10 +46,7 @@ class TestResultFiles(L.Callback):
         write_reference(out / "test.txt", results.frames, [p.double().numpy() for p in results.predictions], grid)
         write_reference(out / "gt.txt", results.frames, [g.double().numpy() for g in results.ground_truth], grid)
         write_frames(out / "frames.txt", results.frames)
-        header = "frame,tp,fp,fn,n_gt,modp_sum,n_pred"
-        np.savetxt(
-            out / "per_frame.csv", results.per_frame, fmt=["%d", "%d", "%d", "%d", "%d", "%.6f", "%d"], delimiter=",", header=header, comments=""
-        )
+        write_per_frame(out / "per_frame.csv", results.per_frame)
         predictions = [p.double().numpy() for p in results.predictions]
         write_detections(out, results.frames, predictions, [c.numpy() for c in results.confidences], grid, frame_rate=layout_frame_rate(trainer))
         checkpoint = Path(trainer.ckpt_path).name if trainer.ckpt_path else None

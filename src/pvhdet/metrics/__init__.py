@@ -3,7 +3,7 @@ files, and statistics over runs (seed spread, paired bootstrap intervals)."""
 
 from pvhdet.metrics.moda import MODA, scores_of_rows
 from pvhdet.metrics.result_files import evaluate_files, read_frames, read_reference, write_frames, write_reference
-from pvhdet.metrics.statistics import mean_std, paired_difference, read_per_frame
+from pvhdet.metrics.statistics import mean_std, paired_difference, read_per_frame, write_per_frame
 
 __all__ = [
     "MODA",
@@ -15,5 +15,6 @@ __all__ = [
     "read_reference",
     "scores_of_rows",
     "write_frames",
+    "write_per_frame",
     "write_reference",
 ]

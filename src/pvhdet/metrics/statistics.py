@@ -41,6 +41,14 @@ from pvhdet.metrics.moda import FRAME, scores_of_sums
 BLOCK_FRAMES = 10  # default block of the hierarchical bootstrap: 5 s at the MultiviewX rate of 2 frames/s
 
 
+PER_FRAME_HEADER = "frame,tp,fp,fn,n_gt,modp_sum,n_pred"  # the columns of per_frame.csv (MODA.frame_rows)
+
+
+def write_per_frame(path, rows: np.ndarray) -> None:
+    """F x 7 rows of :meth:`~pvhdet.metrics.moda.MODA.frame_rows` as a ``per_frame.csv``."""
+    np.savetxt(path, rows, fmt=["%d", "%d", "%d", "%d", "%d", "%.6f", "%d"], delimiter=",", header=PER_FRAME_HEADER, comments="")
+
+
 def read_per_frame(path) -> np.ndarray:
     """A ``per_frame.csv`` as F x 7 float64 rows."""
     return np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)

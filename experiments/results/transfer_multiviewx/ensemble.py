@@ -1,0 +1,76 @@
+"""Several checkpoints of one recipe as one detector: their BEV heatmaps averaged (a probe for
+README "Pixels it has never seen"; not a pvhdet command).
+
+``python experiments/results/transfer_multiviewx/ensemble.py <out folder> <ckpt> <ckpt> ... -- <pvhdet test overrides>``
+
+The overrides are those of the members' own ``pvhdet test`` (data, input size, ``norm_stats``);
+the first checkpoint is loaded by :func:`pvhdet.commands.build.load_module` (which checks the
+data's grid), the others must share its BEV grid and input size. Per test frame every member runs
+on the same batch; the ensemble's centre heatmap is the mean of the members' probabilities
+(sigmoid of their logits), its offsets the mean of theirs, decoded as one model's
+(:meth:`DetectorLitModule.detections`). The rule was fixed on the synthetic held-out scene (the
+mean of logits scored within 0.1 MODA of it there). Writes the job layout of a test,
+``metrics.json`` (with ``members`` and ``norm_stats``) and ``per_frame.csv``, so
+``ablation.py`` pairs its frames with the members' own tests.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import torch
+from hydra import compose, initialize_config_dir
+
+import pvhdet
+from pvhdet.commands.build import apply_norm_stats, load_checkpoint, load_module
+from pvhdet.metrics import MODA, write_per_frame
+
+
+def mean_outputs(outputs: list[dict]) -> dict[str, torch.Tensor]:
+    """One model's ``center`` (B x 1 x Y x X logits) and ``offset`` (B x 2 x Y x X) from several:
+    the logit of the mean probability, and the mean offset."""
+    prob = torch.stack([torch.sigmoid(o["center"].float()) for o in outputs]).mean(0)
+    offset = torch.stack([o["offset"].float() for o in outputs]).mean(0)
+    return {"center": torch.logit(prob, eps=1e-6), "offset": offset}
+
+
+@torch.no_grad()
+def ensemble_test(ckpts: list[str], overrides: list[str]) -> tuple[dict, np.ndarray]:
+    """The ensemble's test scores (``MODA.compute`` as floats) and per-frame rows on the data the
+    overrides name (every frame of ``data.root`` with ``data.split=all``)."""
+    with initialize_config_dir(str(Path(pvhdet.__file__).parent / "conf"), version_base=None):
+        cfg = compose("config", overrides=[*overrides, f"ckpt_path={ckpts[0]}", "paths.output_dir=/tmp/pvhdet_ensemble"])
+    first, dm, _ = load_module(cfg)
+    members = [first] + [load_checkpoint(c) for c in ckpts[1:]]
+    for ckpt, m in zip(ckpts, members):
+        if m.bev_grid != first.bev_grid or m.hparams.data["input_size"] != first.hparams.data["input_size"]:
+            raise ValueError(f"{ckpt}: its BEV grid or input size differs from {ckpts[0]}'s")
+        apply_norm_stats(m.net, cfg.get("norm_stats", "running"))
+        m.eval()
+    dm.setup("test")
+    metric = MODA(threshold_m=first.hparams.threshold_m)
+    for batch in dm.test_dataloader():
+        outputs = mean_outputs([m(batch, image_heads=False) for m in members])
+        metric.update([d["xy"] for d in first.detections(outputs, batch["frame"])], first.ground_truth(batch), batch["frame"])
+    scores = {k: float(v) for k, v in metric.compute().items()}
+    rows = metric.frame_rows()
+    return scores | {"frames": len(rows), "members": ckpts, "norm_stats": cfg.get("norm_stats", "running")}, rows
+
+
+def main(argv: list[str]) -> None:
+    if "--" not in argv or argv.index("--") < 3:
+        raise SystemExit(__doc__)
+    cut = argv.index("--")
+    out, ckpts, overrides = Path(argv[0]), argv[1:cut], argv[cut + 1 :]
+    scores, rows = ensemble_test(ckpts, overrides)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(json.dumps(scores, indent=2) + "\n")
+    write_per_frame(out / "per_frame.csv", rows)
+    print(f"{out}: MODA {scores['moda']:.1f} (precision {scores['precision']:.1f}, recall {scores['recall']:.1f})")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
