@@ -22,8 +22,10 @@ baselines' checkpoints tested again with the encoder's BatchNorms on each frame'
 against the same checkpoints' running-statistics tests: per model (paired frame bootstrap) and
 over the models (hierarchical bootstrap, paired by model). The ensemble of the 208 x 368 seeds 1
 and 2 (``jobs/ens208*_*``, ``ensemble.py``) against each member and either (paired frame bootstrap).
+The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested on the masks of the
+same seed's 208 x 368 baseline) against that baseline, per seed and over the seeds.
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
-``pvh_208x368``, ``frame_statistics`` and ``ensemble`` of ``results.json`` and prints one row per variant."""
+``pvh_208x368``, ``frame_statistics``, ``ensemble`` and ``two_stage_208x368`` of ``results.json`` and prints one row per variant."""
 
 import json
 from pathlib import Path
@@ -154,6 +156,36 @@ def pvh_at_208() -> dict:
     return out
 
 
+TWO_STAGE_208 = {"1": "pvhL208_s1", "2": "pvhL208_s2"}  # seed -> the two-stage PVH whose masks that seed's 208 x 368 baseline drew
+
+
+def two_stage_at_208() -> dict:
+    """The two-stage PVH at 208 x 368 against the baseline of the same seed (whose head drew its
+    masks): per seed (paired frame bootstrap) and over the seeds (hierarchical, paired by seed)."""
+    seeds = {s: j for s, j in TWO_STAGE_208.items() if all((J / f"{j}_{f}" / "per_frame.csv").exists() for f in FOLDERS)}
+    out: dict = {
+        "method": "two-stage PVH (Mult & Concat), data.input_size=[208,368]: the 208 x 368 baseline of seed s draws masks "
+        "on all 8 scenes (pvhdet silhouettes source=learned), a PVH model of seed s trains on them (data.silhouettes=learned "
+        "data.mask_errors=null) and is tested on that head's masks everywhere (scene 7 also on the renderer's exact ones, "
+        "test only); minus the baseline of the same seed: paired frame bootstrap per seed, hierarchical bootstrap over "
+        "the seeds paired by seed (2000 resamples; blocks of 10 frames, a realistic folder one block).",
+        "seeds": sorted(seeds),
+    }
+    for f in (*FOLDERS, "rendered_synthetic_heldout"):
+        tested = {s: j for s, j in seeds.items() if (J / f"{j}_{f}" / "per_frame.csv").exists()}
+        if not tested:
+            continue
+        base = FOLDERS[0] if f.endswith(FOLDERS[0]) else f
+        mine = {s: frame_rows(j, f) for s, j in tested.items()}
+        reference = {s: frame_rows(f"base208_s{s}", base) for s in tested}
+        out[f] = {
+            "moda": {s: test_metrics(f"{j}_{f}")["moda"] for s, j in tested.items()},
+            "minus_base208": {s: paired_difference([mine[s]], [reference[s]]) for s in tested},
+            "minus_base208_over_seeds": hierarchical_difference(mine, reference),
+        }
+    return out
+
+
 FRAME_MODELS = ("base208_s1", "base208_s2", "base272")  # the larger-input checkpoints kept on this machine
 
 
@@ -251,6 +283,7 @@ def main() -> None:
     if (J / "pvh208_multiviewx_zichengduan" / "per_frame.csv").exists():
         res["pvh_208x368"] = pvh_at_208()
     res["ensemble"] = ensemble()
+    res["two_stage_208x368"] = two_stage_at_208()
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
     for g, entry in ablation["groups"].items():
@@ -273,6 +306,12 @@ def main() -> None:
             x = e[f]
             members = ", ".join(f"{m} {x['moda_members'][m]:.1f} ({interval(d)})" for m, d in x["minus_member"].items())
             print(f"{job} {f}: {x['metrics']['moda']:.1f}; minus {members}; minus either {interval(x['minus_either'])}")
+    ts = res["two_stage_208x368"]
+    for f, e in ts.items():
+        if isinstance(e, dict) and "moda" in e:
+            per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e["minus_base208"].items())
+            over = interval(e["minus_base208_over_seeds"]) if e["minus_base208_over_seeds"] else "one seed: no interval"
+            print(f"two-stage 208x368 {f}: {per}; minus base208 over seeds {over}")
     fs = res["frame_statistics"]
     print("norm_stats=frame, models", fs["models"], "mask IoU", {m: round(v, 3) for m, v in fs["mask_iou_frame"].items()})
     for f in FOLDERS:
