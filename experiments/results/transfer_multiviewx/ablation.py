@@ -23,7 +23,8 @@ against the same checkpoints' running-statistics tests: per model (paired frame 
 over the models (hierarchical bootstrap, paired by model). The ensemble of the 208 x 368 seeds 1
 and 2 (``jobs/ens208*_*``, ``ensemble.py``) against each member and either (paired frame bootstrap).
 The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested on the masks of the
-same seed's 208 x 368 baseline) against that baseline, per seed and over the seeds.
+same seed's 208 x 368 baseline) against that baseline, per seed and over the seeds; with
+``norm_stats=frame`` (``jobs/pvhL208_s<seed>_frame_*``) against itself and the baseline's frame test.
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
 ``pvh_208x368``, ``frame_statistics``, ``ensemble`` and ``two_stage_208x368`` of ``results.json`` and prints one row per variant."""
 
@@ -183,6 +184,15 @@ def two_stage_at_208() -> dict:
             "minus_base208": {s: paired_difference([mine[s]], [reference[s]]) for s in tested},
             "minus_base208_over_seeds": hierarchical_difference(mine, reference),
         }
+        frame = {s: f"{j}_frame" for s, j in tested.items() if (J / f"{j}_frame_{f}" / "per_frame.csv").exists()}
+        if frame:  # norm_stats=frame, the segmenter's masks drawn so too; against the baseline's own frame test
+            out[f]["norm_stats_frame"] = {
+                "moda": {s: test_metrics(f"{j}_{f}")["moda"] for s, j in frame.items()},
+                "minus_running": {s: paired_difference([frame_rows(j, f)], [mine[s]]) for s, j in frame.items()},
+                "minus_base208_frame": {
+                    s: paired_difference([frame_rows(j, f)], [frame_rows(f"base208_s{s}_frame", base)]) for s, j in frame.items()
+                },
+            }
     return out
 
 
@@ -312,6 +322,14 @@ def main() -> None:
             per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e["minus_base208"].items())
             over = interval(e["minus_base208_over_seeds"]) if e["minus_base208_over_seeds"] else "one seed: no interval"
             print(f"two-stage 208x368 {f}: {per}; minus base208 over seeds {over}")
+            if "norm_stats_frame" in e:
+                x = e["norm_stats_frame"]
+                per = ", ".join(
+                    f"seed {s} {x['moda'][s]:.1f} (minus running {interval(x['minus_running'][s])}, "
+                    f"minus base208 frame {interval(x['minus_base208_frame'][s])})"
+                    for s in x["moda"]
+                )
+                print(f"  norm_stats=frame: {per}")
     fs = res["frame_statistics"]
     print("norm_stats=frame, models", fs["models"], "mask IoU", {m: round(v, 3) for m, v in fs["mask_iou_frame"].items()})
     for f in FOLDERS:
