@@ -186,12 +186,11 @@ def two_stage_at_208() -> dict:
         }
         frame = {s: f"{j}_frame" for s, j in tested.items() if (J / f"{j}_frame_{f}" / "per_frame.csv").exists()}
         if frame:  # norm_stats=frame, the segmenter's masks drawn so too; against the baseline's own frame test
+            framed = {s: frame_rows(j, f) for s, j in frame.items()}
             out[f]["norm_stats_frame"] = {
                 "moda": {s: test_metrics(f"{j}_{f}")["moda"] for s, j in frame.items()},
-                "minus_running": {s: paired_difference([frame_rows(j, f)], [mine[s]]) for s, j in frame.items()},
-                "minus_base208_frame": {
-                    s: paired_difference([frame_rows(j, f)], [frame_rows(f"base208_s{s}_frame", base)]) for s, j in frame.items()
-                },
+                "minus_running": {s: paired_difference([framed[s]], [mine[s]]) for s in frame},
+                "minus_base208_frame": {s: paired_difference([framed[s]], [frame_rows(f"base208_s{s}_frame", base)]) for s in frame},
             }
     return out
 
@@ -240,9 +239,9 @@ def ensemble() -> dict:
             continue
         out[job] = {"members": list(members)}
         for f in FOLDERS:
-            ens, parts = frame_rows(job, f), [frame_rows(m, f) for m in members]
+            ens, parts, m = frame_rows(job, f), [frame_rows(m, f) for m in members], test_metrics(f"{job}_{f}")
             out[job][f] = {
-                "metrics": {k: test_metrics(f"{job}_{f}")[k] for k in KEYS},
+                "metrics": {k: m[k] for k in KEYS},
                 "moda_members": {m: test_metrics(f"{m}_{f}")["moda"] for m in members},
                 "minus_member": {m: paired_difference([ens], [p]) for m, p in zip(members, parts)},
                 "minus_either": paired_difference([ens] * len(parts), parts),

@@ -43,12 +43,16 @@ def ensemble_test(ckpts: list[str], overrides: list[str]) -> tuple[dict, np.ndar
     overrides name (every frame of ``data.root`` with ``data.split=all``)."""
     with initialize_config_dir(str(Path(pvhdet.__file__).parent / "conf"), version_base=None):
         cfg = compose("config", overrides=[*overrides, f"ckpt_path={ckpts[0]}", "paths.output_dir=/tmp/pvhdet_ensemble"])
-    first, dm, _ = load_module(cfg)
-    members = [first] + [load_checkpoint(c) for c in ckpts[1:]]
-    for ckpt, m in zip(ckpts, members):
+    norm_stats = cfg.get("norm_stats", "running")
+    first, dm, _ = load_module(cfg)  # norm_stats applied, the data's grid checked
+    members = [first]
+    for ckpt in ckpts[1:]:
+        m = load_checkpoint(ckpt)
         if m.bev_grid != first.bev_grid or m.hparams.data["input_size"] != first.hparams.data["input_size"]:
             raise ValueError(f"{ckpt}: its BEV grid or input size differs from {ckpts[0]}'s")
-        apply_norm_stats(m.net, cfg.get("norm_stats", "running"))
+        apply_norm_stats(m.net, norm_stats)
+        members.append(m)
+    for m in members:
         m.eval()
     dm.setup("test")
     metric = MODA(threshold_m=first.hparams.threshold_m)
@@ -57,7 +61,7 @@ def ensemble_test(ckpts: list[str], overrides: list[str]) -> tuple[dict, np.ndar
         metric.update([d["xy"] for d in first.detections(outputs, batch["frame"])], first.ground_truth(batch), batch["frame"])
     scores = {k: float(v) for k, v in metric.compute().items()}
     rows = metric.frame_rows()
-    return scores | {"frames": len(rows), "members": ckpts, "norm_stats": cfg.get("norm_stats", "running")}, rows
+    return scores | {"frames": len(rows), "members": ckpts, "norm_stats": norm_stats}, rows
 
 
 def main(argv: list[str]) -> None:
