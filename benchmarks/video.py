@@ -10,7 +10,9 @@ Then runs ``pvhdet video ckpt_path=<--ckpt> rig=... videos=...`` (the online bac
 subtractor for a PVH model, ``tracker=online``, ``bev.mp4`` with the views) once per
 ``read_ahead`` in ``--read-ahead`` (0: decoding, undistortion and background subtraction in the
 loop's thread before the model; 4: one reader thread per camera doing them ahead of the model),
-each in its own process with ``--threads`` torch threads, and reads back each run's
+and per model runtime in ``--runtime`` (``eager`` torch, or ``openvino`` / ``onnx``: the model
+exported into the run folder first, not timed), each in its own process with ``--threads`` torch
+threads, and reads back each run's
 ``video.json``: frames/s of the loop (the warm-up before it not counted) and the seconds of
 each stage. The loop-thread stages (waiting for frames, model, tracker, writing) add up to the
 loop's wall time; the reader stages (decode, undistort, silhouettes) are summed over the seven
@@ -64,11 +66,11 @@ def make_videos(data: Path, frames: int) -> Path:
     return videos
 
 
-def run_video(ckpt: Path, data: Path, videos: Path, read_ahead: int, threads: int, out: Path) -> dict:
+def run_video(ckpt: Path, data: Path, videos: Path, read_ahead: int, runtime: str, threads: int, out: Path) -> dict:
     """One ``pvhdet video`` run (its own process, ``threads`` torch threads); its video.json."""
     env = {**os.environ, **dict.fromkeys(("OMP_NUM_THREADS", "MKL_NUM_THREADS"), str(threads))}
     cmd = [sys.executable, "-m", "pvhdet", "video", f"ckpt_path={ckpt}", f"rig={data / 'rig'}", f"videos={videos}"]
-    cmd += [f"read_ahead={read_ahead}", f"out={out}", "progress=false", f"hydra.run.dir={out}"]
+    cmd += [f"read_ahead={read_ahead}", f"runtime={runtime}", f"out={out}", "progress=false", f"hydra.run.dir={out}"]
     subprocess.run(cmd, check=True, env=env)
     return json.loads((out / "video.json").read_text())
 
@@ -78,21 +80,28 @@ def main() -> None:
     ap.add_argument("--ckpt", type=Path, required=True, help="a trained checkpoint (e.g. the demo's PVH model)")
     ap.add_argument("--frames", type=int, default=40)
     ap.add_argument("--read-ahead", type=int, nargs="+", default=[0, 4])
+    ap.add_argument("--runtime", nargs="+", default=["eager"], help="model runtimes: eager, openvino, onnx")
     ap.add_argument("--threads", type=int, default=2, help="torch threads of each run")
     ap.add_argument("--data", type=Path, default=DATA)
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args()
     videos = make_videos(args.data, args.frames)
-    runs = {ahead: run_video(args.ckpt, args.data, videos, ahead, args.threads, args.data / f"run_ahead{ahead}") for ahead in args.read_ahead}
+    runs = {
+        f"{runtime}, read_ahead {ahead}": run_video(
+            args.ckpt, args.data, videos, ahead, runtime, args.threads, args.data / f"run_{runtime}_ahead{ahead}"
+        )
+        for runtime in args.runtime
+        for ahead in args.read_ahead
+    }
 
     table = Table(title=f"pvhdet video: 7 cameras, {SIZE[0]} x {SIZE[1]} mp4, {args.frames} frames, {args.threads} torch threads")
-    table.add_column("read_ahead", justify="right")
+    table.add_column("runtime, read_ahead")
     table.add_column("frames/s", justify="right")
     for stage in (*LOOP_STAGES, *READER_STAGES):
         table.add_column(f"{stage} s/frame", justify="right")
-    for ahead, run in runs.items():
+    for name, run in runs.items():
         per_frame = {stage: run["stage_seconds"].get(stage, 0.0) / run["frames"] for stage in (*LOOP_STAGES, *READER_STAGES)}
-        table.add_row(str(ahead), f"{run['frames_per_second']:.2f}", *(f"{t:.3f}" for t in per_frame.values()))
+        table.add_row(name, f"{run['frames_per_second']:.2f}", *(f"{t:.3f}" for t in per_frame.values()))
     Console(width=160).print(table)
     print("loop stages add up to the loop's wall time; reader stages are summed over the 7 cameras (in their threads when read_ahead > 0)")
 
@@ -100,7 +109,7 @@ def main() -> None:
         "input": {"cameras": 7, "size_wh": list(SIZE), "frames": args.frames, "codec": "mp4v", "rendered_at": "960 x 540, upscaled"},
         "checkpoint": str(args.ckpt),
         "machine": {**describe("cpu"), "torch_threads_per_run": args.threads, "load_average": list(os.getloadavg())},
-        "runs": {str(ahead): run for ahead, run in runs.items()},
+        "runs": runs,
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=1) + "\n")

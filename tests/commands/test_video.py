@@ -81,6 +81,23 @@ def test_frame_statistics_give_predicts_detections_too(trained, data_dir, tmp_pa
     assert any(len(want[f]) != len(running[f]) or not np.allclose(want[f], running[f], atol=1e-3) for f in want)
 
 
+def test_the_openvino_runtime_gives_the_eager_loops_detections(trained, tmp_path):
+    """``runtime=openvino``: the model exported into the run folder at the start and run by
+    OpenVINO gives the eager loop's detections on every frame, and says which runtime ran."""
+    pytest.importorskip("openvino")
+    ckpt, rig = trained
+    args = ("silhouettes=rendered", "views=false", "bev_video=false", "max_frames=12")
+    eager = video(ckpt, rig, rig / "Image_subsets", tmp_path / "eager", *args)
+    exported = video(ckpt, rig, rig / "Image_subsets", tmp_path / "openvino", *args, "runtime=openvino")
+    assert (eager["runtime"], exported["runtime"]) == ("eager", "openvino")
+    assert (tmp_path / "openvino" / "model.xml").is_file()
+    got, want = detections(tmp_path / "openvino"), detections(tmp_path / "eager")
+    assert sorted(got) == sorted(want) == list(range(12))
+    assert sum(len(d) for d in want.values()) > 12
+    for frame in want:
+        assert got[frame] == pytest.approx(want[frame], abs=1e-3)
+
+
 def test_mp4_files_give_the_image_folders_detections_within_codec_tolerance(trained, tmp_path):
     """Per-camera mp4 files (lossy mp4v at 128 x 72 pixels) and the image folders they were made
     from give the same detections up to the codec's noise, silhouettes from the online subtractor;
@@ -147,15 +164,23 @@ def test_rig_errors_are_clear(trained, tmp_path):
     (tmp_path / "rig" / "dataset.yaml").write_text(text)
     proc = run(["video", f"ckpt_path={ckpt}", f"rig={tmp_path / 'rig'}", f"videos={rig / 'Image_subsets'}", f"hydra.run.dir={tmp_path}"], check=False)
     assert proc.returncode == 2 and "dataset.yaml" in proc.stderr and "depth_sign" in proc.stderr
+    proc = run(
+        ["video", f"ckpt_path={ckpt}", f"rig={rig}", f"videos={rig / 'Image_subsets'}", "runtime=tensorrt", f"hydra.run.dir={tmp_path}"], check=False
+    )
+    assert proc.returncode == 2 and "runtime must be one of" in proc.stderr and "'tensorrt'" in proc.stderr
+    proc = run(["export", f"ckpt_path={ckpt}", "format=openvino", f"out={tmp_path / 'model.onnx'}", f"hydra.run.dir={tmp_path}"], check=False)
+    assert proc.returncode == 2 and "must end in .xml for format=openvino" in proc.stderr
 
 
-@pytest.mark.parametrize("fmt", ["onnx", "torch"])
+@pytest.mark.parametrize("fmt", ["onnx", "openvino", "torch"])
 def test_export_matches_the_eager_checkpoint_on_a_real_sample(trained, tmp_path, fmt):
-    """The exported file, run by its own runtime (onnxruntime, torch.export.load), gives the eager
-    checkpoint's heatmap on a frame of the rig as the dataset serves it (plan built from the
-    sample's cameras)."""
+    """The exported file, run by its own runtime (onnxruntime, OpenVINO, torch.export.load), gives
+    the eager checkpoint's heatmap on a frame of the rig as the dataset serves it (plan built from
+    the sample's cameras)."""
     if fmt == "onnx":
         ort = pytest.importorskip("onnxruntime")
+    if fmt == "openvino":
+        ov = pytest.importorskip("openvino")
     ckpt, rig = trained
     run(["export", f"ckpt_path={ckpt}", f"format={fmt}", f"rig={rig}", f"hydra.run.dir={tmp_path}"])
     spec = json.loads(next(tmp_path.glob("*.json")).read_text())
@@ -169,6 +194,10 @@ def test_export_matches_the_eager_checkpoint_on_a_real_sample(trained, tmp_path,
     if fmt == "onnx":
         session = ort.InferenceSession(str(tmp_path / spec["model"]), providers=["CPUExecutionProvider"])
         center = session.run(["center"], {"images": images, "silhouettes": silhouettes})[0]
+    elif fmt == "openvino":
+        assert (tmp_path / spec["model"]).with_suffix(".bin").is_file() and not list(tmp_path.glob("*.onnx"))  # IR only, no leftover ONNX
+        compiled = ov.Core().compile_model(str(tmp_path / spec["model"]), "CPU", {"INFERENCE_PRECISION_HINT": "f32"})
+        center = compiled({"images": images, "silhouettes": silhouettes})[compiled.output("center")]
     else:
         with torch.no_grad():
             center = torch.export.load(str(tmp_path / spec["model"])).module()(sample["images"], sample["silhouettes"])[0].numpy()

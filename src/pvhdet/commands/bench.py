@@ -28,7 +28,8 @@ from pvhdet.perf.stages import stage_breakdown
 
 CPU_CASES = [
     "lift_naive", "lift_plan", "lift_ours", "lift_ours_cached", "occupancy_vh", "occupancy_pvh",
-    "forward_baseline", "forward_pvh", "forward_pvh_bf16", "forward_pvh_onnx", "train_baseline", "train_pvh", "train_pvh_bf16", "render",
+    "trunk_resnet18", "forward_baseline", "forward_pvh", "forward_pvh_bf16", "forward_pvh_onnx", "forward_pvh_openvino",
+    "forward_pvh_openvino_bf16", "train_baseline", "train_pvh", "train_pvh_bf16", "render",
 ]  # fmt: skip
 GPU_CASES = ["forward_pvh", "forward_pvh_bf16", "train_pvh_bf16", "train_pvh_bf16_ckpt"]
 
@@ -49,9 +50,10 @@ def main(cfg: DictConfig) -> dict:
         print(f"bf16 is emulated on {machine_line(device)} (about 100x slower than fp32): the bf16 cases and stage rows are left out")
         cases = [c for c in cases if "_bf16" not in c]
         stage_precisions = [p for p in stage_precisions if p != "bf16"]
-    if importlib.util.find_spec("onnxruntime") is None and any(c.endswith("_onnx") for c in cases):
-        print("onnxruntime is not installed (pip install -e '.[export]'): the _onnx cases are left out")
-        cases = [c for c in cases if not c.endswith("_onnx")]
+    for runtime, tag in (("onnxruntime", "_onnx"), ("openvino", "_openvino")):
+        if importlib.util.find_spec(runtime) is None and any(tag in c for c in cases):
+            print(f"{runtime} is not installed (pip install -e '.[export]'): the {tag} cases are left out")
+            cases = [c for c in cases if tag not in c]
     scales = choose(cfg.scales, ["cpu", "paper"], ["paper"], device)
     rows = []
     jobs = [(name, scale, nz) for scale in scales for nz in cfg.nz for name in cases if name != "render"]

@@ -1,9 +1,10 @@
-"""``pvhdet export ckpt_path=<file.ckpt> [format=onnx|torch] [rig=<dir>]``: a deployable model for
-one fixed rig.
+"""``pvhdet export ckpt_path=<file.ckpt> [format=onnx|openvino|torch] [rig=<dir>]``: a deployable
+model for one fixed rig.
 
 The checkpoint's network is fixed to the rig's cameras at its training input size
 (:class:`pvhdet.models.fixed_rig.FixedRigDetector`: the sampling plan baked in as constants) and
-written as ONNX (run with onnxruntime) or a ``torch.export`` program (``.pt2``). Inputs:
+written as ONNX (run with onnxruntime), OpenVINO IR (``.xml`` + ``.bin``, the ONNX graph converted,
+fp32 weights; run by OpenVINO's CPU plugin) or a ``torch.export`` program (``.pt2``). Inputs:
 ``images`` V x 3 x H x W RGB in [0, 1] (and ``silhouettes`` V x 1 x H x W in [0, 1] for a model
 with an occupancy volume); outputs: ``center`` 1 x 1 x Y x X logits and ``offset`` 1 x 2 x Y x X.
 The rig defaults to the checkpoint's training data folder. Beside the model, ``<name>.json``
@@ -35,6 +36,8 @@ log = logging.getLogger(__name__)
 def main(cfg: DictConfig) -> dict[str, float]:
     if cfg.format not in EXPORT_SUFFIX:
         raise ConfigError(f"format must be one of {sorted(EXPORT_SUFFIX)}, got {cfg.format!r}")
+    if cfg.get("out") and Path(cfg.out).suffix != EXPORT_SUFFIX[cfg.format]:
+        raise ConfigError(f"out={cfg.out} must end in {EXPORT_SUFFIX[cfg.format]} for format={cfg.format}")
     ckpt = resolve_ckpt(cfg, required=True)
     module = load_checkpoint(ckpt).eval()
     data = module.hparams.data or {}

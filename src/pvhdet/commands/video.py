@@ -17,11 +17,13 @@ each video; or masks stored in the rig folder: ``silhouettes=<source>``). That p
 (decoding included) runs in one reader thread per camera, up to ``read_ahead`` frames ahead of
 the loop (0: in the loop's thread), so the loop is bound by the model, not by decoding. The
 model runs with its sampling plan fixed for the rig
-(:class:`pvhdet.models.fixed_rig.FixedRigDetector`), the heatmap is decoded and the tracker
+(:class:`pvhdet.models.fixed_rig.FixedRigDetector`), eagerly or, with ``runtime=openvino|onnx``,
+exported into the run folder at the start and run by that runtime in fp32
+(:func:`pvhdet.models.fixed_rig.deployed`), the heatmap is decoded and the tracker
 (``tracker`` group) steps online. Writes to the run folder (or ``out``): ``detections.json``,
 ``detections.csv``, ``frame_rate.txt``, ``frames.txt``, ``tracks.csv``, ``tracks.json``, ``bev.mp4`` (the occupancy
 map with detections and tracks, beside the camera views with ``views=true``) and ``video.json``
-(frames, frames/second, the seconds of each stage, the problems seen).
+(frames, frames/second, the runtime, the seconds of each stage, the problems seen).
 """
 
 from __future__ import annotations
@@ -50,6 +52,7 @@ from pvhdet.data.undistort import Undistorter
 from pvhdet.data.video import SynchronizedStreams, camera_sources, read_plates
 from pvhdet.errors import ConfigError
 from pvhdet.metrics import write_frames
+from pvhdet.models.fixed_rig import RUNTIMES, deployed
 from pvhdet.silhouettes.background import OnlineBackgroundSubtractor
 from pvhdet.stage_times import StageTimes
 from pvhdet.tracking import Detections, TrackPoint, write_tracks_csv, write_tracks_json
@@ -160,6 +163,8 @@ def camera_work(
 def main(cfg: DictConfig) -> dict[str, float]:
     if not cfg.get("rig") or not cfg.get("videos"):
         raise ConfigError("`pvhdet video` needs rig=<folder with dataset.yaml and calibrations/> and videos=<folder>|[<one per camera>]")
+    if cfg.runtime not in RUNTIMES:
+        raise ConfigError(f"runtime must be one of {list(RUNTIMES)}, got {cfg.runtime!r}")
     if not isinstance(cfg.read_ahead, int) or cfg.read_ahead < 0:
         raise ConfigError(f"read_ahead must be a whole number >= 0 (0: decode in the loop's thread), got {cfg.read_ahead!r}")
     module = load_checkpoint(resolve_ckpt(cfg, required=True)).eval()
@@ -184,6 +189,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
         )
     out = Path(cfg.out) if cfg.get("out") else output_dir(cfg)
     out.mkdir(parents=True, exist_ok=True)
+    forward = deployed(detector, cfg.runtime, out)
     bev_video = BevVideo(out / "bev.mp4", module.bev_grid, clock.frame_rate, cameras if cfg.views else None) if cfg.bev_video else None
     torch.set_grad_enabled(False)
 
@@ -201,7 +207,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
             with times("model"):
                 batch = stack_views([f.view for f in synced.images])
                 silhouettes = torch.from_numpy(np.stack([f.silhouette for f in synced.images]))[:, None] if silhouette else None
-                center, offset = detector(batch["images"], silhouettes)
+                center, offset = forward(batch["images"], silhouettes)
                 found = module.detections({"center": center, "offset": offset}, torch.tensor([synced.index]))[0]
             xy, score = found["xy"].numpy(), found["score"].numpy()
             with times("tracker"):
@@ -224,7 +230,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
     with times("tracker"):
         points += tracker.finish()  # an offline tracker's points all come at the end (not in bev.mp4)
     seconds = time.perf_counter() - start
-    return write_outputs(out, module.position_grid, clock, frames, xys, scores, points, streams.problems, seconds, times.seconds())
+    return write_outputs(out, module.position_grid, clock, frames, xys, scores, points, streams.problems, seconds, times.seconds(), cfg.runtime)
 
 
 def write_outputs(
@@ -238,6 +244,7 @@ def write_outputs(
     problems: list[str],
     seconds: float,
     stage_seconds: dict[str, float],
+    runtime: str,
 ) -> dict:
     """The per-frame files (see the module docstring) and the run's summary, with the seconds of
     each stage (``stage_seconds``; the per-camera stages summed over the cameras' threads)."""
@@ -254,6 +261,7 @@ def write_outputs(
         "tracks": len({p.track_id for p in points}),
         "seconds": round(seconds, 3),
         "frames_per_second": round(len(frames) / seconds, 3),
+        "runtime": runtime,
         "stage_seconds": {stage: round(t, 3) for stage, t in stage_seconds.items()},
         "problems": problems,
     }
@@ -263,4 +271,4 @@ def write_outputs(
     )
     if problems:
         log.warning("%d problem(s) with the inputs, listed in %s", len(problems), out / "video.json")
-    return {k: float(v) for k, v in summary.items() if k not in ("problems", "stage_seconds")}
+    return {k: float(v) for k, v in summary.items() if k not in ("problems", "stage_seconds", "runtime")}

@@ -8,6 +8,8 @@ defaults:
   - hydra: default
 task_name: video
 ckpt_path: null
+runtime: eager        # the model's runtime: eager (torch) | openvino | onnx (exported into the run folder at the start,
+                      # about a minute, then run in fp32; the `export` extra; OpenVINO is the fastest on a CPU, README Benchmarks)
 norm_stats: running   # the encoder's BatchNorm statistics: running (training's) | frame (each frame's own views')
 rig: null             # folder with dataset.yaml (depth_sign 1 or -1) and calibrations/
 rig_format: auto      # the rig's layout: auto | generic | wildtrack | multiviewx

@@ -60,9 +60,10 @@ class FixedRigDetector(nn.Module):
 
 
 # --------------------------------------------------------------------------------------------
-# Deployable files: ONNX (onnxruntime) or a torch.export program (.pt2)
+# Deployable files: ONNX (onnxruntime), OpenVINO IR (the ONNX graph converted: .xml + .bin) or a
+# torch.export program (.pt2)
 
-EXPORT_SUFFIX = {"onnx": ".onnx", "torch": ".pt2"}
+EXPORT_SUFFIX = {"onnx": ".onnx", "openvino": ".xml", "torch": ".pt2"}
 Runner = Callable[..., tuple[np.ndarray, np.ndarray]]  # (images[, silhouettes]) as numpy -> (center, offset)
 
 
@@ -76,9 +77,11 @@ def example_inputs(detector: FixedRigDetector, seed: int = 0) -> tuple[torch.Ten
 
 
 def export_model(detector: FixedRigDetector, path: Path, fmt: str) -> Path:
-    """Write ``detector`` (eval mode) to ``path`` as ``fmt`` ("onnx" or "torch"): a graph with the
-    inputs ``images`` (and ``silhouettes``) and the outputs ``center`` and ``offset``. An op the
-    exporter cannot handle raises its error, which names the op."""
+    """Write ``detector`` (eval mode) to ``path`` as ``fmt`` ("onnx", "openvino" or "torch"): a graph
+    with the inputs ``images`` (and ``silhouettes``) and the outputs ``center`` and ``offset``. An
+    op the exporter cannot handle raises its error, which names the op. OpenVINO reads the ONNX
+    graph (written beside ``path`` first, then removed) and keeps its weights in fp32 (``path``
+    and ``path.with_suffix(".bin")``)."""
     if fmt not in EXPORT_SUFFIX:
         raise ValueError(f"export format must be one of {sorted(EXPORT_SUFFIX)}, got {fmt!r}")
     detector = detector.eval()
@@ -87,15 +90,32 @@ def export_model(detector: FixedRigDetector, path: Path, fmt: str) -> Path:
     with torch.no_grad():
         if fmt == "torch":
             torch.export.save(torch.export.export(detector, inputs), str(path))
-        else:
-            torch.onnx.export(detector, inputs, str(path), dynamo=True, external_data=False, input_names=names, output_names=["center", "offset"])
+            return Path(path)
+        onnx_path = Path(path).with_suffix(".onnx")
+        torch.onnx.export(detector, inputs, str(onnx_path), dynamo=True, external_data=False, input_names=names, output_names=["center", "offset"])
+    if fmt == "openvino":
+        import openvino as ov  # the optional `export` extra
+
+        ov.save_model(ov.convert_model(str(onnx_path)), str(path), compress_to_fp16=False)  # fp32 weights, as trained
+        onnx_path.unlink()
     return Path(path)
 
 
-def load_exported(path: Path, threads: int | None = None) -> Runner:
+def load_exported(path: Path, threads: int | None = None, precision: str = "fp32") -> Runner:
     """A callable running an exported file on the CPU: numpy float32 inputs -> numpy outputs
-    (onnxruntime for ``.onnx``, ``torch.export.load`` for ``.pt2``)."""
+    (onnxruntime for ``.onnx``, OpenVINO's CPU plugin for ``.xml``, ``torch.export.load`` for
+    ``.pt2``). ``precision`` is OpenVINO's inference precision: "fp32" (the parity check's), or
+    "bf16" where the CPU has it natively (OpenVINO's own default there); the others run fp32."""
     path = Path(path)
+    if path.suffix == ".xml":
+        import openvino as ov  # the optional `export` extra
+
+        config = {"INFERENCE_PRECISION_HINT": {"fp32": "f32", "bf16": "bf16"}[precision]}
+        if threads:
+            config["INFERENCE_NUM_THREADS"] = threads
+        compiled = ov.Core().compile_model(str(path), "CPU", config)
+        request = compiled.create_infer_request()
+        return lambda *inputs: tuple(request.infer(list(inputs), share_inputs=True).to_tuple())
     if path.suffix == ".onnx":
         import onnxruntime as ort  # the optional `export` extra
 
@@ -114,3 +134,26 @@ def load_exported(path: Path, threads: int | None = None) -> Runner:
         return center.numpy(), offset.numpy()
 
     return run
+
+
+RUNTIMES = ("eager", *EXPORT_SUFFIX)
+
+
+def deployed(detector: FixedRigDetector, runtime: str, folder: Path) -> Callable[..., tuple[torch.Tensor, torch.Tensor]]:
+    """``detector``'s forward as ``runtime`` runs it: ``"eager"`` (the module itself), or the file
+    ``pvhdet export format=<runtime>`` writes, exported into ``folder`` now (a minute or so) and run
+    by its runtime in fp32 with torch's thread count. Same contract as the module: tensors in,
+    ``(center, offset)`` tensors out."""
+    if runtime not in RUNTIMES:
+        raise ValueError(f"runtime must be one of {list(RUNTIMES)}, got {runtime!r}")
+    if runtime == "eager":
+        return detector
+    path = export_model(detector, Path(folder) / f"model{EXPORT_SUFFIX[runtime]}", runtime)
+    run = load_exported(path, threads=torch.get_num_threads())
+
+    def forward(images: torch.Tensor, silhouettes: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        inputs = (images,) if silhouettes is None else (images, silhouettes)
+        center, offset = run(*(x.float().contiguous().numpy() for x in inputs))
+        return torch.from_numpy(np.array(center)), torch.from_numpy(np.array(offset))
+
+    return forward

@@ -6,7 +6,10 @@ Names: ``lift_naive`` (the simple_bev-style reference), ``lift_ours`` (plan + pu
 step) of the detector: ``_baseline`` (no occupancy), ``_pvh`` (PVH + mult_concat) or
 ``_pvh_mult_add``, ``_bf16`` (autocast), ``_ckpt`` (encoder activation checkpointing),
 ``_compiled`` (torch.compile, compiled in the warm-up call), ``_onnx`` (exported, run by
-onnxruntime; needs the ``export`` extra); ``render`` (one synthetic frame).
+onnxruntime) or ``_openvino`` (exported, run by OpenVINO's CPU plugin in fp32, or with
+``_openvino_bf16`` in bf16; both need the ``export`` extra); ``trunk_resnet18`` (torchvision's
+bare ResNet-18 stem and layers 1-3 on the same images, fp32: the floor the forward is held to);
+``render`` (one synthetic frame).
 """
 
 from __future__ import annotations
@@ -17,9 +20,10 @@ from itertools import count
 from pathlib import Path
 
 import torch
+import torchvision
 
 from pvhdet.geometry import VoxelGrid
-from pvhdet.models.fixed_rig import FixedRigDetector, export_model, load_exported
+from pvhdet.models.fixed_rig import EXPORT_SUFFIX, FixedRigDetector, export_model, load_exported
 from pvhdet.models.losses import DetectionLoss
 from pvhdet.models.naive_lift import naive_lift
 from pvhdet.models.occupancy import ProbabilisticVisualHull, VisualHull
@@ -42,6 +46,8 @@ def case_fn(name: str, scale: str, nz: int, device: str = "cpu") -> Callable[[],
         return render_fn()
     if name.startswith(("forward_", "train_")):
         return detector_fn(name, scale, nz, device)
+    if name == "trunk_resnet18":
+        return trunk_fn(scale, device)
     x = make_inputs(scale, device)
     voxels = VoxelGrid(x.bev, (0.0, 2.0), nz)
     xyz = voxels.centres(device=device).reshape(-1, 3)
@@ -82,7 +88,9 @@ def detector_fn(name: str, scale: str, nz: int, device: str) -> Callable[[], obj
     if name.endswith("_compiled"):  # model.compile=true; compilation happens in the warm-up call
         net = torch.compile(net)
     if name.endswith("_onnx"):
-        return exported_fn(net, x)
+        return exported_fn(net, x, "onnx")
+    if "_openvino" in name:
+        return exported_fn(net, x, "openvino", precision="bf16" if name.endswith("_bf16") else "fp32")
     if name.startswith("forward_"):
         net.eval()
         batch = x.batch()
@@ -106,13 +114,27 @@ def detector_fn(name: str, scale: str, nz: int, device: str) -> Callable[[], obj
     return step
 
 
-def exported_fn(net, x) -> Callable[[], object]:
-    """The detector fixed to the rig, exported to ONNX (as ``pvhdet export`` does, outside the
-    timing) and run by onnxruntime on the CPU, fp32."""
+def trunk_fn(scale: str, device: str) -> Callable[[], object]:
+    """torchvision's ResNet-18 stem and layers 1-3 (random weights), eager fp32 inference on the
+    scale's V images: the convolutions every ResNet-18 multi-view detector pays for at least."""
+    r = torchvision.models.resnet18(weights=None)
+    trunk = torch.nn.Sequential(r.conv1, r.bn1, r.relu, r.maxpool, r.layer1, r.layer2, r.layer3).to(device).eval()
+    images = make_inputs(scale, device).images[0]  # V x 3 x H x W
+
+    def forward():
+        with torch.inference_mode():
+            return trunk(images)
+
+    return forward
+
+
+def exported_fn(net, x, fmt: str, precision: str = "fp32") -> Callable[[], object]:
+    """The detector fixed to the rig, exported as ``pvhdet export format=<fmt>`` does (outside the
+    timing) and run by that runtime on the CPU (onnxruntime fp32; OpenVINO in ``precision``)."""
     content = full_content(1, x.K.shape[1], x.image)[0].float()
     detector = FixedRigDetector(net.cpu(), x.K[0].cpu(), x.cam_T_world[0].cpu(), x.depth_sign[0].cpu(), content, x.image)
-    path = Path(tempfile.mkdtemp(prefix="pvhdet_bench_")) / "detector.onnx"
-    run = load_exported(export_model(detector, path, "onnx"), threads=torch.get_num_threads())
+    path = Path(tempfile.mkdtemp(prefix="pvhdet_bench_")) / f"detector{EXPORT_SUFFIX[fmt]}"
+    run = load_exported(export_model(detector, path, fmt), threads=torch.get_num_threads(), precision=precision)
     images, silhouettes = x.images[0].cpu().numpy(), x.silhouettes[0].cpu().numpy()
     return lambda: run(images, silhouettes)
 

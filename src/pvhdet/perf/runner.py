@@ -26,6 +26,10 @@ RATIOS = [  # (case, reference, what the ratio means; lift ratios are reference 
     ("train_pvh_bf16_ckpt", "train_pvh_bf16", "encoder checkpointing / plain training step"),
     ("forward_pvh_compiled", "forward_pvh", "torch.compile / eager forward time"),
     ("forward_pvh_onnx", "forward_pvh", "ONNX Runtime (pvhdet export) / eager forward time"),
+    ("forward_pvh_openvino", "forward_pvh", "OpenVINO (pvhdet export) / eager forward time"),
+    ("forward_pvh_openvino_bf16", "forward_pvh_bf16", "OpenVINO bf16 / eager bf16 forward time"),
+    ("forward_pvh", "trunk_resnet18", "eager PVH forward / bare ResNet-18 layers 1-3"),
+    ("forward_pvh_openvino", "trunk_resnet18", "OpenVINO PVH forward / bare ResNet-18 layers 1-3"),
 ]
 
 
