@@ -3,6 +3,7 @@ dataset (`data.split=all`) is scored like `pvhdet evaluate` scores the files it 
 
 from __future__ import annotations
 
+import csv
 import json
 import shutil
 
@@ -96,3 +97,22 @@ def test_a_condition_test_of_a_sweep_job_is_collected_as_one_more_axis(smoke_run
     proc = run([*common, "condition={seed:3}", f"hydra.run.dir={tmp_path / 'b'}"], check=False)
     assert proc.returncode == 2 and "seed is already an axis of the trained job" in proc.stderr, proc.stderr[-2000:]
     assert not (tmp_path / "a" / "metrics.json").exists() and not (tmp_path / "b" / "metrics.json").exists()
+
+
+def test_decode_overrides_the_checkpoints_decoding_and_is_recorded(learned, data_dir, tmp_path):
+    """`pvhdet test decode={threshold: 0.2}` keeps the heatmap peaks down to 0.2 where the checkpoint
+    keeps those of 0.4 and up: the same peaks above 0.4 (non-maximum suppression does not depend on
+    the threshold) and more below; metrics.json records the decoding used. An unknown key is refused."""
+    ckpt = next((learned / "trained" / "checkpoints").glob("epoch*.ckpt"))
+    common = ["test", "experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/learn_ring", *LEARN, f"ckpt_path={ckpt}"]
+    run([*common, f"hydra.run.dir={tmp_path / 'own'}"])
+    run([*common, "decode={threshold: 0.2}", f"hydra.run.dir={tmp_path / 'low'}"])
+    rows = {d: list(csv.DictReader((tmp_path / d / "detections.csv").read_text().splitlines())) for d in ("own", "low")}
+    key = lambda r: (r["frame"], r["x_m"], r["y_m"], r["score"])
+    assert min(float(r["score"]) for r in rows["own"]) >= 0.4
+    assert sorted(key(r) for r in rows["low"] if float(r["score"]) >= 0.4) == sorted(key(r) for r in rows["own"])
+    assert any(float(r["score"]) < 0.4 for r in rows["low"]) and min(float(r["score"]) for r in rows["low"]) >= 0.2
+    own, low = (json.loads((tmp_path / d / "metrics.json").read_text())["run"]["decode"] for d in ("own", "low"))
+    assert own["threshold"] == 0.4 and low == {**own, "threshold": 0.2}
+    proc = run([*common, "decode={radius: 2}", f"hydra.run.dir={tmp_path / 'bad'}"], check=False)
+    assert proc.returncode == 2 and "decode must be a mapping with keys among" in proc.stderr

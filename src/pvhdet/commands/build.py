@@ -158,12 +158,37 @@ def apply_norm_stats(net: MultiviewDetector, norm_stats: str) -> None:
     net.use_frame_statistics(wants_frame_statistics(norm_stats))
 
 
+DECODE_KEYS = ("k", "threshold", "nms_kernel")  # pvhdet.models.decode.decode_bev's options
+
+
+def apply_decode(module: DetectorLitModule, cfg: DictConfig) -> None:
+    """An inference command's ``decode`` (e.g. ``decode={threshold: 0.3}``) over the checkpoint's
+    own decoding options, which are kept where it is null; a ConfigError for an unknown key or a
+    value out of range. The checkpoint's options, not ``model.decode`` (a training setting, read
+    when a model is built), decide otherwise: a ``model.decode`` unlike them is warned about."""
+    overrides = OmegaConf.to_container(cfg.decode) if cfg.get("decode") is not None else {}
+    if not isinstance(overrides, dict) or set(overrides) - set(DECODE_KEYS):
+        raise ConfigError(f"decode must be a mapping with keys among {list(DECODE_KEYS)}, e.g. decode={{threshold: 0.3}}; got {overrides!r}")
+    if not 0.0 <= overrides.get("threshold", 0.5) <= 1.0 or overrides.get("k", 1) < 1 or overrides.get("nms_kernel", 1) % 2 != 1:
+        raise ConfigError(f"decode needs 0 <= threshold <= 1, k >= 1 and an odd nms_kernel; got {overrides!r}")
+    requested = OmegaConf.to_container(cfg.model.decode) if cfg.get("model") and cfg.model.get("decode") else {}
+    if any(module.decode_cfg.get(key) != value for key, value in requested.items()):
+        log.warning(
+            "model.decode %s is a training setting: this checkpoint decodes with %s (set decode={...} to change that)", requested, module.decode_cfg
+        )
+    module.decode_cfg = {**module.decode_cfg, **overrides}
+    if overrides:
+        log.info("decoding with %s (the checkpoint's, overridden by decode=%s)", module.decode_cfg, overrides)
+
+
 def load_module(cfg: DictConfig) -> tuple[DetectorLitModule, MultiviewDataModule, str]:
-    """The checkpoint's module (its BatchNorm statistics set by ``cfg.norm_stats``), a DataModule
-    from ``cfg.data`` checked against its grid, and the checkpoint's path."""
+    """The checkpoint's module (its BatchNorm statistics set by ``cfg.norm_stats``, its decoding
+    options overridden by ``cfg.decode``), a DataModule from ``cfg.data`` checked against its grid,
+    and the checkpoint's path."""
     ckpt = resolve_ckpt(cfg, required=True)
     module = load_checkpoint(ckpt)
     apply_norm_stats(module.net, cfg.get("norm_stats", "running"))
+    apply_decode(module, cfg)
     dm = build_datamodule(cfg)
     if dm.bev_grid != module.bev_grid:
         raise ConfigError(f"the data's BEV grid {dm.bev_grid} differs from the checkpoint's {module.bev_grid}")

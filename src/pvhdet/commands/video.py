@@ -42,7 +42,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from pvhdet.commands.build import apply_norm_stats, load_checkpoint, output_dir, resolve_ckpt, rig_detector
+from pvhdet.commands.build import apply_decode, apply_norm_stats, load_checkpoint, output_dir, resolve_ckpt, rig_detector
 from pvhdet.data.augment import identity_transform
 from pvhdet.data.dataset import NetworkView, network_view, stack_views
 from pvhdet.data.detections import write_detections
@@ -169,6 +169,7 @@ def main(cfg: DictConfig) -> dict[str, float]:
         raise ConfigError(f"read_ahead must be a whole number >= 0 (0: decode in the loop's thread), got {cfg.read_ahead!r}")
     module = load_checkpoint(resolve_ckpt(cfg, required=True)).eval()
     apply_norm_stats(module.net, cfg.norm_stats)
+    apply_decode(module, cfg)
     layout, cameras = read_rig(cfg.rig, cfg.rig_format)
     videos = OmegaConf.to_container(cfg.videos) if OmegaConf.is_list(cfg.videos) else cfg.videos
     streams = SynchronizedStreams(camera_sources(videos, layout.image_dirs, layout.camera_names))

@@ -11,6 +11,7 @@ ckpt_path: null
 runtime: eager        # the model's runtime: eager (torch) | openvino | onnx (exported into the run folder at the start,
                       # about a minute, then run in fp32; the `export` extra; OpenVINO is the fastest on a CPU, README Benchmarks)
 norm_stats: running   # the encoder's BatchNorm statistics: running (training's) | frame (each frame's own views')
+decode: null          # the checkpoint's heatmap decoding overridden, e.g. decode={threshold: 0.3} (keys k, threshold, nms_kernel)
 rig: null             # folder with dataset.yaml (depth_sign 1 or -1) and calibrations/
 rig_format: auto      # the rig's layout: auto | generic | wildtrack | multiviewx
 videos: null          # a folder with C1.mp4 ... (or C1/ image folders, or <camera name>.mp4), or a list

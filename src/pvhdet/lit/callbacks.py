@@ -29,7 +29,8 @@ class TestResultFiles(L.Callback):
     - ``metrics.json``: the scores, the number of frames, the checkpoint file that was tested, and
       under ``run`` the numeric precision the test ran in, why (``requested_precision`` is the
       config's ``trainer.precision``; see :func:`pvhdet.hardware.choose_precision`), the machine,
-      and the encoder's BatchNorm statistics (``norm_stats``: running or frame).
+      the encoder's BatchNorm statistics (``norm_stats``: running or frame) and the heatmap decoding
+      options used (``decode``).
     """
 
     def __init__(self, dirpath: str | Path, requested_precision: str = AUTO) -> None:
@@ -56,6 +57,7 @@ class TestResultFiles(L.Callback):
             "precision_reason": choose_precision(self.requested_precision, device).reason,
             "machine": machine_line(device),
             "norm_stats": "frame" if pl_module.net.frame_statistics else "running",
+            "decode": pl_module.decode_cfg,
         }
         (out / "metrics.json").write_text(
             json.dumps({**results.metrics, "frames": len(results.frames), "checkpoint": checkpoint, "run": run}, indent=2)
