@@ -73,13 +73,16 @@ def test_conditions_compare_within_their_condition_and_say_whether_the_hull_help
 
 def test_collect_writes_the_tables_the_method_and_the_figures(sweep, tmp_path):
     out = tmp_path / "out"
+    job(sweep, "mult_concat", 0, [PERFECT, PERFECT], 100.0, people="80")  # a row of one seed: no spread to show
     main(OmegaConf.merge(OmegaConf.load(CONF / "collect.yaml"), {"dir": str(sweep), "out": str(out), "resamples": 500}))  # the command's config
     text = (out / "results.md").read_text()
+    assert "| Mult & Concat PVH, data.synth.num_people=80 | 1 | 100.0 | 80.0 | 95.0 | 90.0 |" in text
+    assert "| Mult & Concat PVH, data.synth.num_people=20 | 2 | 100.0 ± 0.0 |" in text
     assert "500 resamples each" in text and "blocks of 10 consecutive frames" in text
     assert "(2 test frames in 1 scene(s): 1 block (one block: its frames are not resampled, only the seeds))" in text  # 2 frames < 10
     assert "- **cameras=half**: not resolved: -10.00 [-20.00, +0.00]" in text
     assert (out / "conditions.png").stat().st_size > 0 and (out / "results.png").stat().st_size > 0
-    assert len(list((out / "jobs").glob("*/per_frame.csv"))) == 12  # the finished jobs' files, for committing
+    assert len(list((out / "jobs").glob("*/per_frame.csv"))) == 13  # the finished jobs' files, for committing
 
 
 def test_collect_into_the_folder_that_holds_the_sweep(sweep, tmp_path):
@@ -97,7 +100,7 @@ def test_tracking_scores_of_jobs_become_the_rows_mota_and_idf1(sweep, tmp_path):
     """track_metrics.json beside a job (pvhdet track into the job folder) adds MOTA and IDF1 to its
     row: baseline seeds 0 / 1 at MOTA 0.80 / 0.90 and IDF1 0.70 / 0.76 give 85.0 ± 7.1 and
     73.0 ± 4.2 (sample std: 0.1 / sqrt 2, 0.06 / sqrt 2); the PVH row has one seed of two
-    tracked, which the cell says; untracked rows show '-'. The file is copied with the job's."""
+    tracked, which the cell says (one seed: no spread); untracked rows show '-'. The file is copied with the job's."""
     default = [p for p in sweep.iterdir() if p.name.startswith("fusion=") and p.name.count(",") == 2]
     scores = {
         "fusion=none,occupancy=pvh,seed=0": (0.80, 0.70),
@@ -118,7 +121,7 @@ def test_tracking_scores_of_jobs_become_the_rows_mota_and_idf1(sweep, tmp_path):
     table = {line.split(" | ")[0].lstrip("| "): line.split(" | ") for line in (out / "results.md").read_text().splitlines() if line.startswith("| ")}
     assert table["Configuration"][6:8] == ["MOTA", "IDF1"]
     assert table["Baseline"][6:8] == ["85.0 ± 7.1", "73.0 ± 4.2"]
-    assert table["Mult & Concat PVH"][6] == "95.0 ± 0.0 (1 of 2 seeds)" and table["Baseline, cameras=half"][6] == "-"
+    assert table["Mult & Concat PVH"][6] == "95.0 (1 of 2 seeds)" and table["Baseline, cameras=half"][6] == "-"
     assert len(list((out / "jobs").glob("*/track_metrics.json"))) == 3
     # Conditions: tracking differences need two seeds tracked on both sides; with PVH seed 1 at
     # MOTA 0.97 the default condition's differences are 15 and 7: mean 11, std 4 sqrt 2, so the

@@ -261,7 +261,8 @@ def tracking_cell(row: dict, column: str) -> str:
     if not t:
         return "-"
     mean, std = t[column]
-    return f"{mean:.1f} ± {std:.1f}" + (f" ({t['seeds']} of {len(row['seeds'])} seeds)" if t["seeds"] < len(row["seeds"]) else "")
+    spread = f" ± {std:.1f}" if t["seeds"] > 1 else ""  # one seed has no spread to show
+    return f"{mean:.1f}{spread}" + (f" ({t['seeds']} of {len(row['seeds'])} seeds)" if t["seeds"] < len(row["seeds"]) else "")
 
 
 def interval(d: dict | None) -> str:
@@ -282,7 +283,7 @@ def method_text(result: dict) -> list[str]:
     ]
     blocks = f" ({'; '.join(described)})" if described else ""
     return [
-        f"± is the standard deviation over seeds. Δ MODA is the MODA difference to the reference row, the counts pooled over "
+        f"± is the standard deviation over seeds (a row of one seed has none). Δ MODA is the MODA difference to the reference row, the counts pooled over "
         f"seeds, with two {m['interval']} intervals of {m['resamples']} resamples each (bootstrap seed {m['bootstrap_seed']}): "
         "**frame-only** (test frames resampled one by one, paired across rows and seeds, the trained models kept: training "
         "variance left out) and **seeds + frames** (each resample also draws the seeds with replacement, paired by seed label, "
@@ -306,7 +307,7 @@ def markdown(result: dict) -> str:
         "|---|---|---|---|---|---|" + "---|" * (len(refs) + 2 * tracked) + "---|",
     ]
     for r in result["rows"]:
-        cells = [f"{r[c]:.1f} ± {r[f'{c}_std']:.1f}" for c in COLUMNS]
+        cells = [f"{r[c]:.1f} ± {r[f'{c}_std']:.1f}" if len(r["seeds"]) > 1 else f"{r[c]:.1f}" for c in COLUMNS]  # one seed: no spread
         cells += [tracking_cell(r, c) for c in TRACK_COLUMNS] if tracked else []
         for ref in refs:
             d = r["vs"][ref]
