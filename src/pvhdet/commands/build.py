@@ -169,7 +169,8 @@ def apply_decode(module: DetectorLitModule, cfg: DictConfig) -> None:
     own decoding options, which are kept where it is null; a ConfigError for an unknown key or a
     value out of range. The checkpoint's options, not ``model.decode`` (a training setting, read
     when a model is built), decide otherwise: a ``model.decode`` unlike them is warned about."""
-    overrides = OmegaConf.to_container(cfg.decode) if cfg.get("decode") is not None else {}
+    raw = cfg.get("decode")
+    overrides = OmegaConf.to_container(raw) if OmegaConf.is_config(raw) else {} if raw is None else raw
     if not isinstance(overrides, dict) or set(overrides) - set(DECODE_KEYS):
         raise ConfigError(f"decode must be a mapping with keys among {list(DECODE_KEYS)}, e.g. decode={{threshold: 0.3}}; got {overrides!r}")
     if not 0.0 <= overrides.get("threshold", 0.5) <= 1.0 or overrides.get("k", 1) < 1 or overrides.get("nms_kernel", 1) % 2 != 1:
