@@ -4,10 +4,11 @@ realistic frames: ``python experiments/results/transfer_multiviewx/threshold.py`
 Inputs, committed: ``jobs/<model>_thr02_<folder>/`` and, with ``norm_stats=frame``,
 ``jobs/<model>_frame_thr02_<folder>/``: ``pvhdet test ... decode={threshold: 0.2}`` of the
 larger-input baselines (208 x 368 seeds 1 and 2, 272 x 480 seed 0) on scene 7 (``rig_007``) and
-both realistic folders, i.e. every heatmap peak scoring 0.2 or more with its score
+both realistic folders, i.e. every heatmap peak scoring above 0.2 with its score
 (``detections.csv``), and the ground truth and frame list of that test (``gt.txt``,
-``frames.txt``). Non-maximum suppression does not depend on the threshold, so keeping the peaks of
-at least ``t`` is the test at threshold ``t`` (at 0.4 it reproduces the committed tests exactly).
+``frames.txt``). Non-maximum suppression does not depend on the threshold, so keeping the peaks
+above ``t`` (``decode_bev``'s rule) is the test at threshold ``t`` (at 0.4 it reproduces every
+frame's counts of the committed tests; the scores' 4 decimals decide ties).
 
 The rule, fixed before the realistic folders were scored: per statistics (running, frame), the
 threshold of THRESHOLDS with the highest MODA on scene 7, averaged over the three models. Each
@@ -37,11 +38,11 @@ CELL, MATCH_M = 0.025, 0.5  # grid units of the files (metres), MODA match dista
 
 
 def frame_rows(test: Path, threshold: float) -> np.ndarray:
-    """F x 7 per-frame rows (``per_frame.csv``'s columns) of ``test``'s peaks scoring >= ``threshold``."""
+    """F x 7 per-frame rows (``per_frame.csv``'s columns) of ``test``'s peaks scoring above ``threshold``."""
     kept: dict[int, list[tuple[float, float]]] = {}
     with open(test / "detections.csv", newline="") as f:
         for r in csv.DictReader(f):
-            if float(r["score"]) >= threshold:
+            if float(r["score"]) > threshold:
                 kept.setdefault(int(r["frame"]), []).append((float(r["grid_x"]), float(r["grid_y"])))
     gts, frames = read_reference(test / "gt.txt"), read_frames(test / "frames.txt")
     metric = MODA(threshold_m=MATCH_M / CELL)
