@@ -7,7 +7,6 @@ and ``last-step.ckpt`` (give ``hydra.run.dir`` of the interrupted run), any othe
 
 from __future__ import annotations
 
-import inspect
 import json
 import logging
 import os
@@ -30,7 +29,7 @@ from pvhdet.hardware import AUTO, choose_precision, describe, device_of, log_cho
 from pvhdet.lit.module import DetectorLitModule
 from pvhdet.models import MultiviewDetector
 from pvhdet.models.builder import DETECTOR_OPTIONS
-from pvhdet.models.decode import decode_bev
+from pvhdet.models.decode import DECODE_DEFAULTS
 from pvhdet.models.fixed_rig import FixedRigDetector
 from pvhdet.models.frame_norm import wants_frame_statistics
 
@@ -160,8 +159,7 @@ def apply_norm_stats(net: MultiviewDetector, norm_stats: str) -> None:
     net.use_frame_statistics(wants_frame_statistics(norm_stats))
 
 
-DECODE_KEYS = ("k", "threshold", "nms_kernel")  # pvhdet.models.decode.decode_bev's options
-DECODE_DEFAULTS = {key: inspect.signature(decode_bev).parameters[key].default for key in DECODE_KEYS}
+DECODE_KEYS = tuple(DECODE_DEFAULTS)  # decode_bev's options: k, threshold, nms_kernel
 
 
 def apply_decode(module: DetectorLitModule, cfg: DictConfig) -> None:
@@ -176,7 +174,7 @@ def apply_decode(module: DetectorLitModule, cfg: DictConfig) -> None:
     if not 0.0 <= overrides.get("threshold", 0.5) <= 1.0 or overrides.get("k", 1) < 1 or overrides.get("nms_kernel", 1) % 2 != 1:
         raise ConfigError(f"decode needs 0 <= threshold <= 1, k >= 1 and an odd nms_kernel; got {overrides!r}")
     requested = OmegaConf.to_container(cfg.model.decode) if cfg.get("model") and cfg.model.get("decode") else {}
-    if any({**DECODE_DEFAULTS, **module.decode_cfg}.get(key) != value for key, value in requested.items()):
+    if any(module.decode_cfg.get(key) != value for key, value in requested.items()):
         log.warning(
             "model.decode %s is a training setting: this checkpoint decodes with %s (set decode={...} to change that)", requested, module.decode_cfg
         )

@@ -9,7 +9,7 @@ defaults:
 task_name: video
 ckpt_path: null
 runtime: eager        # the model's runtime: eager (torch) | openvino | onnx (exported into the run folder at the start,
-                      # about a minute, then run in fp32; the `export` extra; OpenVINO is the fastest on a CPU, README Benchmarks)
+                      # about a minute, then run in fp32; the `export` extra; they pay at full resolution, not at 144 x 256: README Benchmarks)
 norm_stats: running   # the encoder's BatchNorm statistics: running (training's) | frame (each frame's own views')
 decode: null          # the checkpoint's heatmap decoding overridden, e.g. decode={threshold: 0.3} (keys k, threshold, nms_kernel)
 rig: null             # folder with dataset.yaml (depth_sign 1 or -1) and calibrations/

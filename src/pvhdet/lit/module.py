@@ -30,7 +30,7 @@ from pvhdet.errors import ConfigError
 from pvhdet.geometry import VoxelGrid, WorldGrid
 from pvhdet.metrics import MODA
 from pvhdet.models import build_detector
-from pvhdet.models.decode import decode_bev
+from pvhdet.models.decode import DECODE_DEFAULTS, decode_bev
 from pvhdet.models.losses import DetectionLoss
 from pvhdet.records import Batch, DetectorOutputs
 
@@ -91,7 +91,7 @@ class DetectorLitModule(L.LightningModule):
         self.bev_grid, self.position_grid = self.grid.bev, _grid(self.hparams.position_grid)
         self.net = build_detector(grid=self.grid, **self.hparams.net)
         self.criterion = DetectionLoss(**(self.hparams.loss or {}))
-        self.decode_cfg = dict(self.hparams.decode or {})
+        self.decode_cfg = {**DECODE_DEFAULTS, **(self.hparams.decode or {})}  # every option decode_bev takes
         self.val_moda = MODA(threshold_m=threshold_m)
         self.test_moda = MODA(threshold_m=threshold_m)
         self.mask_iou = torch.nn.ModuleDict({"val": BinaryJaccardIndex(), "test": BinaryJaccardIndex()} if self.net.has_silhouette_head else {})

@@ -6,6 +6,8 @@ offset (dx, dy) lies at ``bev.world_from_cell((ix + dx, iy + dy))``.
 
 from __future__ import annotations
 
+import inspect
+
 import torch
 import torch.nn.functional as F
 from torch import Tensor
@@ -65,3 +67,8 @@ def decode_bev(
         xy = torch.from_numpy(bev.world_from_cell(cell.cpu().numpy()))  # N x 2
         detections.append({"xy": xy, "score": top_score[b][keep].detach().cpu()})
     return detections
+
+
+DECODE_DEFAULTS = {  # decode_bev's options (k, threshold, nms_kernel) and their default values
+    name: p.default for name, p in inspect.signature(decode_bev).parameters.items() if p.default is not inspect.Parameter.empty
+}
