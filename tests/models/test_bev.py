@@ -23,13 +23,14 @@ def test_zcompressor_shape_and_gradient(size):
     assert_grad_reaches(compressor.conv[0].weight)
 
 
-def test_zcompressor_folds_z_into_channels_as_c_times_z_plus_z():
+@pytest.mark.parametrize("requires_grad", [False, True], ids=["inference fold", "training fold"])
+def test_zcompressor_folds_z_into_channels_as_c_times_z_plus_z(requires_grad):
     c, nz = 3, 4
     compressor = ZCompressor(in_channels=c, nz=nz, out_channels=1).eval()
     with torch.no_grad():
         compressor.conv[0].weight.zero_()
         compressor.conv[0].weight[0, 1 * nz + 2, 1, 1] = 1.0  # centre tap of channel c=1, level z=2
-    volume = torch.randn(2, c, nz, 5, 7)
+    volume = torch.randn(2, c, nz, 5, 7, requires_grad=requires_grad)
     expected = F.relu(volume[:, 1, 2]) / math.sqrt(1 + compressor.conv[1].eps)
     torch.testing.assert_close(compressor(volume)[:, 0], expected)
 

@@ -8,7 +8,7 @@ import torchvision
 from torchvision.ops.misc import FrozenBatchNorm2d
 
 from pvhdet.models.decoder import ResNetBEVDecoder
-from pvhdet.models.encoder import ResNetEncoder
+from pvhdet.models.encoder import ENCODER_PREFIXES, ResNetEncoder, torchvision_resnet
 from tests.models.blocks import assert_grad_reaches, relative_error
 
 RESNET18_IMAGENET_FILE = "resnet18-f37072fd.pth"  # torchvision's published IMAGENET1K_V1 file name
@@ -143,3 +143,47 @@ def test_frozen_batchnorm_encoder_trunk_is_fixed():
     a = enc.layer1(enc.stem(x))
     enc.eval()
     torch.testing.assert_close(a, enc.layer1(enc.stem(x)))  # no batch statistics in the trunk
+
+
+@pytest.mark.parametrize("depth", [18, 50])
+def test_narrowed_resnet_is_torchvisions_at_a_fraction_of_the_width(depth):
+    """Every tensor of a width-32 ResNet has torchvision's shape with each channel axis halved
+    (the image's 3 input channels and the 1000 classes aside), and the whole network runs."""
+    full = torchvision.models.get_model(f"resnet{depth}", weights=None).state_dict()
+    narrow = torchvision_resnet(depth, "none", ENCODER_PREFIXES, width=32)
+    state = narrow.state_dict()
+    assert state.keys() == full.keys()
+
+    def halved(key: str, shape: torch.Size) -> tuple[int, ...]:
+        if key == "conv1.weight":
+            return (shape[0] // 2, *shape[1:])
+        if key == "fc.weight":
+            return (shape[0], shape[1] // 2)
+        if key == "fc.bias" or key.endswith("num_batches_tracked"):
+            return tuple(shape)
+        return tuple(n // 2 if axis < 2 else n for axis, n in enumerate(shape))
+
+    for key, value in state.items():
+        assert tuple(value.shape) == halved(key, full[key].shape), key
+    assert narrow(torch.rand(1, 3, 64, 64)).shape == (1, 1000)
+
+
+def test_encoder_and_decoder_width():
+    encoder = ResNetEncoder(depth=18, out_channels=16, width=16)
+    out = encoder(torch.rand(2, 3, 64, 96))
+    assert out.shape == (2, 16, 16, 24)
+    assert [layer[-1].conv2.out_channels for layer in (encoder.layer1, encoder.layer2, encoder.layer3)] == [16, 32, 64]
+    out.square().mean().backward()
+    assert_grad_reaches(encoder.stem[0].weight)
+    decoder = ResNetBEVDecoder(in_channels=8, out_channels=8, width=16)
+    assert decoder(torch.randn(1, 8, 20, 27)).shape == (1, 8, 20, 27)
+    assert decoder.layer3[-1].conv2.out_channels == 64
+
+
+def test_width_other_than_64_refuses_pretrained_weights(tmp_path):
+    path = tmp_path / "resnet18.pth"
+    torch.save(random_resnet_state(18), path)
+    with pytest.raises(ValueError, match="width 64 only, got width 32"):
+        ResNetEncoder(depth=18, pretrained=str(path), width=32)
+    with pytest.raises(ValueError, match="positive"):
+        ResNetEncoder(depth=18, width=0)

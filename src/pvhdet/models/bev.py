@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import torch
 from torch import Tensor, nn
 
 
@@ -24,6 +25,12 @@ class ZCompressor(nn.Module):
         if volume.ndim != 5 or volume.shape[1:3] != (self.in_channels, self.nz):
             raise ValueError(f"volume must be B x {self.in_channels} x {self.nz} x Y x X (B x C x Z x Y x X), got shape {tuple(volume.shape)}")
         b, c, z, y, x = volume.shape
-        # one copy into channels-last memory (B x Y x X x C*Z), viewed as B x C*Z x Y x X
-        folded = volume.permute(0, 3, 4, 1, 2).reshape(b, y, x, c * z).permute(0, 3, 1, 2)
+        if torch.is_grad_enabled() and volume.requires_grad:
+            # training: contiguous B x C*Z x Y x X (a view); oneDNN's backward of this wide conv is
+            # 1.4x faster from it than from channels-last (fp32, AVX2 EPYC: 195 against 268 ms)
+            folded = volume.reshape(b, c * z, y, x)
+        else:
+            # inference: one copy into channels-last memory (B x Y x X x C*Z), viewed as B x C*Z x Y x X,
+            # whose forward is the faster one (fp32: 67 against 85 ms; bf16: 2x)
+            folded = volume.permute(0, 3, 4, 1, 2).reshape(b, y, x, c * z).permute(0, 3, 1, 2)
         return self.conv(folded)  # B x out_channels x Y x X

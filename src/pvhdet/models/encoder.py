@@ -27,6 +27,7 @@ from torchvision.ops.misc import FrozenBatchNorm2d
 from pvhdet.models.parts import Encoder
 
 RESNET_DEPTHS = (18, 34, 50)
+RESNET_WIDTH = 64  # torchvision's layer1 width, the only one its (and ImageNet's) weights exist for
 ENCODER_PREFIXES = ("conv1.", "bn1.", "layer1.", "layer2.", "layer3.")
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
@@ -63,10 +64,14 @@ def _local_state_dict(path: str) -> dict[str, Tensor]:
     return state
 
 
-def torchvision_resnet(depth: int, pretrained: str, used_prefixes: Sequence[str], frozen_bn: bool = False) -> torchvision.models.ResNet:
+def torchvision_resnet(
+    depth: int, pretrained: str, used_prefixes: Sequence[str], frozen_bn: bool = False, width: int = RESNET_WIDTH
+) -> torchvision.models.ResNet:
     """A torchvision ResNet-``depth`` initialised per ``pretrained`` (see the module docstring).
     ``frozen_bn``: its BatchNorms are ``FrozenBatchNorm2d`` (statistics and affine fixed at the
-    loaded values), as detection backbones trained with small batches use.
+    loaded values), as detection backbones trained with small batches use. ``width``: layer1's
+    channels (torchvision's 64), doubled per layer as in torchvision (:func:`narrowed`); a width
+    other than 64 has no pretrained weights, so it needs ``pretrained="none"``.
 
     Loading is non-strict, but at least one key starting with one of ``used_prefixes`` (the parts
     the caller keeps) must be matched, otherwise the weights are rejected. Shape mismatches
@@ -74,8 +79,14 @@ def torchvision_resnet(depth: int, pretrained: str, used_prefixes: Sequence[str]
     """
     if depth not in RESNET_DEPTHS:
         raise ValueError(f"ResNet depth must be one of {RESNET_DEPTHS}, got {depth}")
+    if width < 1:
+        raise ValueError(f"ResNet width must be a positive number of channels, got {width}")
+    if width != RESNET_WIDTH and pretrained != "none":
+        raise ValueError(f"pretrained ResNet weights exist for width {RESNET_WIDTH} only, got width {width} with pretrained={pretrained!r}")
     norm = {"norm_layer": FrozenBatchNorm2d} if frozen_bn else {}
     model = torchvision.models.get_model(f"resnet{depth}", weights=None, **norm)
+    if width != RESNET_WIDTH:
+        return narrowed(model, width)
     if pretrained == "none":
         return model
     source = "ImageNet weights" if pretrained == "imagenet" else pretrained
@@ -90,6 +101,25 @@ def torchvision_resnet(depth: int, pretrained: str, used_prefixes: Sequence[str]
         model.load_state_dict(state, strict=False)
     except RuntimeError as err:
         raise RuntimeError(f"weights in {source} do not fit torchvision resnet{depth}: {err}") from err
+    return model
+
+
+def narrowed(model: torchvision.models.ResNet, width: int) -> torchvision.models.ResNet:
+    """``model`` (a randomly initialised torchvision ResNet) rebuilt with ``width`` channels in its
+    stem and layer1, doubling per layer (``width`` x 1, 2, 4, 8, times the block's expansion), the
+    same blocks, norm layer and initialisation (torchvision's: Kaiming-normal convs, unit norms).
+    A narrower trunk for a CPU: convolution cost scales with width squared."""
+    block, norm = type(model.layer1[0]), type(model.bn1)
+    counts = [len(layer) for layer in (model.layer1, model.layer2, model.layer3, model.layer4)]
+    model.inplanes = width  # read by torchvision's _make_layer as the next block's input channels
+    model.conv1 = nn.Conv2d(3, width, kernel_size=7, stride=2, padding=3, bias=False)
+    model.bn1 = norm(width)
+    for i, count in enumerate(counts):
+        setattr(model, f"layer{i + 1}", model._make_layer(block, width * 2**i, count, stride=1 if i == 0 else 2))
+    model.fc = nn.Linear(width * 8 * block.expansion, model.fc.out_features)
+    for module in model.modules():
+        if isinstance(module, nn.Conv2d):
+            nn.init.kaiming_normal_(module.weight, mode="fan_out", nonlinearity="relu")
     return model
 
 
@@ -119,15 +149,24 @@ class ResNetEncoder(Encoder):
     TrackTacular's encoder; the fusion convs' BatchNorms still train. ``checkpoint``: in training,
     the trunk's layers keep no activations for the backward pass and are recomputed there
     (activation checkpointing: less memory at full resolution, one more trunk forward per step;
-    trainable BatchNorms would see each batch twice, so use it with ``frozen_bn``).
+    trainable BatchNorms would see each batch twice, so use it with ``frozen_bn``). ``width``:
+    layer1's channels (c1; c2 = 2 c1, c3 = 4 c1 for BasicBlocks), see :func:`torchvision_resnet`.
     """
 
     stride: int = 4
 
-    def __init__(self, depth: int = 18, pretrained: str = "none", out_channels: int = 128, frozen_bn: bool = False, checkpoint: bool = False) -> None:
+    def __init__(
+        self,
+        depth: int = 18,
+        pretrained: str = "none",
+        out_channels: int = 128,
+        frozen_bn: bool = False,
+        checkpoint: bool = False,
+        width: int = RESNET_WIDTH,
+    ) -> None:
         super().__init__()
         self.checkpoint = checkpoint
-        resnet = torchvision_resnet(depth, pretrained, ENCODER_PREFIXES, frozen_bn)
+        resnet = torchvision_resnet(depth, pretrained, ENCODER_PREFIXES, frozen_bn, width)
         self.out_channels = out_channels
         self.stem = nn.Sequential(resnet.conv1, resnet.bn1, resnet.relu, resnet.maxpool)
         self.layer1, self.layer2, self.layer3 = resnet.layer1, resnet.layer2, resnet.layer3

@@ -1,6 +1,6 @@
 # A few minutes: 40 frames, small input, 2 epochs. For tests and impatient users.
 name: quick
-experiment: cpu_synthetic
+experiment: cpu_demo
 overrides:
   - data.root=${paths.data_dir}/synthetic_wildtrack_quick
   - data.synth.frames=40
