@@ -15,7 +15,7 @@ TINY = ["data.synth.frames=40", "data.input_size=[64,96]", "data.num_workers=0",
 
 def test_demo_trains_both_models_with_its_configuration_and_writes_table_and_figures(tmp_path):
     out = tmp_path / "demo"
-    overrides = ",".join([f"data.root={tmp_path}/wildtrack", *TINY])
+    overrides = ",".join(f"'{o}'" for o in [f"data.root={tmp_path}/wildtrack", *TINY])
     run(["demo", "profile=quick", f"paths.data_dir={tmp_path}", f"profile.overrides=[{overrides}]", f"hydra.run.dir={out}"], timeout=600)
     summary = json.loads((out / "results.json").read_text())
     assert summary["profile"] == "quick" and set(summary["results"]) == {"baseline", "pvh"}
