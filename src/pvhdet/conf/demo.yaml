@@ -10,7 +10,7 @@ task_name: demo
 seed: 0
 # Printed under the table: what one seed's numbers support (measured: README, Evidence).
 seed_note: >-
-  A seed moves a row by about 1 MODA here (the same demo gave 96.3 / 97.3 and, with seed=1, 97.5 / 97.1),
+  A seed moves a row by about 1 MODA here (this demo gave 96.5 / 97.4 and, with seed=1, 97.1 / 96.2),
   so rows closer than that are within noise; differences beyond noise need the seeded sweeps
   (pvhdet fit -m +sweep=fusion|hull ... seed=0,1,2; pvhdet collect).
 parallel: true    # train the models side by side, one thread each (false: one after the other)
