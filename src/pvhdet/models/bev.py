@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import torch
 from torch import Tensor, nn
 
 
@@ -25,7 +24,7 @@ class ZCompressor(nn.Module):
         if volume.ndim != 5 or volume.shape[1:3] != (self.in_channels, self.nz):
             raise ValueError(f"volume must be B x {self.in_channels} x {self.nz} x Y x X (B x C x Z x Y x X), got shape {tuple(volume.shape)}")
         b, c, z, y, x = volume.shape
-        if torch.is_grad_enabled() and volume.requires_grad:
+        if volume.requires_grad:  # the model's volume needs grad only where autograd records its forward: training
             # training: contiguous B x C*Z x Y x X (a view); oneDNN's backward of this wide conv is
             # 1.4x faster from it than from channels-last (fp32, AVX2 EPYC: 195 against 268 ms)
             folded = volume.reshape(b, c * z, y, x)

@@ -15,7 +15,7 @@ from torch import Tensor, nn
 from torchvision.ops import DeformConv2d
 
 from pvhdet.models.deform import deform_conv3x3
-from pvhdet.models.encoder import RESNET_WIDTH, torchvision_resnet, upsample_concat
+from pvhdet.models.encoder import RESNET_WIDTH, layer_width, torchvision_resnet, upsample_concat
 from pvhdet.models.parts import Decoder
 
 DECODER_PREFIXES = ("layer1.", "layer2.", "layer3.")
@@ -66,7 +66,7 @@ class ResNetBEVDecoder(Decoder):
         super().__init__()
         resnet = torchvision_resnet(18, pretrained, DECODER_PREFIXES, frozen_bn, width)
         self.in_channels, self.out_channels = in_channels, out_channels
-        c1, c2, c3 = width, 2 * width, 4 * width  # ResNet-18 layer1-3 widths
+        c1, c2, c3 = (layer_width(layer) for layer in (resnet.layer1, resnet.layer2, resnet.layer3))  # width x 1, 2, 4
         self.stem = nn.Sequential(
             nn.Conv2d(in_channels, c1, 3, stride=2, padding=1, bias=False),
             nn.BatchNorm2d(c1),

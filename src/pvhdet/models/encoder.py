@@ -123,6 +123,12 @@ def narrowed(model: torchvision.models.ResNet, width: int) -> torchvision.models
     return model
 
 
+def layer_width(layer: nn.Sequential) -> int:
+    """Output channels of a torchvision ResNet layer (BasicBlock or Bottleneck)."""
+    last = layer[-1]
+    return (last.conv3 if hasattr(last, "conv3") else last.conv2).out_channels
+
+
 def conv_bn_relu(in_channels: int, out_channels: int) -> nn.Sequential:
     """3x3 conv (stride 1, same size) + BatchNorm + ReLU."""
     return nn.Sequential(
@@ -170,18 +176,12 @@ class ResNetEncoder(Encoder):
         self.out_channels = out_channels
         self.stem = nn.Sequential(resnet.conv1, resnet.bn1, resnet.relu, resnet.maxpool)
         self.layer1, self.layer2, self.layer3 = resnet.layer1, resnet.layer2, resnet.layer3
-        c1, c2, c3 = (self._width(layer) for layer in (self.layer1, self.layer2, self.layer3))
+        c1, c2, c3 = (layer_width(layer) for layer in (self.layer1, self.layer2, self.layer3))
         self.fuse2 = conv_bn_relu(c3 + c2, c2)
         self.fuse1 = conv_bn_relu(c2 + c1, out_channels)
         self.out = nn.Conv2d(out_channels, out_channels, 1)
         self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1), persistent=False)
         self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1), persistent=False)
-
-    @staticmethod
-    def _width(layer: nn.Sequential) -> int:
-        """Output channels of a torchvision ResNet layer (BasicBlock or Bottleneck)."""
-        last = layer[-1]
-        return (last.conv3 if hasattr(last, "conv3") else last.conv2).out_channels
 
     def _run(self, layer: nn.Module, x: Tensor) -> Tensor:
         if self.checkpoint and self.training and torch.is_grad_enabled():
