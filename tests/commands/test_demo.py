@@ -6,8 +6,14 @@ from __future__ import annotations
 import json
 import math
 
+import lightning as L
+import pytest
 import torch
+from omegaconf import OmegaConf
 
+from pvhdet.commands.demo import thread_share
+from pvhdet.hardware import cpu_cores
+from pvhdet.lit.callbacks import SharedThreads
 from tests.helpers import run_cli as run
 
 TINY = ["data.synth.frames=40", "data.input_size=[64,96]", "data.num_workers=0", "trainer.max_epochs=1"]
@@ -33,5 +39,54 @@ def test_demo_trains_both_models_with_its_configuration_and_writes_table_and_fig
         assert state["net.decoder.layer1.0.conv1.weight"].shape[0] == 32, name
         compressed[name] = state["net.z_compressor.conv.0.weight"].shape[1]
     assert compressed["pvh"] == 2 * compressed["baseline"]
+    # both fit processes followed the shared thread file; when the first ended, the other got its cores
+    for name in ("baseline", "pvh"):
+        followed = OmegaConf.load(out / name / ".hydra" / "config.yaml").callbacks.threads
+        assert followed.path == str(out / "threads.txt"), name
+    assert int((out / "threads.txt").read_text()) == max(1, cpu_cores())
     figures = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert "test_trajectories.png" in figures and len(figures) >= 4, figures
+
+
+@pytest.mark.parametrize(("cores", "runs", "share"), [(2, 2, 1), (2, 1, 2), (8, 3, 2), (1, 2, 1), (16, 2, 8)])
+def test_thread_share_divides_the_cores_evenly_and_gives_every_run_one(cores, runs, share):
+    assert thread_share(cores, runs) == share
+
+
+class _Recorder(L.LightningModule):
+    """Six training steps of a linear layer; records torch's thread count at each step, and at
+    step 2 writes ``threads`` into the file (what the demo does when another run ends)."""
+
+    def __init__(self, path, threads):
+        super().__init__()
+        self.layer, self.path, self.threads, self.seen = torch.nn.Linear(4, 1), path, threads, []
+
+    def training_step(self, batch, batch_idx):
+        self.seen.append(torch.get_num_threads())
+        if batch_idx == 2:
+            self.path.write_text(str(self.threads))
+        return self.layer(batch).square().mean()
+
+    def train_dataloader(self):
+        return torch.utils.data.DataLoader(torch.randn(6, 4), batch_size=1)
+
+    def configure_optimizers(self):
+        return torch.optim.SGD(self.parameters(), lr=0.1)
+
+
+def test_shared_threads_sets_the_count_the_file_holds_before_each_batch(tmp_path):
+    before = torch.get_num_threads()
+    path = tmp_path / "threads.txt"
+    path.write_text("1")
+    module = _Recorder(path, threads=2)
+    trainer = L.Trainer(max_epochs=1, accelerator="cpu", callbacks=[SharedThreads(path)], logger=False,
+                        enable_checkpointing=False, enable_progress_bar=False, enable_model_summary=False)  # fmt: skip
+    try:
+        trainer.fit(module)
+        assert module.seen == [1, 1, 1, 2, 2, 2]
+        path.write_text("not a number")  # unreadable: the count stays
+        SharedThreads(path).follow()
+        SharedThreads(tmp_path / "missing.txt").follow()
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)

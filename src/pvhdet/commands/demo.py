@@ -24,12 +24,14 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
+from pvhdet.atomic import write_bytes_atomic
 from pvhdet.commands.build import build_datamodule, load_checkpoint, read_metrics
 from pvhdet.commands.fit import train_and_test
 from pvhdet.commands.track import annotated_tracks, file_detections
 from pvhdet.data.formats import DatasetIndex
 from pvhdet.geometry import WorldGrid
-from pvhdet.hardware import describe, machine_line
+from pvhdet.hardware import cpu_cores, describe, machine_line
+from pvhdet.lit.callbacks import SharedThreads
 from pvhdet.metrics import read_frames
 from pvhdet.tracking import TrackPoint, frame_tracks, mot_metrics, write_tracks_csv
 from pvhdet.viz.tracks import trajectories, trajectories_figure
@@ -51,18 +53,24 @@ def run_config(cfg: DictConfig, name: str, out: Path) -> DictConfig:
 
 
 def train_side_by_side(cfg: DictConfig, run_cfgs: dict[str, DictConfig], out: Path, steps: int) -> dict[str, float]:
-    """Fit every model at once, each in its own ``pvhdet fit`` process on one thread and loading
-    its own data (on a 2-core CPU two one-thread runs do about 1.9x the work of one two-thread
-    run), with one progress bar per model. Each run's output goes to ``<run>/fit.log``; returns
-    each model's wall time in seconds."""
-    env = {**os.environ, **dict.fromkeys(("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"), "1")}
+    """Fit every model at once, each in its own ``pvhdet fit`` process loading its own data (on a
+    2-core CPU two one-thread runs do about 1.9x the work of one two-thread run), with one progress
+    bar per model. The cores are shared out evenly (:func:`thread_share`) through ``threads.txt``,
+    which every run follows (:class:`pvhdet.lit.callbacks.SharedThreads`): when a run ends, its
+    cores go to the runs still going. Each run's output goes to ``<run>/fit.log``; returns each
+    model's wall time in seconds."""
+    cores, threads_file = cpu_cores(), out / "threads.txt"
+    share = thread_share(cores, len(run_cfgs))
+    write_bytes_atomic(threads_file, str(share).encode())
+    env = {**os.environ, **dict.fromkeys(("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"), str(share))}
     quiet = ["data.num_workers=0", "callbacks.progress=null", "trainer.enable_progress_bar=false"]
+    follow = [f"+callbacks.threads._target_={SharedThreads.__module__}.SharedThreads", f"+callbacks.threads.path={threads_file}"]
     runs, started, took = {}, time.perf_counter(), {}
     for name in run_cfgs:
         run_dir = out / name
         run_dir.mkdir(parents=True, exist_ok=True)
         log_file = open(run_dir / "fit.log", "w")  # noqa: SIM115 (closed below, when the run ends)
-        cmd = [sys.executable, "-m", "pvhdet", "fit", *fit_overrides(cfg, name), *quiet, f"hydra.run.dir={run_dir}"]
+        cmd = [sys.executable, "-m", "pvhdet", "fit", *fit_overrides(cfg, name), *quiet, *follow, f"hydra.run.dir={run_dir}"]
         runs[name] = (subprocess.Popen(cmd, stdout=log_file, stderr=subprocess.STDOUT, env=env), log_file)
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn())
     with Progress(*columns) as bar:
@@ -76,8 +84,15 @@ def train_side_by_side(cfg: DictConfig, run_cfgs: dict[str, DictConfig], out: Pa
                     if proc.returncode:
                         raise RuntimeError(f"pvhdet fit of the demo's {name!r} model failed ({proc.returncode}); see {out / name / 'fit.log'}")
                     bar.update(tasks[name], completed=steps)
+                    if len(took) < len(runs):
+                        write_bytes_atomic(threads_file, str(thread_share(cores, len(runs) - len(took))).encode())
             time.sleep(2)
     return took
+
+
+def thread_share(cores: int, runs: int) -> int:
+    """Threads per run when ``runs`` processes share ``cores`` evenly (at least one each)."""
+    return max(1, cores // runs)
 
 
 def logged_steps(run_dir: Path) -> int:

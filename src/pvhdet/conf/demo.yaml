@@ -13,7 +13,7 @@ seed_note: >-
   A seed moves a row by about 1 MODA here (this demo gave 96.5 / 97.4 and, with seed=1, 97.1 / 96.2),
   so rows closer than that are within noise; differences beyond noise need the seeded sweeps
   (pvhdet fit -m +sweep=fusion|hull ... seed=0,1,2; pvhdet collect).
-parallel: true    # train the models side by side, one thread each (false: one after the other)
+parallel: true    # train the models side by side, the cores shared out evenly (false: one after the other)
 models:
   baseline:
     label: "Baseline (3D feature pulling)"

@@ -1,4 +1,5 @@
-"""Lightning callbacks: the test's result files, and figures of chosen validation frames."""
+"""Lightning callbacks: the test's result files, figures of chosen validation frames, and a thread
+count that follows a file."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import logging
 from pathlib import Path
 
 import lightning as L
+import torch
 
 from pvhdet.data.detections import write_detections
 from pvhdet.hardware import AUTO, choose_precision, machine_line
@@ -90,3 +92,32 @@ class FigureCallback(L.Callback):
         for i in self.indices:
             if i < len(dataset):
                 sample_figures({"model": pl_module}, dataset[i], out, f"epoch{epoch:03d}")
+
+
+class SharedThreads(L.Callback):
+    """Follow a thread count that another process may change while this one runs: before every
+    training, validation and test batch, when ``path`` holds an integer >= 1 other than torch's
+    intra-op thread count, set that count. ``pvhdet demo`` uses it for its side-by-side fits: when
+    one model's run ends, its cores go to the runs still going (a one-line file read per batch). A
+    missing or unreadable file changes nothing."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+
+    def follow(self) -> None:
+        try:
+            threads = int(self.path.read_text())
+        except (OSError, ValueError):
+            return
+        if threads >= 1 and threads != torch.get_num_threads():
+            log.info("%s: %d -> %d threads", self.path, torch.get_num_threads(), threads)
+            torch.set_num_threads(threads)
+
+    def on_train_batch_start(self, trainer, pl_module, batch, batch_idx) -> None:
+        self.follow()
+
+    def on_validation_batch_start(self, trainer, pl_module, batch, batch_idx, dataloader_idx=0) -> None:
+        self.follow()
+
+    def on_test_batch_start(self, trainer, pl_module, batch, batch_idx, dataloader_idx=0) -> None:
+        self.follow()
