@@ -23,7 +23,6 @@ from dataclasses import dataclass
 import torch
 import torch.nn.functional as F
 
-from pvhdet.geometry import project_points
 from pvhdet.models.bags import weighted_bag_sum
 
 
@@ -90,28 +89,31 @@ def build_plan(
     the image as a stride-s map (feature pixel j covers image pixels [s*j, s*j + s)).
     """
     B, V = pix_T_world.shape[:2]
-    _H, _W = image_size
     h, w = feat_size
     N = voxel_xyz.shape[0]
     content = full_content(B, V, image_size) if content is None else content
     with torch.no_grad():
-        voxel, view, xf, yf = _valid_projections(voxel_xyz, pix_T_world, depth_sign, content, image_size, feat_size)
+        voxel, view, xf, yf, count = _valid_projections(voxel_xyz, pix_T_world, depth_sign, content, image_size, feat_size)
         x0, y0 = xf.floor(), yf.floor()
         ax, ay = (xf - x0).float(), (yf - y0).float()  # fractions taken in float64: exact at 1280 px
         del xf, yf
         index = torch.int32 if max(B * V * h * w, 4 * len(voxel)) < 2**31 else torch.int64  # int32 halves the plan
         x0, y0 = x0.to(index), y0.to(index)
-        xs = torch.stack([x0, x0 + 1, x0, x0 + 1], 1)  # E x 4
-        ys = torch.stack([y0, y0, y0 + 1, y0 + 1], 1)
-        weight = torch.stack([(1 - ax) * (1 - ay), ax * (1 - ay), (1 - ax) * ay, ax * ay], 1)
-        weight.mul_((xs >= 0) & (xs < w) & (ys >= 0) & (ys < h))
-        corner = (view.to(index)[:, None] * h + ys.clamp_(0, h - 1)) * w + xs.clamp_(0, w - 1)
+        # each axis's weights of its low and high corner, 0 for a corner outside the feature map (E each)
+        wx0, wx1 = (1 - ax).mul_((x0 >= 0) & (x0 < w)), ax.mul_((x0 >= -1) & (x0 < w - 1))
+        wy0, wy1 = (1 - ay).mul_((y0 >= 0) & (y0 < h)), ay.mul_((y0 >= -1) & (y0 < h - 1))
+        weight = torch.stack([wx0 * wy0, wx1 * wy0, wx0 * wy1, wx1 * wy1], 1)  # E x 4: (x0,y0) (x1,y0) (x0,y1) (x1,y1)
+        first = view.to(index) * h  # each pair's view's first feature row
+        row0, row1 = (first + y0.clamp(0, h - 1)).mul_(w), (first + (y0 + 1).clamp_(0, h - 1)).mul_(w)
+        x1 = (x0 + 1).clamp_(0, w - 1)
+        x0.clamp_(0, w - 1)
+        corner = torch.stack([row0 + x0, row0 + x1, row1 + x0, row1 + x1], 1)  # E x 4, the order of weight
+        del wx0, wx1, wy0, wy1, first, row0, row1, x0, x1, y0
         warn_blind_views(torch.bincount(view, minlength=B * V).reshape(B, V), N)
-        del xs, ys, view
-        count = torch.zeros(B * N, dtype=index, device=voxel.device).index_add_(0, voxel, torch.ones_like(voxel, dtype=index))
+        count = count.to(index)
         bag_offset = torch.zeros_like(count)
         bag_offset[1:] = torch.cumsum(count, 0, dtype=index)[:-1] * 4
-        mean_weight = weight / count[voxel].clamp(min=1).to(weight.dtype)[:, None]
+        mean_weight = weight / count[voxel].to(weight.dtype)[:, None]  # every listed voxel has count >= 1
     return SamplingPlan(
         voxel=voxel,
         corner=corner,
@@ -143,25 +145,29 @@ def _valid_projections(
     feat_size: tuple[int, int],
     chunk: int = 1 << 16,
 ) -> tuple[torch.Tensor, ...]:
-    """The valid (voxel, view) pairs sorted by flat voxel then view, as flat indices (E each,
-    int64: voxel in [0, B * N), view in [0, B * V)), and their feature-pixel coordinates
-    (float64). Projected in float64, one sample and ``chunk`` voxels at a time, so no
-    B x V x N intermediate is ever materialised."""
+    """The valid (voxel, view) pairs sorted by flat voxel then view: their flat indices (E each,
+    int64: voxel in [0, B * N), view in [0, B * V)), their feature-pixel coordinates (E each,
+    float64), and each voxel's number of valid views (B * N, int64). Projected in float64 into
+    all V views of a sample at once, ``chunk`` voxels at a time (one ``n x 3 @ 3 x 3V`` product,
+    voxel-major, so the valid pairs come out sorted); no B x V x N intermediate is materialised."""
     H, W = image_size
     h, w = feat_size
     B, V = pix_T_world.shape[:2]
     N = voxel_xyz.shape[0]
-    P, sign = pix_T_world.double(), depth_sign.double()[..., None]  # B x V x 3 x 4, B x V x 1
-    box = content.double().to(P.device)[..., None]  # B x V x 4 x 1
+    P, sign = pix_T_world.double(), depth_sign.double()  # B x V x 3 x 4, B x V
+    box = content.double().to(P.device)  # B x V x 4
     parts = []
     for bi in range(B):
-        u0, v0, u1, v1 = box[bi].unbind(1)  # V x 1 each
+        rows = P[bi].reshape(V * 3, 4)  # (view, u/v/w) x 4
+        u0, v0, u1, v1 = box[bi].unbind(-1)  # V each
         for start in range(0, N, chunk):
-            uv, z = project_points(P[bi], voxel_xyz[start : start + chunk].double()[None])  # V x n x 2, V x n
-            u, v = uv[..., 0], uv[..., 1]
-            valid = (sign[bi] * z > 1e-6) & (u >= u0) & (u <= u1) & (v >= v0) & (v <= v1)
-            n, vi = valid.T.nonzero(as_tuple=True)  # sorted by (n, v)
-            xf = (u[vi, n] + 0.5) * (w / W) - 0.5  # feature-pixel coordinates
-            yf = (v[vi, n] + 0.5) * (h / H) - 0.5
-            parts.append((n.add_(bi * N + start), vi.add_(bi * V), xf, yf))
+            hom = torch.addmm(rows[:, 3], voxel_xyz[start : start + chunk].double(), rows[:, :3].T).view(-1, V, 3)  # n x V x 3
+            depth = hom[..., 2]  # n x V; u, v are not finite where it is 0, and such pairs fail the depth test
+            u, v = hom[..., 0] / depth, hom[..., 1] / depth
+            valid = (sign[bi] * depth > 1e-6) & (u >= u0) & (u <= u1) & (v >= v0) & (v <= v1)  # n x V
+            pair = valid.view(-1).nonzero().squeeze(1)  # flat (n, v) indices, sorted
+            n = pair.div(V, rounding_mode="floor")
+            xf = (u.view(-1).index_select(0, pair) + 0.5) * (w / W) - 0.5  # feature-pixel coordinates
+            yf = (v.view(-1).index_select(0, pair) + 0.5) * (h / H) - 0.5
+            parts.append((n + (bi * N + start), pair - n * V + bi * V, xf, yf, valid.sum(1)))
     return tuple(torch.cat(p) for p in zip(*parts))
