@@ -30,13 +30,14 @@ def test_demo_trains_both_models_with_its_configuration_and_writes_table_and_fig
         assert all(math.isfinite(row[key]) for key in ("moda", "modp", "precision", "recall", "mota", "idf1", "train_s")), name
         assert row["run"]["precision"] in table
     assert "Baseline (3D feature pulling)" in table and "+PVH (Mult & Concat, ours)" in table
-    # each fit process built the narrow trunks of experiment=cpu_demo; the PVH model's Z compressor
+    # each fit process built the narrow trunks and BEV of experiment=cpu_demo; the PVH model's Z compressor
     # reads twice the baseline's channels (Mult & Concat: the features and the hull-weighted features)
     compressed = {}
     for name in ("baseline", "pvh"):
         state = torch.load(out / name / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=False)["state_dict"]
         assert state["net.encoder.layer1.0.conv1.weight"].shape[0] == 32, name
         assert state["net.decoder.layer1.0.conv1.weight"].shape[0] == 32, name
+        assert state["net.z_compressor.conv.0.weight"].shape[0] == 32, name  # cpu_demo's 32 BEV channels
         compressed[name] = state["net.z_compressor.conv.0.weight"].shape[1]
     assert compressed["pvh"] == 2 * compressed["baseline"]
     # both fit processes followed the shared thread file; when the first ended, the other got its cores
