@@ -4,9 +4,9 @@
 # BEV decoder's the same, the CenterNet heads' hidden convs at 32, and 32 BEV channels out of the
 # Z compressor (cpu_synthetic: 64). A PVH training step costs 41 GFLOP against 113 at full width
 # (measured on one core of a 2-core AMD EPYC, AVX2, fp32: 0.96-1.03 s against 1.13-1.14 s with 64
-# BEV channels, one after the other; 2.88 s at full width), so the demo takes 12-13 min on such a
-# CPU, at the full-width demo's MODA within seed noise (README). The sweeps and recipes that
-# inherit cpu_synthetic keep its full-width trunks.
+# BEV channels, one after the other; 2.88 s at full width), so the demo takes 11.5 min on such a
+# CPU (fresh clone, rendering included), at the full-width demo's MODA within seed noise (README).
+# The sweeps and recipes that inherit cpu_synthetic keep its full-width trunks.
 defaults:
   - cpu_synthetic
 
