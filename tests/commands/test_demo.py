@@ -44,7 +44,7 @@ def test_demo_trains_both_models_with_its_configuration_and_writes_table_and_fig
     for name in ("baseline", "pvh"):
         followed = OmegaConf.load(out / name / ".hydra" / "config.yaml").callbacks.threads
         assert followed.path == str(out / "threads.txt"), name
-    assert int((out / "threads.txt").read_text()) == max(1, cpu_cores())
+    assert int((out / "threads.txt").read_text()) == thread_share(cpu_cores(), 1)
     figures = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert "test_trajectories.png" in figures and len(figures) >= 4, figures
 

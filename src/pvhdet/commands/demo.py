@@ -60,8 +60,13 @@ def train_side_by_side(cfg: DictConfig, run_cfgs: dict[str, DictConfig], out: Pa
     cores go to the runs still going. Each run's output goes to ``<run>/fit.log``; returns each
     model's wall time in seconds."""
     cores, threads_file = cpu_cores(), out / "threads.txt"
-    share = thread_share(cores, len(run_cfgs))
-    write_bytes_atomic(threads_file, str(share).encode())
+
+    def share_out(running: int) -> int:
+        threads = thread_share(cores, running)
+        write_bytes_atomic(threads_file, str(threads).encode())
+        return threads
+
+    share = share_out(len(run_cfgs))
     env = {**os.environ, **dict.fromkeys(("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"), str(share))}
     quiet = ["data.num_workers=0", "callbacks.progress=null", "trainer.enable_progress_bar=false"]
     follow = [f"+callbacks.threads._target_={SharedThreads.__module__}.SharedThreads", f"+callbacks.threads.path={threads_file}"]
@@ -85,7 +90,7 @@ def train_side_by_side(cfg: DictConfig, run_cfgs: dict[str, DictConfig], out: Pa
                         raise RuntimeError(f"pvhdet fit of the demo's {name!r} model failed ({proc.returncode}); see {out / name / 'fit.log'}")
                     bar.update(tasks[name], completed=steps)
                     if len(took) < len(runs):
-                        write_bytes_atomic(threads_file, str(thread_share(cores, len(runs) - len(took))).encode())
+                        share_out(len(runs) - len(took))
             time.sleep(2)
     return took
 
