@@ -12,7 +12,7 @@ import torch
 from pvhdet.data.augment import Augmentation, ViewTransform
 from pvhdet.data.dataset import MultiviewFrames, TargetSpec
 from pvhdet.data.formats import load_index, resolve_layout
-from pvhdet.data.photometric import PRESETS, Photometric, PhotometricParams, apply_params, view_generator
+from pvhdet.data.photometric import PRESETS, Photometric, PhotometricParams, apply_params, random_filter, view_generator
 from pvhdet.errors import ConfigError
 from pvhdet.simulator import synthesize
 
@@ -122,3 +122,35 @@ def test_views_draw_their_own_exposure_reproducibly_per_seed(ring):
     assert np.abs(g - gains(1)).max() > 0.02 and np.abs(g - gains(0, seed=4)).max() > 0.02
     drawn = np.array([exposure.sample(view_generator(3, 0, ring.frames[0], v)).gains[0] for v in range(3)])
     np.testing.assert_allclose(g, drawn, atol=0.02)  # the gains the views' own generators draw
+
+
+def test_random_filter_by_hand_and_on_its_own_stream():
+    """Worked by hand: a 1 x 1 kernel that negates each channel, moved back to the channel's mean
+    and spread, is the image mirrored about its mean; mixed half and half with the image, every
+    pixel is its channel's mean. An identity kernel with nothing kept gives the image back. The
+    filter's draws come from their own stream: every other parameter is drawn as without it."""
+    x = np.random.default_rng(4).uniform(0.2, 0.8, (9, 11, 3)).astype(np.float32)
+    negate = -np.eye(3, dtype=np.float32)[:, :, None, None]  # 3 x 3 x 1 x 1
+    np.testing.assert_allclose(random_filter(x, negate, 0.0), 2 * x.mean((0, 1)) - x, atol=1e-5)
+    np.testing.assert_allclose(random_filter(x, negate, 0.5), np.broadcast_to(x.mean((0, 1)), x.shape), atol=1e-5)
+    np.testing.assert_allclose(random_filter(x, np.eye(3, dtype=np.float32)[:, :, None, None], 0.0), x, atol=1e-5)
+    flat = np.full((6, 6, 3), 0.25, np.float32)  # a flat image stays flat at its mean whatever the kernel
+    np.testing.assert_allclose(random_filter(flat, np.random.default_rng(0).standard_normal((3, 3, 5, 5)).astype(np.float32), 0.3), flat, atol=1e-6)
+
+    on, off = PRESETS["strong_random_filter"], PRESETS["strong"]
+    sizes, drawn = set(), 0
+    for view in range(200):
+        a, b = on.sample(view_generator(0, 0, 7, view)), off.sample(view_generator(0, 0, 7, view))
+        assert b.filter_kernel is None
+        assert (a.blur_sigma, a.noise_std, a.gamma, a.jpeg_quality) == (b.blur_sigma, b.noise_std, b.gamma, b.jpeg_quality)
+        np.testing.assert_array_equal(a.gains, b.gains)
+        if a.filter_kernel is not None:
+            drawn += 1
+            k = a.filter_kernel.shape[-1]
+            assert a.filter_kernel.shape == (3, 3, k, k) and 0.0 <= a.filter_keep <= 1.0
+            sizes.add(k)
+    assert 70 <= drawn <= 130 and sizes == {1, 3, 5, 7}, (drawn, sizes)  # half the views; every odd size up to 7
+    with pytest.raises(ConfigError, match="random_filter_size must be odd"):
+        Photometric(random_filter_prob=0.5, random_filter_size=4)
+    with pytest.raises(ConfigError, match="random_filter_prob is a probability"):
+        Photometric(random_filter_prob=1.5)

@@ -9,6 +9,13 @@ its own, so a run is reproducible and switching this on does not change the geom
 
 In this order, on RGB in [0, 1] (``U(a, b)`` uniform, every strength 0 = that step off):
 
+0. **random filter** (texture and colour mixing the renderer does not make; RandConv, Xu et al.,
+   ICLR 2021): with probability ``random_filter_prob`` the image is filtered by a random
+   3 -> 3 channel kernel of k x k, k odd from ``U{1, random_filter_size}``, N(0, 1) weights;
+   each filtered channel moved to the mean and standard deviation of the same input channel
+   (so the weights' scale does not matter), and mixed back: ``a x + (1 - a) filtered``,
+   ``a = U(0, 1)``. Drawn from a stream of its own (``rng.spawn``), so switching it on leaves
+   every other step's draws as they were;
 1. **blur** (optics, focus): with probability ``blur_prob`` a Gaussian of sigma
    ``U(0.3, blur_sigma)`` network-input pixels;
 2. **exposure and white balance**: the image times ``exp(U(-exposure, exposure))`` and each
@@ -22,12 +29,13 @@ In this order, on RGB in [0, 1] (``U(a, b)`` uniform, every strength 0 = that st
    decoded at quality ``U{jpeg_quality, 95}``.
 
 ``data.photometric`` (:meth:`Photometric.from_config`): null / false (off), true or
-``default``, ``strong``, or a dict of fields (the others keep the ``default`` preset's values).
+``default``, ``strong``, ``strong_random_filter`` (``strong`` and the random filter on half the
+views), or a dict of fields (the others keep the ``default`` preset's values).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import cv2
 import numpy as np
@@ -57,6 +65,8 @@ class PhotometricParams:
     saturation: float
     hue_turns: float
     jpeg_quality: int  # 0: no JPEG round trip
+    filter_kernel: np.ndarray | None = None  # 3 x 3 x k x k (output, input channel) random filter; None: off
+    filter_keep: float = 1.0  # the original image's share of the mix with the filtered one
 
 
 @dataclass(frozen=True)
@@ -74,16 +84,20 @@ class Photometric:
     noise: float = 0.02  # largest noise standard deviation, in [0, 1] units
     jpeg_prob: float = 0.3
     jpeg_quality: int = 40  # lowest JPEG quality drawn
+    random_filter_prob: float = 0.0
+    random_filter_size: int = 7  # largest (odd) random filter size, network-input pixels
 
     def __post_init__(self) -> None:
         for f in fields(self):
             if not getattr(self, f.name) >= 0:
                 raise ConfigError(f"data.photometric.{f.name} must be >= 0, got {getattr(self, f.name)}")
-        for name in ("blur_prob", "jpeg_prob"):
+        for name in ("blur_prob", "jpeg_prob", "random_filter_prob"):
             if getattr(self, name) > 1:
                 raise ConfigError(f"data.photometric.{name} is a probability, got {getattr(self, name)}")
         if self.jpeg_prob and not 1 <= self.jpeg_quality <= MAX_JPEG_QUALITY:
             raise ConfigError(f"data.photometric.jpeg_quality must be in 1..{MAX_JPEG_QUALITY}, got {self.jpeg_quality}")
+        if self.random_filter_prob and self.random_filter_size % 2 != 1:
+            raise ConfigError(f"data.photometric.random_filter_size must be odd when random_filter_prob > 0, got {self.random_filter_size}")
         if self.blur_prob and self.blur_sigma < MIN_BLUR_SIGMA:
             raise ConfigError(f"data.photometric.blur_sigma must be >= {MIN_BLUR_SIGMA} when blur_prob > 0, got {self.blur_sigma}")
 
@@ -111,10 +125,16 @@ class Photometric:
     def is_identity(self) -> bool:
         """True when every step is off (images come back unchanged)."""
         strengths = (self.exposure, self.white_balance, self.contrast, self.saturation, self.hue, self.gamma, self.noise)
-        return not any(strengths) and not (self.blur_prob and self.blur_sigma) and not self.jpeg_prob
+        return not any(strengths) and not (self.blur_prob and self.blur_sigma) and not self.jpeg_prob and not self.random_filter_prob
 
     def sample(self, rng: np.random.Generator) -> PhotometricParams:
-        """One view's parameters; draws the same numbers from ``rng`` whatever the strengths are."""
+        """One view's parameters; draws the same numbers from ``rng`` whatever the strengths are
+        (the random filter's come from a child stream, ``rng.spawn``, which leaves ``rng`` as it was)."""
+        child = rng.spawn(1)[0]
+        kernel, keep = None, 1.0
+        if child.random() < self.random_filter_prob:
+            k = 2 * int(child.integers(0, self.random_filter_size // 2 + 1)) + 1
+            kernel, keep = child.standard_normal((3, 3, k, k)).astype(np.float32), float(child.random())
         u = rng.uniform(-1.0, 1.0, size=9)  # exposure, 3 x white balance, gamma, contrast, saturation, hue, noise
         blur, jpeg = rng.random(2)
         blur_sigma = rng.uniform(MIN_BLUR_SIGMA, max(self.blur_sigma, MIN_BLUR_SIGMA))
@@ -128,6 +148,8 @@ class Photometric:
             saturation=float(np.exp(self.saturation * u[6])),
             hue_turns=float(self.hue * u[7]),
             jpeg_quality=quality if jpeg < self.jpeg_prob else 0,
+            filter_kernel=kernel,
+            filter_keep=keep,
         )
 
     def apply(self, image: np.ndarray, content: tuple[float, float, float, float], rng: np.random.Generator) -> np.ndarray:
@@ -147,6 +169,8 @@ class Photometric:
 def apply_params(image: np.ndarray, p: PhotometricParams, rng: np.random.Generator) -> np.ndarray:
     """uint8 h x w x 3 RGB -> uint8 h x w x 3 RGB through the steps of the module docstring."""
     x = image.astype(np.float32) / 255.0
+    if p.filter_kernel is not None:
+        x = random_filter(x, p.filter_kernel, p.filter_keep)
     if p.blur_sigma:
         x = cv2.GaussianBlur(x, (0, 0), p.blur_sigma)
     x = x * p.gains
@@ -170,19 +194,32 @@ def apply_params(image: np.ndarray, p: PhotometricParams, rng: np.random.Generat
     return out
 
 
+def random_filter(x: np.ndarray, kernel: np.ndarray, keep: float) -> np.ndarray:
+    """float32 h x w x 3 in [0, 1] -> ``keep x + (1 - keep) y`` clipped to [0, 1], where ``y``'s
+    channel o is ``sum_i kernel[o, i] (*) x[..., i]`` (a correlation, edges reflected) moved to
+    the mean and standard deviation of ``x[..., o]`` (a flat result stays at that mean)."""
+    filtered = np.stack([sum(cv2.filter2D(x[..., i], -1, kernel[o, i], borderType=cv2.BORDER_REFLECT_101) for i in range(3)) for o in range(3)], -1)
+    mean, std = x.mean((0, 1)), x.std((0, 1))
+    f_mean, f_std = filtered.mean((0, 1)), filtered.std((0, 1))
+    y = (filtered - f_mean) * np.where(f_std > 1e-6, std / np.maximum(f_std, 1e-6), 0.0) + mean
+    return np.clip(keep * x + (1.0 - keep) * y, 0.0, 1.0).astype(np.float32)
+
+
+STRONG = Photometric(
+    exposure=0.5,
+    white_balance=0.2,
+    contrast=0.4,
+    saturation=0.5,
+    hue=0.05,
+    gamma=0.4,
+    blur_prob=0.5,
+    blur_sigma=1.5,
+    noise=0.04,
+    jpeg_prob=0.5,
+    jpeg_quality=20,
+)
 PRESETS: dict[str, Photometric] = {
     "default": Photometric(),
-    "strong": Photometric(
-        exposure=0.5,
-        white_balance=0.2,
-        contrast=0.4,
-        saturation=0.5,
-        hue=0.05,
-        gamma=0.4,
-        blur_prob=0.5,
-        blur_sigma=1.5,
-        noise=0.04,
-        jpeg_prob=0.5,
-        jpeg_quality=20,
-    ),
+    "strong": STRONG,
+    "strong_random_filter": replace(STRONG, random_filter_prob=0.5),  # strong + the random filter on half the views
 }

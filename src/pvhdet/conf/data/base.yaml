@@ -19,7 +19,7 @@ world_shift_cells: 0.0     # one world shift per sample, uniform +- this many po
 silhouettes: maskrcnn      # silhouettes/<source>/ for the occupancy volume (null: none)
 mask_errors: null          # maskrcnn_like: degrade clean masks at load time (see README)
 mask_targets: rendered     # the masks a silhouette head (model.silhouette_head) is trained against
-photometric: null          # per-view exposure/colour/blur/noise/JPEG on training images: default | strong | {noise: 0.03, ...} (README)
+photometric: null          # per-view exposure/colour/blur/noise/JPEG on training images: default | strong | strong_random_filter | {noise: 0.03, ...} (README)
 bev_sigma_cells: 1.0       # BEV target Gaussian, cells
 image_sigma: 1.0           # image-view target Gaussians, feature pixels
 max_objects: 128
