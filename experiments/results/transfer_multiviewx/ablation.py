@@ -25,8 +25,12 @@ and 2 (``jobs/ens208*_*``, ``ensemble.py``) against each member and either (pair
 The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested on the masks of the
 same seed's 208 x 368 baseline) against that baseline, per seed and over the seeds; with
 ``norm_stats=frame`` (``jobs/pvhL208_s<seed>_frame_*``) against itself and the baseline's frame test.
+The 208 x 368 baseline trained with the random filter (``jobs/base208rf_s<seed>_*``,
+``data.photometric=strong_random_filter``) against the same seed's 208 x 368 baseline, per seed
+and over the seeds, with running and with frame statistics (``jobs/base208rf_s<seed>_frame_*``).
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
-``pvh_208x368``, ``frame_statistics``, ``ensemble`` and ``two_stage_208x368`` of ``results.json`` and prints one row per variant."""
+``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368`` and
+``random_filter_208x368`` of ``results.json`` and prints one row per variant."""
 
 import json
 from pathlib import Path
@@ -157,13 +161,31 @@ def pvh_at_208() -> dict:
     return out
 
 
+def with_every_test(jobs: dict[str, str]) -> dict[str, str]:
+    """The entries of ``jobs`` (seed -> job) whose tests on every folder of FOLDERS exist."""
+    return {s: j for s, j in jobs.items() if all((J / f"{j}_{f}" / "per_frame.csv").exists() for f in FOLDERS)}
+
+
+def against_base208(mine: dict[str, str], base: dict[str, str], folder: str, base_folder: str | None = None) -> dict:
+    """Jobs by seed (``mine``, tested on ``folder``) against the jobs of the same seeds in ``base``
+    (tested on ``base_folder``, default ``folder``): MODA per seed, the difference per seed (paired
+    frame bootstrap) and over the seeds (hierarchical bootstrap, paired by seed)."""
+    runs = {s: frame_rows(j, folder) for s, j in mine.items()}
+    reference = {s: frame_rows(base[s], base_folder or folder) for s in mine}
+    return {
+        "moda": {s: test_metrics(f"{j}_{folder}")["moda"] for s, j in mine.items()},
+        "minus_base208": {s: paired_difference([runs[s]], [reference[s]]) for s in mine},
+        "minus_base208_over_seeds": hierarchical_difference(runs, reference),
+    }
+
+
 TWO_STAGE_208 = {"1": "pvhL208_s1", "2": "pvhL208_s2"}  # seed -> the two-stage PVH whose masks that seed's 208 x 368 baseline drew
 
 
 def two_stage_at_208() -> dict:
     """The two-stage PVH at 208 x 368 against the baseline of the same seed (whose head drew its
     masks): per seed (paired frame bootstrap) and over the seeds (hierarchical, paired by seed)."""
-    seeds = {s: j for s, j in TWO_STAGE_208.items() if all((J / f"{j}_{f}" / "per_frame.csv").exists() for f in FOLDERS)}
+    seeds = with_every_test(TWO_STAGE_208)
     out: dict = {
         "method": "two-stage PVH (Mult & Concat), data.input_size=[208,368]: the 208 x 368 baseline of seed s draws masks "
         "on all 8 scenes (pvhdet silhouettes source=learned), a PVH model of seed s trains on them (data.silhouettes=learned "
@@ -178,12 +200,7 @@ def two_stage_at_208() -> dict:
             continue
         base = FOLDERS[0] if f.endswith(FOLDERS[0]) else f
         mine = {s: frame_rows(j, f) for s, j in tested.items()}
-        reference = {s: frame_rows(f"base208_s{s}", base) for s in tested}
-        out[f] = {
-            "moda": {s: test_metrics(f"{j}_{f}")["moda"] for s, j in tested.items()},
-            "minus_base208": {s: paired_difference([mine[s]], [reference[s]]) for s in tested},
-            "minus_base208_over_seeds": hierarchical_difference(mine, reference),
-        }
+        out[f] = against_base208(tested, {s: f"base208_s{s}" for s in tested}, f, base)
         frame = {s: f"{j}_frame" for s, j in tested.items() if (J / f"{j}_frame_{f}" / "per_frame.csv").exists()}
         if frame:  # norm_stats=frame, the segmenter's masks drawn so too; against the baseline's own frame test
             framed = {s: frame_rows(j, f) for s, j in frame.items()}
@@ -192,6 +209,29 @@ def two_stage_at_208() -> dict:
                 "minus_running": {s: paired_difference([framed[s]], [mine[s]]) for s in frame},
                 "minus_base208_frame": {s: paired_difference([framed[s]], [frame_rows(f"base208_s{s}_frame", base)]) for s in frame},
             }
+    return out
+
+
+RANDOM_FILTER = {"1": "base208rf_s1", "2": "base208rf_s2"}  # seed -> the 208 x 368 baseline trained with the random filter
+
+
+def random_filter() -> dict:
+    """The 208 x 368 baseline trained with ``data.photometric=strong_random_filter`` against the same
+    seed's 208 x 368 baseline (``strong``), with running and with frame statistics."""
+    seeds = with_every_test(RANDOM_FILTER)
+    method = (
+        "the 208 x 368 baseline (experiment=transfer_multiviewx fusion=none occupancy=none data.input_size=[208,368]) "
+        "trained with data.photometric=strong_random_filter (strong plus the random filter on half the views) minus the same "
+        "seed's 208 x 368 baseline (strong): paired frame bootstrap per seed, hierarchical bootstrap over the seeds paired "
+        "by seed (2000 resamples; blocks of 10 frames, a realistic folder one block); norm_stats_frame: both tested with "
+        "norm_stats=frame."
+    )
+    out: dict = {"method": method, "seeds": sorted(seeds)}
+    for f in FOLDERS if seeds else ():
+        out[f] = against_base208(seeds, {s: f"base208_s{s}" for s in seeds}, f)
+        framed = {s: f"{j}_frame" for s, j in seeds.items() if (J / f"{j}_frame_{f}" / "per_frame.csv").exists()}
+        if framed:
+            out[f]["norm_stats_frame"] = against_base208(framed, {s: f"base208_s{s}_frame" for s in framed}, f)
     return out
 
 
@@ -293,6 +333,7 @@ def main() -> None:
         res["pvh_208x368"] = pvh_at_208()
     res["ensemble"] = ensemble()
     res["two_stage_208x368"] = two_stage_at_208()
+    res["random_filter_208x368"] = random_filter()
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
     for g, entry in ablation["groups"].items():
@@ -329,6 +370,12 @@ def main() -> None:
                     for s in x["moda"]
                 )
                 print(f"  norm_stats=frame: {per}")
+    for f in FOLDERS if res["random_filter_208x368"]["seeds"] else ():
+        for label, e in (("running", res["random_filter_208x368"][f]), ("frame", res["random_filter_208x368"][f].get("norm_stats_frame"))):
+            if e:
+                per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e["minus_base208"].items())
+                over = interval(e["minus_base208_over_seeds"]) if e["minus_base208_over_seeds"] else "one seed: no interval"
+                print(f"random filter 208x368 {f} ({label} statistics): {per}; minus base208 over seeds {over}")
     fs = res["frame_statistics"]
     print("norm_stats=frame, models", fs["models"], "mask IoU", {m: round(v, 3) for m, v in fs["mask_iou_frame"].items()})
     for f in FOLDERS:
