@@ -11,7 +11,7 @@ In this order, on RGB in [0, 1] (``U(a, b)`` uniform, every strength 0 = that st
 
 0. **random filter** (texture and colour mixing the renderer does not make; RandConv, Xu et al.,
    ICLR 2021): with probability ``random_filter_prob`` the image is filtered by a random
-   3 -> 3 channel kernel of k x k, k odd from ``U{1, random_filter_size}``, N(0, 1) weights;
+   3 -> 3 channel kernel of k x k, k uniform over the odd sizes 1 .. ``random_filter_size``, N(0, 1) weights;
    each filtered channel moved to the mean and standard deviation of the same input channel
    (so the weights' scale does not matter), and mixed back: ``a x + (1 - a) filtered``,
    ``a = U(0, 1)``. Drawn from a stream of its own (``rng.spawn``), so switching it on leaves
