@@ -199,10 +199,10 @@ def two_stage_at_208() -> dict:
         if not tested:
             continue
         base = FOLDERS[0] if f.endswith(FOLDERS[0]) else f
-        mine = {s: frame_rows(j, f) for s, j in tested.items()}
         out[f] = against_base208(tested, {s: f"base208_s{s}" for s in tested}, f, base)
         frame = {s: f"{j}_frame" for s, j in tested.items() if (J / f"{j}_frame_{f}" / "per_frame.csv").exists()}
         if frame:  # norm_stats=frame, the segmenter's masks drawn so too; against the baseline's own frame test
+            mine = {s: frame_rows(tested[s], f) for s in frame}
             framed = {s: frame_rows(j, f) for s, j in frame.items()}
             out[f]["norm_stats_frame"] = {
                 "moda": {s: test_metrics(f"{j}_{f}")["moda"] for s, j in frame.items()},

@@ -130,9 +130,9 @@ class Photometric:
     def sample(self, rng: np.random.Generator) -> PhotometricParams:
         """One view's parameters; draws the same numbers from ``rng`` whatever the strengths are
         (the random filter's come from a child stream, ``rng.spawn``, which leaves ``rng`` as it was)."""
-        child = rng.spawn(1)[0]
         kernel, keep = None, 1.0
-        if child.random() < self.random_filter_prob:
+        child = rng.spawn(1)[0] if self.random_filter_prob else None
+        if child is not None and child.random() < self.random_filter_prob:
             k = 2 * int(child.integers(0, self.random_filter_size // 2 + 1)) + 1
             kernel, keep = child.standard_normal((3, 3, k, k)).astype(np.float32), float(child.random())
         u = rng.uniform(-1.0, 1.0, size=9)  # exposure, 3 x white balance, gamma, contrast, saturation, hue, noise
