@@ -3,8 +3,8 @@ model for one fixed rig.
 
 The checkpoint's network is fixed to the rig's cameras at its training input size
 (:class:`pvhdet.models.fixed_rig.FixedRigDetector`: the sampling plan baked in as constants) and
-written as ONNX (run with onnxruntime), OpenVINO IR (``.xml`` + ``.bin``, the ONNX graph converted,
-fp32 weights; run by OpenVINO's CPU plugin) or a ``torch.export`` program (``.pt2``). Inputs:
+written as ONNX (run with onnxruntime), OpenVINO IR (``.xml`` + ``.bin``, the ``torch.export``
+program converted, fp32 weights; run by OpenVINO's CPU plugin) or a ``torch.export`` program (``.pt2``). Inputs:
 ``images`` V x 3 x H x W RGB in [0, 1] (and ``silhouettes`` V x 1 x H x W in [0, 1] for a model
 with an occupancy volume); outputs: ``center`` 1 x 1 x Y x X logits and ``offset`` 1 x 2 x Y x X.
 The rig defaults to the checkpoint's training data folder. Beside the model, ``<name>.json``

@@ -60,8 +60,8 @@ class FixedRigDetector(nn.Module):
 
 
 # --------------------------------------------------------------------------------------------
-# Deployable files: ONNX (onnxruntime), OpenVINO IR (the ONNX graph converted: .xml + .bin) or a
-# torch.export program (.pt2)
+# Deployable files: ONNX (onnxruntime), OpenVINO IR (the torch.export program converted: .xml +
+# .bin) or a torch.export program (.pt2)
 
 EXPORT_SUFFIX = {"onnx": ".onnx", "openvino": ".xml", "torch": ".pt2"}
 Runner = Callable[..., tuple[np.ndarray, np.ndarray]]  # (images[, silhouettes]) as numpy -> (center, offset)
@@ -79,25 +79,28 @@ def example_inputs(detector: FixedRigDetector, seed: int = 0) -> tuple[torch.Ten
 def export_model(detector: FixedRigDetector, path: Path, fmt: str) -> Path:
     """Write ``detector`` (eval mode) to ``path`` as ``fmt`` ("onnx", "openvino" or "torch"): a graph
     with the inputs ``images`` (and ``silhouettes``) and the outputs ``center`` and ``offset``. An
-    op the exporter cannot handle raises its error, which names the op. OpenVINO reads the ONNX
-    graph (written beside ``path`` first, then removed) and keeps its weights in fp32 (``path``
-    and ``path.with_suffix(".bin")``)."""
+    op the exporter cannot handle raises its error, which names the op. OpenVINO converts the
+    ``torch.export`` program (not the ONNX graph, whose bilinear sampling is a gather and a
+    reduction: :mod:`.bags`) and keeps its weights in fp32 (``path`` and ``path.with_suffix(".bin")``)."""
     if fmt not in EXPORT_SUFFIX:
         raise ValueError(f"export format must be one of {sorted(EXPORT_SUFFIX)}, got {fmt!r}")
     detector = detector.eval()
     inputs = example_inputs(detector)
     names = ["images", "silhouettes"][: len(inputs)]
     with torch.no_grad():
-        if fmt == "torch":
-            torch.export.save(torch.export.export(detector, inputs), str(path))
+        if fmt == "onnx":
+            torch.onnx.export(detector, inputs, str(path), dynamo=True, external_data=False, input_names=names, output_names=["center", "offset"])
             return Path(path)
-        onnx_path = Path(path).with_suffix(".onnx")
-        torch.onnx.export(detector, inputs, str(onnx_path), dynamo=True, external_data=False, input_names=names, output_names=["center", "offset"])
-    if fmt == "openvino":
-        import openvino as ov  # the optional `export` extra
+        program = torch.export.export(detector, inputs)
+    if fmt == "torch":
+        torch.export.save(program, str(path))
+        return Path(path)
+    import openvino as ov  # the optional `export` extra
 
-        ov.save_model(ov.convert_model(str(onnx_path)), str(path), compress_to_fp16=False)  # fp32 weights, as trained
-        onnx_path.unlink()
+    model = ov.convert_model(program)
+    for port, name in zip([*model.inputs, *model.outputs], [*names, "center", "offset"], strict=True):
+        port.get_tensor().set_names({name})
+    ov.save_model(model, str(path), compress_to_fp16=False)  # fp32 weights, as trained
     return Path(path)
 
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import torch
 import torch.nn.functional as F
 
-from pvhdet.models.bags import weighted_bag_sum
+from pvhdet.models.bags import onnx_exporting, weighted_bag_sum
 
 
 @dataclass(frozen=True)
@@ -55,11 +55,11 @@ class SamplingPlan:
 
         mean=True: mean over valid views per voxel -> (B*N) x C (one fused embedding_bag).
         mean=False: one sample per valid pair -> E x C.
-        (While exported: :func:`.bags.weighted_bag_sum` per pair, then one ``index_add``.)
+        (While exported to ONNX: :func:`.bags.weighted_bag_sum` per pair, then one ``index_add``.)
         """
         if not mean:
             return weighted_bag_sum(table, self.corner, self.weight)
-        if torch.compiler.is_exporting():
+        if onnx_exporting():
             pairs = weighted_bag_sum(table, self.corner, self.mean_weight)  # E x C
             return table.new_zeros(self.count.numel(), table.shape[1]).index_add(0, self.voxel.long(), pairs)
         weights = self.mean_weight.reshape(-1).to(table.dtype)
