@@ -36,7 +36,7 @@ from rich.table import Table
 from pvhdet.hardware import describe
 from pvhdet.metrics.statistics import seed_difference
 from pvhdet.models.fixed_rig import FixedRigDetector, export_model
-from pvhdet.models.plan import full_content
+from pvhdet.perf.cases import fixed_rig_detector
 from pvhdet.perf.inputs import make_detector, make_inputs
 
 RESULTS = Path(__file__).parent / "results" / "openvino_paths.json"
@@ -48,8 +48,7 @@ def build_ir(scale: str, folder: Path) -> tuple[dict[str, Path], FixedRigDetecto
     """The detector fixed to the rig, written as IR both ways into ``folder``, and its inputs."""
     net = make_detector(scale, 4, occupancy="pvh", fusion="mult_concat", cache_plans=True, checkpoint_encoder=False)
     x = make_inputs(scale, "cpu")
-    content = full_content(1, x.K.shape[1], x.image)[0].float()
-    detector = FixedRigDetector(net.cpu(), x.K[0], x.cam_T_world[0], x.depth_sign[0], content, x.image).eval()
+    detector = fixed_rig_detector(net, x)
     onnx = export_model(detector, folder / "model.onnx", "onnx")
     ov.save_model(ov.convert_model(str(onnx)), str(folder / "from_onnx.xml"), compress_to_fp16=False)
     export_model(detector, folder / "from_torch_export.xml", "openvino")

@@ -196,9 +196,11 @@ def test_export_matches_the_eager_checkpoint_on_a_real_sample(trained, tmp_path,
         center = session.run(["center"], {"images": images, "silhouettes": silhouettes})[0]
     elif fmt == "openvino":
         assert (tmp_path / spec["model"]).with_suffix(".bin").is_file() and not list(tmp_path.glob("*.onnx"))  # IR only, no leftover ONNX
-        ops = {op.get_type_name() for op in ov.Core().read_model(str(tmp_path / spec["model"])).get_ops()}
+        core = ov.Core()
+        model = core.read_model(str(tmp_path / spec["model"]))
+        ops = {op.get_type_name() for op in model.get_ops()}
         assert "EmbeddingBagOffsets" in ops and "GatherND" not in ops  # the bilinear sampling stays one fused op
-        compiled = ov.Core().compile_model(str(tmp_path / spec["model"]), "CPU", {"INFERENCE_PRECISION_HINT": "f32"})
+        compiled = core.compile_model(model, "CPU", {"INFERENCE_PRECISION_HINT": "f32"})
         center = compiled({"images": images, "silhouettes": silhouettes})[compiled.output("center")]
     else:
         with torch.no_grad():

@@ -128,11 +128,17 @@ def trunk_fn(scale: str, device: str) -> Callable[[], object]:
     return forward
 
 
+def fixed_rig_detector(net, x) -> FixedRigDetector:
+    """``net`` on the CPU fixed to the rig of the bench inputs ``x`` (their first sample's cameras,
+    whole images), in eval mode: what ``pvhdet export`` writes."""
+    content = full_content(1, x.K.shape[1], x.image)[0].float()
+    return FixedRigDetector(net.cpu(), x.K[0].cpu(), x.cam_T_world[0].cpu(), x.depth_sign[0].cpu(), content, x.image).eval()
+
+
 def exported_fn(net, x, fmt: str, precision: str = "fp32") -> Callable[[], object]:
     """The detector fixed to the rig, exported as ``pvhdet export format=<fmt>`` does (outside the
     timing) and run by that runtime on the CPU (onnxruntime fp32; OpenVINO in ``precision``)."""
-    content = full_content(1, x.K.shape[1], x.image)[0].float()
-    detector = FixedRigDetector(net.cpu(), x.K[0].cpu(), x.cam_T_world[0].cpu(), x.depth_sign[0].cpu(), content, x.image)
+    detector = fixed_rig_detector(net, x)
     path = Path(tempfile.mkdtemp(prefix="pvhdet_bench_")) / f"detector{EXPORT_SUFFIX[fmt]}"
     run = load_exported(export_model(detector, path, fmt), threads=torch.get_num_threads(), precision=precision)
     images, silhouettes = x.images[0].cpu().numpy(), x.silhouettes[0].cpu().numpy()
