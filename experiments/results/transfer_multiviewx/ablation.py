@@ -27,10 +27,12 @@ same seed's 208 x 368 baseline) against that baseline, per seed and over the see
 ``norm_stats=frame`` (``jobs/pvhL208_s<seed>_frame_*``) against itself and the baseline's frame test.
 The 208 x 368 baseline trained with the random filter (``jobs/base208rf_s<seed>_*``,
 ``data.photometric=strong_random_filter``) against the same seed's 208 x 368 baseline, per seed
-and over the seeds, with running and with frame statistics (``jobs/base208rf_s<seed>_frame_*``).
+and over the seeds, with running and with frame statistics (``jobs/base208rf_s<seed>_frame_*``);
+so is the 208 x 368 baseline trained on 16 scenes of 25 frames instead of 8 of 50 (``jobs/sc16_s<seed>_*``;
+its own scenes, seeds 100-115; tested on the same scene 7 as every other row).
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
-``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368`` and
-``random_filter_208x368`` of ``results.json`` and prints one row per variant."""
+``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``,
+``random_filter_208x368`` and ``scenes_16x25_208x368`` of ``results.json`` and prints one row per variant."""
 
 import json
 from pathlib import Path
@@ -213,26 +215,40 @@ def two_stage_at_208() -> dict:
 
 
 RANDOM_FILTER = {"1": "base208rf_s1", "2": "base208rf_s2"}  # seed -> the 208 x 368 baseline trained with the random filter
+SCENES_16 = {"1": "sc16_s1", "2": "sc16_s2"}  # seed -> the 208 x 368 baseline trained on 16 scenes of 25 frames
+AGAINST_208 = (
+    "minus the same seed's 208 x 368 baseline (experiment=transfer_multiviewx fusion=none occupancy=none "
+    "data.input_size=[208,368], data.photometric=strong as the recipe): paired frame bootstrap per seed, hierarchical bootstrap over the seeds paired by seed "
+    "(2000 resamples; blocks of 10 frames, a realistic folder one block); norm_stats_frame: both tested with norm_stats=frame."
+)
 
 
-def random_filter() -> dict:
-    """The 208 x 368 baseline trained with ``data.photometric=strong_random_filter`` against the same
-    seed's 208 x 368 baseline (``strong``), with running and with frame statistics."""
-    seeds = with_every_test(RANDOM_FILTER)
-    method = (
-        "the 208 x 368 baseline (experiment=transfer_multiviewx fusion=none occupancy=none data.input_size=[208,368]) "
-        "trained with data.photometric=strong_random_filter (strong plus the random filter on half the views) minus the same "
-        "seed's 208 x 368 baseline (strong): paired frame bootstrap per seed, hierarchical bootstrap over the seeds paired "
-        "by seed (2000 resamples; blocks of 10 frames, a realistic folder one block); norm_stats_frame: both tested with "
-        "norm_stats=frame."
-    )
-    out: dict = {"method": method, "seeds": sorted(seeds)}
+def against_208_by_seed(jobs: dict[str, str], change: str) -> dict:
+    """The 208 x 368 baselines ``jobs`` (seed -> job), each trained with one ``change``, against the
+    same seed's 208 x 368 baseline, with running and with frame statistics."""
+    seeds = with_every_test(jobs)
+    out: dict = {"method": f"{change}; {AGAINST_208}", "seeds": sorted(seeds)}
     for f in FOLDERS if seeds else ():
         out[f] = against_base208(seeds, {s: f"base208_s{s}" for s in seeds}, f)
         framed = {s: f"{j}_frame" for s, j in seeds.items() if (J / f"{j}_frame_{f}" / "per_frame.csv").exists()}
         if framed:
             out[f]["norm_stats_frame"] = against_base208(framed, {s: f"base208_s{s}_frame" for s in framed}, f)
     return out
+
+
+def random_filter() -> dict:
+    """The 208 x 368 baseline trained with ``data.photometric=strong_random_filter``."""
+    return against_208_by_seed(RANDOM_FILTER, "trained with data.photometric=strong_random_filter (strong plus the random filter on half the views)")
+
+
+def scenes_16() -> dict:
+    """The 208 x 368 baseline trained on twice the scenes, each half as long (the same training frames)."""
+    return against_208_by_seed(
+        SCENES_16,
+        "trained on 16 randomized scenes of 25 frames (data.synth.count=16 data.synth.frames=25 data.synth.seed=100: scene "
+        "seeds 100-115, scene 15 held out by the run, so 375 training frames) instead of 8 of 50 (seeds 0-7, 350 training "
+        "frames); both tested on scene 7 of the 8-scene recipe, which neither trained on",
+    )
 
 
 FRAME_MODELS = ("base208_s1", "base208_s2", "base272")  # the larger-input checkpoints kept on this machine
@@ -334,6 +350,7 @@ def main() -> None:
     res["ensemble"] = ensemble()
     res["two_stage_208x368"] = two_stage_at_208()
     res["random_filter_208x368"] = random_filter()
+    res["scenes_16x25_208x368"] = scenes_16()
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
     for g, entry in ablation["groups"].items():
@@ -370,12 +387,13 @@ def main() -> None:
                     for s in x["moda"]
                 )
                 print(f"  norm_stats=frame: {per}")
-    for f in FOLDERS if res["random_filter_208x368"]["seeds"] else ():
-        for label, e in (("running", res["random_filter_208x368"][f]), ("frame", res["random_filter_208x368"][f].get("norm_stats_frame"))):
-            if e:
-                per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e["minus_base208"].items())
-                over = interval(e["minus_base208_over_seeds"]) if e["minus_base208_over_seeds"] else "one seed: no interval"
-                print(f"random filter 208x368 {f} ({label} statistics): {per}; minus base208 over seeds {over}")
+    for name, key in (("random filter", "random_filter_208x368"), ("16 scenes x 25", "scenes_16x25_208x368")):
+        for f in FOLDERS if res[key]["seeds"] else ():
+            for label, e in (("running", res[key][f]), ("frame", res[key][f].get("norm_stats_frame"))):
+                if e:
+                    per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e["minus_base208"].items())
+                    over = interval(e["minus_base208_over_seeds"]) if e["minus_base208_over_seeds"] else "one seed: no interval"
+                    print(f"{name} 208x368 {f} ({label} statistics): {per}; minus base208 over seeds {over}")
     fs = res["frame_statistics"]
     print("norm_stats=frame, models", fs["models"], "mask IoU", {m: round(v, 3) for m, v in fs["mask_iou_frame"].items()})
     for f in FOLDERS:

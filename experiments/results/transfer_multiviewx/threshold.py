@@ -14,7 +14,9 @@ The rule, fixed before the realistic folders were scored: per statistics (runnin
 threshold of THRESHOLDS with the highest MODA on scene 7, averaged over the three models. Each
 model at that threshold is compared with itself at the checkpoints' 0.4, per model by the paired
 frame bootstrap and over the models by the hierarchical bootstrap paired by model (2000
-resamples; a realistic folder is one block, so there only the models). Writes ``threshold.json``
+resamples; a realistic folder is one block, so there only the models). Models trained after the
+choice (``LATER``) get the chosen threshold as it stands: each against itself at 0.4 (paired
+frame bootstrap), with its own curve. Writes ``threshold.json``
 (every threshold's MODA per model and folder, the choice, the differences) and prints a table.
 """
 
@@ -30,7 +32,8 @@ from pvhdet.metrics.statistics import hierarchical_difference, paired_difference
 
 R = Path(__file__).resolve().parent
 J = R / "jobs"
-MODELS = ["base208_s1", "base208_s2", "base272"]
+MODELS = ["base208_s1", "base208_s2", "base272"]  # the rule is chosen on these
+LATER = ["sc16_s1", "sc16_s2"]  # models trained after the choice: tested at it, the rule unchanged
 FOLDERS = {"synthetic_heldout": "rig_007", "multiviewx_houyz_dev": "multiviewx_houyz_dev", "multiviewx_zichengduan": "multiviewx_zichengduan"}
 THRESHOLDS = [round(0.2 + 0.05 * i, 2) for i in range(11)]  # 0.20 ... 0.70
 CHECKPOINT_THRESHOLD = 0.4
@@ -74,12 +77,30 @@ def main() -> None:
                 "per_model": {m: paired_difference([mine[m]], [own[m]]) for m in MODELS},
                 "over_models": hierarchical_difference(mine, own),
             }
+        later = [m for m in LATER if all((J / f"{m}{tag}_thr02_{f}" / "detections.csv").exists() for f in FOLDERS)]
+        late = {(m, f, t): frame_rows(J / f"{m}{tag}_thr02_{f}", t) for m in later for f in FOLDERS for t in THRESHOLDS}
+        out["later_models"] = {
+            m: {
+                f: {
+                    "moda": {str(t): moda(late[m, f, t]) for t in THRESHOLDS},
+                    "minus_checkpoint_threshold": paired_difference([late[m, f, chosen]], [late[m, f, CHECKPOINT_THRESHOLD]]),
+                }
+                for f in FOLDERS
+            }
+            for m in later
+        }
         result[stats] = out
         print(f"{stats} statistics: threshold {chosen} (chosen on scene 7) minus {CHECKPOINT_THRESHOLD}")
         for f in FOLDERS:
             per = " / ".join(f"{curves[f][m][str(CHECKPOINT_THRESHOLD)]:.1f} -> {curves[f][m][str(chosen)]:.1f}" for m in MODELS)
             o = out[f]["over_models"]
             print(f"  {f:<24} {per}   over models {o['difference']:+.1f} [{o['ci_low']:+.1f}, {o['ci_high']:+.1f}]")
+        for m, e in out["later_models"].items():
+            for f in FOLDERS:
+                c, d = e[f]["moda"], e[f]["minus_checkpoint_threshold"]
+                print(
+                    f"  later {m} {f:<24} {c[str(CHECKPOINT_THRESHOLD)]:.1f} -> {c[str(chosen)]:.1f} ({d['difference']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}])"
+                )
     (R / "threshold.json").write_text(json.dumps(result, indent=1) + "\n")
 
 
