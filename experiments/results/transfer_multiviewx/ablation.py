@@ -21,7 +21,8 @@ and with ``norm_stats=frame`` (``jobs/pvh208_frame_*``, its masks drawn so too) 
 baselines' checkpoints tested again with the encoder's BatchNorms on each frame's own statistics,
 against the same checkpoints' running-statistics tests: per model (paired frame bootstrap) and
 over the models (hierarchical bootstrap, paired by model). The ensemble of the 208 x 368 seeds 1
-and 2 (``jobs/ens208*_*``, ``ensemble.py``) against each member and either (paired frame bootstrap).
+and 2 (``jobs/ens208*_*``, ``ensemble.py``), and of the 16-scene pair (``jobs/ens_sc16_*``), against
+each member and either (paired frame bootstrap).
 The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested on the masks of the
 same seed's 208 x 368 baseline) against that baseline, per seed and over the seeds; with
 ``norm_stats=frame`` (``jobs/pvhL208_s<seed>_frame_*``) against itself and the baseline's frame test.
@@ -279,11 +280,15 @@ def frame_statistics() -> dict:
     return out
 
 
-ENSEMBLE = {"ens208": ("base208_s1", "base208_s2"), "ens208_frame": ("base208_s1_frame", "base208_s2_frame")}  # ensemble.py's jobs
+ENSEMBLE = {
+    "ens208": ("base208_s1", "base208_s2"),
+    "ens208_frame": ("base208_s1_frame", "base208_s2_frame"),
+    "ens_sc16": ("sc16_s1", "sc16_s2"),
+}  # ensemble.py's jobs
 
 
 def ensemble() -> dict:
-    """The 208 x 368 baselines' seeds 1 and 2 as one detector (``ensemble.py``) against its members:
+    """Each pair of ENSEMBLE as one detector (``ensemble.py``) against its members:
     per member, and against either member (both pairs pooled), by paired frame bootstrap."""
     out: dict = {
         "method": "ensemble.py: the mean of the members' BEV heatmap probabilities (and offsets), decoded as one model; "
