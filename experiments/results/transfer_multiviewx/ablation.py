@@ -284,6 +284,7 @@ ENSEMBLE = {
     "ens208": ("base208_s1", "base208_s2"),
     "ens208_frame": ("base208_s1_frame", "base208_s2_frame"),
     "ens_sc16": ("sc16_s1", "sc16_s2"),
+    "ens_sc16_frame": ("sc16_s1_frame", "sc16_s2_frame"),
 }  # ensemble.py's jobs
 
 
