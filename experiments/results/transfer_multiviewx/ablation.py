@@ -2,7 +2,9 @@
 from the committed job files alone: ``python experiments/results/transfer_multiviewx/ablation.py``.
 
 Each variant is the baseline of ``experiment=transfer_multiviewx`` (seed 0) with one change: a
-``randomize`` group off (``jobs/abl_no_<group>_*``: the randomization ablation) or the silhouette
+``randomize`` group off (``jobs/abl_no_<group>_*``: the randomization ablation), the DataModule's
+photometric augmentation off (``jobs/abl_no_photometric_*``: ``data.photometric=null``, the same
+scenes; key ``no_photometric`` of ``randomization_ablation``) or the silhouette
 head on a grid twice as fine (``jobs/base_up2_*``: ``model.silhouette_upsample=2``) or a larger
 network input (``jobs/base208*_*``: ``data.input_size=[208,368]``; ``jobs/base272_*``:
 ``[272,480]``). For each it reads the tests ``<job>_<frames>/`` and ``<job>_mask_iou.json``, and
@@ -342,6 +344,8 @@ def main() -> None:
         "base_seeds": seeds,
     }
     ablation["groups"] = {g: variant(f"abl_no_{g}", seeds, ("ablated_heldout",)) for g in GROUPS}
+    if with_every_test({"0": "abl_no_photometric"}):  # the DataModule's augmentation off (the same scenes)
+        ablation["no_photometric"] = variant("abl_no_photometric", seeds)
     finer = one_change("model.silhouette_upsample=2 (the silhouette head on a stride-2 grid)", "silhouette_upsample_2", "base_up2", seeds)
     larger = one_change("data.input_size=[208,368] (2.08 times the pixels of 144 x 256)", "input_208x368", "base208", seeds)
     larger["input_208x368_seeds"] = over_seeds("base208")
@@ -361,6 +365,8 @@ def main() -> None:
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
     for g, entry in ablation["groups"].items():
         show(f"no_{g}", entry)
+    if "no_photometric" in ablation:
+        show("no_photometric", ablation["no_photometric"])
     show("silhouette_upsample=2", finer["silhouette_upsample_2"])
     show("input_size=[208,368]", larger["input_208x368"])
     over = larger["input_208x368_seeds"]
