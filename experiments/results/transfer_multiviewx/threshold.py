@@ -66,7 +66,8 @@ def main() -> None:
         if not all((J / f"{m}{tag}_thr02_{f}" / "detections.csv").exists() for m in MODELS for f in FOLDERS):
             print(f"{stats} statistics: not all threshold-0.2 tests are here, skipped")
             continue
-        rows = {(m, f, t): frame_rows(J / f"{m}{tag}_thr02_{f}", t) for m in MODELS for f in FOLDERS for t in THRESHOLDS}
+        later = [m for m in LATER if all((J / f"{m}{tag}_thr02_{f}" / "detections.csv").exists() for f in FOLDERS)]
+        rows = {(m, f, t): frame_rows(J / f"{m}{tag}_thr02_{f}", t) for m in MODELS + later for f in FOLDERS for t in THRESHOLDS}
         curves = {f: {m: {str(t): moda(rows[m, f, t]) for t in THRESHOLDS} for m in MODELS} for f in FOLDERS}
         chosen = max(THRESHOLDS, key=lambda t: np.mean([curves["synthetic_heldout"][m][str(t)] for m in MODELS]))
         out: dict = {"chosen_on_synthetic_heldout": chosen, "moda": curves}
@@ -77,13 +78,11 @@ def main() -> None:
                 "per_model": {m: paired_difference([mine[m]], [own[m]]) for m in MODELS},
                 "over_models": hierarchical_difference(mine, own),
             }
-        later = [m for m in LATER if all((J / f"{m}{tag}_thr02_{f}" / "detections.csv").exists() for f in FOLDERS)]
-        late = {(m, f, t): frame_rows(J / f"{m}{tag}_thr02_{f}", t) for m in later for f in FOLDERS for t in THRESHOLDS}
         out["later_models"] = {
             m: {
                 f: {
-                    "moda": {str(t): moda(late[m, f, t]) for t in THRESHOLDS},
-                    "minus_checkpoint_threshold": paired_difference([late[m, f, chosen]], [late[m, f, CHECKPOINT_THRESHOLD]]),
+                    "moda": {str(t): moda(rows[m, f, t]) for t in THRESHOLDS},
+                    "minus_checkpoint_threshold": paired_difference([rows[m, f, chosen]], [rows[m, f, CHECKPOINT_THRESHOLD]]),
                 }
                 for f in FOLDERS
             }
