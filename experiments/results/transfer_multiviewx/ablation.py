@@ -32,10 +32,11 @@ The 208 x 368 baseline trained with the random filter (``jobs/base208rf_s<seed>_
 ``data.photometric=strong_random_filter``) against the same seed's 208 x 368 baseline, per seed
 and over the seeds, with running and with frame statistics (``jobs/base208rf_s<seed>_frame_*``);
 so is the 208 x 368 baseline trained on 16 scenes of 25 frames instead of 8 of 50 (``jobs/sc16_s<seed>_*``;
-its own scenes, seeds 100-115; tested on the same scene 7 as every other row).
+its own scenes, seeds 100-115; tested on the same scene 7 as every other row), and on 32 of 12
+(``jobs/sc32_s<seed>_*``, seeds 200-231) against both.
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
 ``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``,
-``random_filter_208x368`` and ``scenes_16x25_208x368`` of ``results.json`` and prints one row per variant."""
+``random_filter_208x368``, ``scenes_16x25_208x368`` and ``scenes_32x12_208x368`` of ``results.json`` and prints one row per variant."""
 
 import json
 from pathlib import Path
@@ -171,16 +172,16 @@ def with_every_test(jobs: dict[str, str]) -> dict[str, str]:
     return {s: j for s, j in jobs.items() if all((J / f"{j}_{f}" / "per_frame.csv").exists() for f in FOLDERS)}
 
 
-def against_base208(mine: dict[str, str], base: dict[str, str], folder: str, base_folder: str | None = None) -> dict:
+def against_base208(mine: dict[str, str], base: dict[str, str], folder: str, base_folder: str | None = None, name: str = "base208") -> dict:
     """Jobs by seed (``mine``, tested on ``folder``) against the jobs of the same seeds in ``base``
-    (tested on ``base_folder``, default ``folder``): MODA per seed, the difference per seed (paired
-    frame bootstrap) and over the seeds (hierarchical bootstrap, paired by seed)."""
+    (tested on ``base_folder``, default ``folder``; keys ``minus_<name>``): MODA per seed, the
+    difference per seed (paired frame bootstrap) and over the seeds (hierarchical bootstrap, paired by seed)."""
     runs = {s: frame_rows(j, folder) for s, j in mine.items()}
     reference = {s: frame_rows(base[s], base_folder or folder) for s in mine}
     return {
         "moda": {s: test_metrics(f"{j}_{folder}")["moda"] for s, j in mine.items()},
-        "minus_base208": {s: paired_difference([runs[s]], [reference[s]]) for s in mine},
-        "minus_base208_over_seeds": hierarchical_difference(runs, reference),
+        f"minus_{name}": {s: paired_difference([runs[s]], [reference[s]]) for s in mine},
+        f"minus_{name}_over_seeds": hierarchical_difference(runs, reference),
     }
 
 
@@ -219,6 +220,7 @@ def two_stage_at_208() -> dict:
 
 RANDOM_FILTER = {"1": "base208rf_s1", "2": "base208rf_s2"}  # seed -> the 208 x 368 baseline trained with the random filter
 SCENES_16 = {"1": "sc16_s1", "2": "sc16_s2"}  # seed -> the 208 x 368 baseline trained on 16 scenes of 25 frames
+SCENES_32 = {"1": "sc32_s1", "2": "sc32_s2"}  # seed -> the same on 32 scenes of 12 frames
 AGAINST_208 = (
     "minus the same seed's 208 x 368 baseline (experiment=transfer_multiviewx fusion=none occupancy=none "
     "data.input_size=[208,368], data.photometric=strong as the recipe): paired frame bootstrap per seed, hierarchical bootstrap over the seeds paired by seed "
@@ -226,16 +228,24 @@ AGAINST_208 = (
 )
 
 
-def against_208_by_seed(jobs: dict[str, str], change: str) -> dict:
+def against_208_by_seed(jobs: dict[str, str], change: str, reference: str = "base208") -> dict:
     """The 208 x 368 baselines ``jobs`` (seed -> job), each trained with one ``change``, against the
-    same seed's 208 x 368 baseline, with running and with frame statistics."""
+    same seed's ``reference`` model (``<reference>_s<seed>``; default the 208 x 368 baseline), with
+    running and with frame statistics."""
     seeds = with_every_test(jobs)
-    out: dict = {"method": f"{change}; {AGAINST_208}", "seeds": sorted(seeds)}
+    against = (
+        AGAINST_208
+        if reference == "base208"
+        else AGAINST_208.replace(
+            "the same seed's 208 x 368 baseline", f"the same seed's {reference} model, of the same recipe as the 208 x 368 baseline"
+        )
+    )
+    out: dict = {"method": f"{change}; {against}", "seeds": sorted(seeds)}
     for f in FOLDERS if seeds else ():
-        out[f] = against_base208(seeds, {s: f"base208_s{s}" for s in seeds}, f)
+        out[f] = against_base208(seeds, {s: f"{reference}_s{s}" for s in seeds}, f, name=reference)
         framed = {s: f"{j}_frame" for s, j in seeds.items() if (J / f"{j}_frame_{f}" / "per_frame.csv").exists()}
         if framed:
-            out[f]["norm_stats_frame"] = against_base208(framed, {s: f"base208_s{s}_frame" for s in framed}, f)
+            out[f]["norm_stats_frame"] = against_base208(framed, {s: f"{reference}_s{s}_frame" for s in framed}, f, name=reference)
     return out
 
 
@@ -252,6 +262,21 @@ def scenes_16() -> dict:
         "seeds 100-115, scene 15 held out by the run, so 375 training frames) instead of 8 of 50 (seeds 0-7, 350 training "
         "frames); both tested on scene 7 of the 8-scene recipe, which neither trained on",
     )
+
+
+SCENES_32_CHANGE = (
+    "trained on 32 randomized scenes of 12 frames (data.synth.count=32 data.synth.frames=12 data.synth.seed=200: scene "
+    "seeds 200-231, scene 31 held out by the run, so 372 training frames); tested on scene 7 of the 8-scene recipe, which "
+    "it did not train on"
+)
+
+
+def scenes_32() -> dict:
+    """The 208 x 368 baseline on 32 scenes of 12 frames, against the 8 x 50 baseline and the 16 x 25 one of the same seed."""
+    return {
+        "minus_8x50": against_208_by_seed(SCENES_32, f"{SCENES_32_CHANGE}; against 8 scenes of 50 frames (seeds 0-7, 350 training frames)"),
+        "minus_16x25": against_208_by_seed(SCENES_32, f"{SCENES_32_CHANGE}; against 16 scenes of 25 frames (scenes_16x25_208x368)", reference="sc16"),
+    }
 
 
 FRAME_MODELS = ("base208_s1", "base208_s2", "base272")  # the larger-input checkpoints kept on this machine
@@ -361,6 +386,7 @@ def main() -> None:
     res["two_stage_208x368"] = two_stage_at_208()
     res["random_filter_208x368"] = random_filter()
     res["scenes_16x25_208x368"] = scenes_16()
+    res["scenes_32x12_208x368"] = scenes_32()
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
     for g, entry in ablation["groups"].items():
@@ -399,13 +425,15 @@ def main() -> None:
                     for s in x["moda"]
                 )
                 print(f"  norm_stats=frame: {per}")
-    for name, key in (("random filter", "random_filter_208x368"), ("16 scenes x 25", "scenes_16x25_208x368")):
-        for f in FOLDERS if res[key]["seeds"] else ():
-            for label, e in (("running", res[key][f]), ("frame", res[key][f].get("norm_stats_frame"))):
+    by_seed = [("random filter", res["random_filter_208x368"], "base208"), ("16 scenes x 25", res["scenes_16x25_208x368"], "base208")]
+    by_seed += [("32 scenes x 12", res["scenes_32x12_208x368"][k], ref) for k, ref in (("minus_8x50", "base208"), ("minus_16x25", "sc16"))]
+    for name, entry, ref in by_seed:
+        for f in FOLDERS if entry["seeds"] else ():
+            for label, e in (("running", entry[f]), ("frame", entry[f].get("norm_stats_frame"))):
                 if e:
-                    per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e["minus_base208"].items())
-                    over = interval(e["minus_base208_over_seeds"]) if e["minus_base208_over_seeds"] else "one seed: no interval"
-                    print(f"{name} 208x368 {f} ({label} statistics): {per}; minus base208 over seeds {over}")
+                    per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e[f"minus_{ref}"].items())
+                    over = interval(e[f"minus_{ref}_over_seeds"]) if e[f"minus_{ref}_over_seeds"] else "one seed: no interval"
+                    print(f"{name} 208x368 {f} ({label} statistics): {per}; minus {ref} over seeds {over}")
     fs = res["frame_statistics"]
     print("norm_stats=frame, models", fs["models"], "mask IoU", {m: round(v, 3) for m, v in fs["mask_iou_frame"].items()})
     for f in FOLDERS:

@@ -1,7 +1,7 @@
 """Several checkpoints of one recipe as one detector: their BEV heatmaps averaged (a probe for
 README "Pixels it has never seen"; not a pvhdet command).
 
-``python experiments/results/transfer_multiviewx/ensemble.py <out folder> <ckpt> <ckpt> ... -- <pvhdet test overrides>``
+``python experiments/results/transfer_multiviewx/ensemble.py <out folder> [--flip] <ckpt> [<ckpt> ...] -- <pvhdet test overrides>``
 
 The overrides are those of the members' own ``pvhdet test`` (data, input size, ``norm_stats``);
 the first checkpoint is loaded by :func:`pvhdet.commands.build.load_module` (which checks the
@@ -9,7 +9,8 @@ data's grid), the others must share its BEV grid and input size. Per test frame 
 on the same batch; the ensemble's centre heatmap is the mean of the members' probabilities
 (sigmoid of their logits), its offsets the mean of theirs, decoded as one model's
 (:meth:`DetectorLitModule.detections`). The rule was fixed on the synthetic held-out scene (the
-mean of logits scored within 0.1 MODA of it there). Writes the job layout of a test,
+mean of logits scored within 0.1 MODA of it there). ``--flip`` (test-time augmentation) adds each
+member's run on the batch mirrored left to right (:func:`mirrored`), one checkpoint alone included. Writes the job layout of a test,
 ``metrics.json`` (with ``members`` and ``norm_stats``) and ``per_frame.csv``, so
 ``ablation.py`` pairs its frames with the members' own tests.
 """
@@ -37,8 +38,23 @@ def mean_outputs(outputs: list[dict]) -> dict[str, torch.Tensor]:
     return {"center": torch.logit(prob, eps=1e-6), "offset": offset}
 
 
+def mirrored(batch: dict) -> dict:
+    """The batch with every view mirrored left to right and its camera with it (``u' = W - 1 - u``
+    on pixel centres: ``K`` premultiplied by that map, content boxes mirrored), so each world
+    point projects where the mirrored image shows it and the lift pulls the same pixels."""
+    W = batch["images"].shape[-1]
+    M = torch.tensor([[-1.0, 0.0, W - 1.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], dtype=batch["K"].dtype)
+    out = dict(batch, images=batch["images"].flip(-1), K=M @ batch["K"])
+    if "silhouettes" in batch:
+        out["silhouettes"] = batch["silhouettes"].flip(-1)
+    if "content" in batch:
+        u0, v0, u1, v1 = batch["content"].unbind(-1)
+        out["content"] = torch.stack([W - 1 - u1, v0, W - 1 - u0, v1], -1)
+    return out
+
+
 @torch.no_grad()
-def ensemble_test(ckpts: list[str], overrides: list[str]) -> tuple[dict, np.ndarray]:
+def ensemble_test(ckpts: list[str], overrides: list[str], flip: bool = False) -> tuple[dict, np.ndarray]:
     """The ensemble's test scores (``MODA.compute`` as floats) and per-frame rows on the data the
     overrides name (every frame of ``data.root`` with ``data.split=all``)."""
     with initialize_config_dir(str(Path(pvhdet.__file__).parent / "conf"), version_base=None):
@@ -57,19 +73,25 @@ def ensemble_test(ckpts: list[str], overrides: list[str]) -> tuple[dict, np.ndar
     dm.setup("test")
     metric = MODA(threshold_m=first.hparams.threshold_m)
     for batch in dm.test_dataloader():
-        outputs = mean_outputs([m(batch, image_heads=False) for m in members])
+        views = [batch, mirrored(batch)] if flip else [batch]
+        outputs = mean_outputs([m(b, image_heads=False) for m in members for b in views])
         metric.update([d["xy"] for d in first.detections(outputs, batch["frame"])], first.ground_truth(batch), batch["frame"])
     scores = {k: float(v) for k, v in metric.compute().items()}
     rows = metric.frame_rows()
-    return scores | {"frames": len(rows), "members": ckpts, "norm_stats": norm_stats}, rows
+    return scores | {"frames": len(rows), "members": ckpts, "flip": flip, "norm_stats": norm_stats}, rows
 
 
 def main(argv: list[str]) -> None:
-    if "--" not in argv or argv.index("--") < 3:
+    if "--" not in argv:
         raise SystemExit(__doc__)
     cut = argv.index("--")
-    out, ckpts, overrides = Path(argv[0]), argv[1:cut], argv[cut + 1 :]
-    scores, rows = ensemble_test(ckpts, overrides)
+    head, overrides = argv[:cut], argv[cut + 1 :]
+    flip = "--flip" in head
+    head = [a for a in head if a != "--flip"]
+    if len(head) < (2 if flip else 3):  # the out folder and two checkpoints, or one mirrored
+        raise SystemExit(__doc__)
+    out, ckpts = Path(head[0]), head[1:]
+    scores, rows = ensemble_test(ckpts, overrides, flip)
     out.mkdir(parents=True, exist_ok=True)
     (out / "metrics.json").write_text(json.dumps(scores, indent=2) + "\n")
     write_per_frame(out / "per_frame.csv", rows)
