@@ -23,7 +23,7 @@ and with ``norm_stats=frame`` (``jobs/pvh208_frame_*``, its masks drawn so too) 
 baselines' checkpoints tested again with the encoder's BatchNorms on each frame's own statistics,
 against the same checkpoints' running-statistics tests: per model (paired frame bootstrap) and
 over the models (hierarchical bootstrap, paired by model). The ensemble of the 208 x 368 seeds 1
-and 2 (``jobs/ens208*_*``, ``ensemble.py``), and of the 16-scene pair (``jobs/ens_sc16_*``), against
+and 2 (``jobs/ens208*_*``, ``ensemble.py``), of the 16-scene pair (``jobs/ens_sc16_*``) and the 32-scene pair (``jobs/ens_sc32_*``), against
 each member and either (paired frame bootstrap).
 The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested on the masks of the
 same seed's 208 x 368 baseline) against that baseline, per seed and over the seeds; with
@@ -33,10 +33,11 @@ The 208 x 368 baseline trained with the random filter (``jobs/base208rf_s<seed>_
 and over the seeds, with running and with frame statistics (``jobs/base208rf_s<seed>_frame_*``);
 so is the 208 x 368 baseline trained on 16 scenes of 25 frames instead of 8 of 50 (``jobs/sc16_s<seed>_*``;
 its own scenes, seeds 100-115; tested on the same scene 7 as every other row), and on 32 of 12
-(``jobs/sc32_s<seed>_*``, seeds 200-231) against both.
+(``jobs/sc32_s<seed>_*``, seeds 200-231) against both; each of those with mirror test-time
+augmentation (``jobs/flip_sc32_s<seed>_*``, ``ensemble.py --flip``) against its plain test.
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
 ``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``,
-``random_filter_208x368``, ``scenes_16x25_208x368`` and ``scenes_32x12_208x368`` of ``results.json`` and prints one row per variant."""
+``random_filter_208x368``, ``scenes_16x25_208x368``, ``scenes_32x12_208x368`` and ``mirror_tta`` of ``results.json`` and prints one row per variant."""
 
 import json
 from pathlib import Path
@@ -279,6 +280,26 @@ def scenes_32() -> dict:
     }
 
 
+MIRRORED = {"1": "flip_sc32_s1", "2": "flip_sc32_s2"}  # seed -> ensemble.py --flip on that seed's 32 x 12 model
+
+
+def mirror_tta() -> dict:
+    """Mirror test-time augmentation (``ensemble.py --flip``) of the 32 x 12 models against the same
+    model's plain test: per seed (paired frame bootstrap) and over the seeds (hierarchical, paired by seed)."""
+    seeds = with_every_test(MIRRORED)
+    out: dict = {
+        "method": "ensemble.py --flip: each 32 x 12 model (scenes_32x12_208x368) run on every test frame and on the frame with "
+        "each view mirrored left to right and its K with it, the two heatmaps averaged (running statistics, the checkpoint's "
+        "threshold); minus the same model's plain test: paired frame bootstrap per seed, hierarchical bootstrap over the "
+        "seeds paired by seed (2000 resamples; blocks of 10 frames, a realistic folder one block). Judged on scene 7 only, "
+        "fixed before it was run; the realistic folders tested once.",
+        "seeds": sorted(seeds),
+    }
+    for f in FOLDERS if seeds else ():
+        out[f] = against_base208(seeds, {s: SCENES_32[s] for s in seeds}, f, name="plain")
+    return out
+
+
 FRAME_MODELS = ("base208_s1", "base208_s2", "base272")  # the larger-input checkpoints kept on this machine
 
 
@@ -312,6 +333,7 @@ ENSEMBLE = {
     "ens208_frame": ("base208_s1_frame", "base208_s2_frame"),
     "ens_sc16": ("sc16_s1", "sc16_s2"),
     "ens_sc16_frame": ("sc16_s1_frame", "sc16_s2_frame"),
+    "ens_sc32": ("sc32_s1", "sc32_s2"),
 }  # ensemble.py's jobs
 
 
@@ -387,6 +409,7 @@ def main() -> None:
     res["random_filter_208x368"] = random_filter()
     res["scenes_16x25_208x368"] = scenes_16()
     res["scenes_32x12_208x368"] = scenes_32()
+    res["mirror_tta"] = mirror_tta()
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
     for g, entry in ablation["groups"].items():
@@ -427,6 +450,7 @@ def main() -> None:
                 print(f"  norm_stats=frame: {per}")
     by_seed = [("random filter", res["random_filter_208x368"], "base208"), ("16 scenes x 25", res["scenes_16x25_208x368"], "base208")]
     by_seed += [("32 scenes x 12", res["scenes_32x12_208x368"][k], ref) for k, ref in (("minus_8x50", "base208"), ("minus_16x25", "sc16"))]
+    by_seed.append(("mirror TTA, 32 x 12", res["mirror_tta"], "plain"))
     for name, entry, ref in by_seed:
         for f in FOLDERS if entry["seeds"] else ():
             for label, e in (("running", entry[f]), ("frame", entry[f].get("norm_stats_frame"))):
