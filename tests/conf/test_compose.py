@@ -96,3 +96,16 @@ def test_transfer_wildtrack_is_the_transfer_recipe_on_the_wildtrack_rig_with_wal
     assert (cfg.data.synth.count, cfg.data.synth.frames) == (base.data.synth.count, base.data.synth.frames)
     assert cfg.model == base.model and cfg.trainer == base.trainer and cfg.grid == base.grid
     assert cfg.data.root != base.data.root
+
+
+def test_transfer_multiviewx_32x12_changes_only_the_scenes_and_the_input_size():
+    base = compose_cfg(["experiment=transfer_multiviewx"])
+    cfg = compose_cfg(["experiment=transfer_multiviewx_32x12"])
+    # 32 scenes of 12 frames, scene 31 held out: 31 x 12 = 372 training frames against 7 x 50 = 350.
+    assert (cfg.data.synth.count, cfg.data.synth.frames, cfg.data.synth.seed) == (32, 12, 200)
+    assert (cfg.data.synth.count - 1) * cfg.data.synth.frames == 372 and cfg.data.test_folders == [-1]
+    assert list(cfg.data.input_size) == [208, 368] and cfg.data.root != base.data.root
+    for key in ("photometric", "split", "val_fraction", "mask_errors", "format"):
+        assert cfg.data[key] == base.data[key], key
+    assert OmegaConf.to_container(cfg.data.synth.randomize) == OmegaConf.to_container(base.data.synth.randomize)
+    assert cfg.model == base.model and cfg.trainer == base.trainer and cfg.grid == base.grid
