@@ -33,11 +33,12 @@ The 208 x 368 baseline trained with the random filter (``jobs/base208rf_s<seed>_
 and over the seeds, with running and with frame statistics (``jobs/base208rf_s<seed>_frame_*``);
 so is the 208 x 368 baseline trained on 16 scenes of 25 frames instead of 8 of 50 (``jobs/sc16_s<seed>_*``;
 its own scenes, seeds 100-115; tested on the same scene 7 as every other row), and on 32 of 12
-(``jobs/sc32_s<seed>_*``, seeds 200-231) against both; each of those with mirror test-time
+(``jobs/sc32_s<seed>_*``, seeds 200-231) against both, and on 64 of 6 (``jobs/sc64_s<seed>_*``,
+seeds 300-363) against 32 x 12 and 8 x 50; each 32 x 12 model with mirror test-time
 augmentation (``jobs/flip_sc32_s<seed>_*``, ``ensemble.py --flip``) against its plain test.
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
 ``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``,
-``random_filter_208x368``, ``scenes_16x25_208x368``, ``scenes_32x12_208x368`` and ``mirror_tta`` of ``results.json`` and prints one row per variant."""
+``random_filter_208x368``, ``scenes_16x25_208x368``, ``scenes_32x12_208x368``, ``scenes_64x6_208x368`` and ``mirror_tta`` of ``results.json`` and prints one row per variant."""
 
 import json
 from pathlib import Path
@@ -222,6 +223,7 @@ def two_stage_at_208() -> dict:
 RANDOM_FILTER = {"1": "base208rf_s1", "2": "base208rf_s2"}  # seed -> the 208 x 368 baseline trained with the random filter
 SCENES_16 = {"1": "sc16_s1", "2": "sc16_s2"}  # seed -> the 208 x 368 baseline trained on 16 scenes of 25 frames
 SCENES_32 = {"1": "sc32_s1", "2": "sc32_s2"}  # seed -> the same on 32 scenes of 12 frames
+SCENES_64 = {"1": "sc64_s1", "2": "sc64_s2"}  # seed -> the same on 64 scenes of 6 frames
 AGAINST_208 = (
     "minus the same seed's 208 x 368 baseline (experiment=transfer_multiviewx fusion=none occupancy=none "
     "data.input_size=[208,368], data.photometric=strong as the recipe): paired frame bootstrap per seed, hierarchical bootstrap over the seeds paired by seed "
@@ -277,6 +279,21 @@ def scenes_32() -> dict:
     return {
         "minus_8x50": against_208_by_seed(SCENES_32, f"{SCENES_32_CHANGE}; against 8 scenes of 50 frames (seeds 0-7, 350 training frames)"),
         "minus_16x25": against_208_by_seed(SCENES_32, f"{SCENES_32_CHANGE}; against 16 scenes of 25 frames (scenes_16x25_208x368)", reference="sc16"),
+    }
+
+
+SCENES_64_CHANGE = (
+    "trained on 64 randomized scenes of 6 frames (data.synth.count=64 data.synth.frames=6 data.synth.seed=300: scene "
+    "seeds 300-363, scene 63 held out by the run, so 378 training frames); tested on scene 7 of the 8-scene recipe, which "
+    "it did not train on"
+)
+
+
+def scenes_64() -> dict:
+    """The 208 x 368 baseline on 64 scenes of 6 frames, against the 32 x 12 one and the 8 x 50 one of the same seed."""
+    return {
+        "minus_32x12": against_208_by_seed(SCENES_64, f"{SCENES_64_CHANGE}; against 32 scenes of 12 frames (scenes_32x12_208x368)", reference="sc32"),
+        "minus_8x50": against_208_by_seed(SCENES_64, f"{SCENES_64_CHANGE}; against 8 scenes of 50 frames (seeds 0-7, 350 training frames)"),
     }
 
 
@@ -409,6 +426,7 @@ def main() -> None:
     res["random_filter_208x368"] = random_filter()
     res["scenes_16x25_208x368"] = scenes_16()
     res["scenes_32x12_208x368"] = scenes_32()
+    res["scenes_64x6_208x368"] = scenes_64()
     res["mirror_tta"] = mirror_tta()
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
@@ -450,6 +468,7 @@ def main() -> None:
                 print(f"  norm_stats=frame: {per}")
     by_seed = [("random filter", res["random_filter_208x368"], "base208"), ("16 scenes x 25", res["scenes_16x25_208x368"], "base208")]
     by_seed += [("32 scenes x 12", res["scenes_32x12_208x368"][k], ref) for k, ref in (("minus_8x50", "base208"), ("minus_16x25", "sc16"))]
+    by_seed += [("64 scenes x 6", res["scenes_64x6_208x368"][k], ref) for k, ref in (("minus_32x12", "sc32"), ("minus_8x50", "base208"))]
     by_seed.append(("mirror TTA, 32 x 12", res["mirror_tta"], "plain"))
     for name, entry, ref in by_seed:
         for f in FOLDERS if entry["seeds"] else ():
