@@ -92,3 +92,19 @@ def test_min_views_drops_voxels_only_one_camera_sees():
     assert torch.equal(VisualHull(blur_sigma=0.0, min_views=2)(sil, plan).reshape(-1), (count >= 2).float())
     pvh = ProbabilisticVisualHull(blur_sigma=0.0, min_views=2)(sil, plan).reshape(-1)
     assert pvh[count == 1].max() == 0 and pvh[count >= 2].min() > 0  # < 1 only where bilinear corners leave the image
+
+
+def test_pvh_under_bf16_autocast_equals_its_fp32_volume():
+    # The silhouette table is built in fp32 even inside autocast (a one-channel blur is slow in
+    # bf16 on CPUs), so a bf16-mixed run gets the fp32 hull, not a rounded one.
+    cams, P, sign = rig()
+    lifter = FeaturePullingLifter(VoxelGrid(BEV, (0.0, 2.0), 4))
+    plan = lifter.plan(P, sign, SIZE, (16, 24))
+    sil = cylinder_silhouettes(cams, (0.3, -0.1), 0.35, 1.8)
+    pvh = ProbabilisticVisualHull(blur_sigma=1.0)
+    with torch.no_grad():
+        fp32 = pvh(sil, plan)
+        with torch.autocast("cpu", dtype=torch.bfloat16):
+            mixed = pvh(sil, plan)
+    assert mixed.dtype == torch.float32 and fp32.max() > 0.2
+    torch.testing.assert_close(mixed, fp32, rtol=0, atol=0)

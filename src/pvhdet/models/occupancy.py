@@ -28,14 +28,17 @@ from pvhdet.models.plan import SamplingPlan
 
 
 def prepare_silhouettes(silhouettes: torch.Tensor, feat_size: tuple[int, int], blur_sigma: float, mask_threshold: float) -> torch.Tensor:
-    """B x V x 1 x H x W -> (B*V*h*w) x 1 lookup table: binarised (> mask_threshold), blurred,
-    area-downsampled to feat_size."""
+    """B x V x 1 x H x W -> (B*V*h*w) x 1 float32 lookup table: binarised (> mask_threshold),
+    blurred, area-downsampled to feat_size. Always float32, autocast or not: the blur is a
+    one-channel convolution, which oneDNN runs about 9x slower in bf16 than in fp32 on an
+    AVX512_BF16 CPU (299 against 32 ms at 7 x 720 x 1280, one thread), for no gain in memory."""
     B, V, _, H, W = silhouettes.shape
-    x = (silhouettes.reshape(B * V, 1, H, W) > mask_threshold).float()
-    if blur_sigma > 0:
-        k = 2 * int(round(3 * blur_sigma)) + 1
-        x = gaussian_blur2d(x, (k, k), (blur_sigma, blur_sigma), border_type="replicate")
-    x = F.interpolate(x, size=feat_size, mode="area")
+    with torch.autocast(silhouettes.device.type, enabled=False):
+        x = (silhouettes.reshape(B * V, 1, H, W) > mask_threshold).float()
+        if blur_sigma > 0:
+            k = 2 * int(round(3 * blur_sigma)) + 1
+            x = gaussian_blur2d(x, (k, k), (blur_sigma, blur_sigma), border_type="replicate")
+        x = F.interpolate(x, size=feat_size, mode="area")
     return x.reshape(-1, 1)
 
 
