@@ -267,34 +267,35 @@ def scenes_16() -> dict:
     )
 
 
-SCENES_32_CHANGE = (
-    "trained on 32 randomized scenes of 12 frames (data.synth.count=32 data.synth.frames=12 data.synth.seed=200: scene "
-    "seeds 200-231, scene 31 held out by the run, so 372 training frames); tested on scene 7 of the 8-scene recipe, which "
-    "it did not train on"
-)
+def scenes_change(count: int, frames: int, seed: int) -> str:
+    """What a baseline trained on ``count`` randomized scenes of ``frames`` frames changes (the run holds out its last scene)."""
+    return (
+        f"trained on {count} randomized scenes of {frames} frames (data.synth.count={count} data.synth.frames={frames} "
+        f"data.synth.seed={seed}: scene seeds {seed}-{seed + count - 1}, scene {count - 1} held out by the run, so "
+        f"{(count - 1) * frames} training frames); tested on scene 7 of the 8-scene recipe, which it did not train on"
+    )
 
 
-def scenes_32() -> dict:
-    """The 208 x 368 baseline on 32 scenes of 12 frames, against the 8 x 50 baseline and the 16 x 25 one of the same seed."""
-    return {
-        "minus_8x50": against_208_by_seed(SCENES_32, f"{SCENES_32_CHANGE}; against 8 scenes of 50 frames (seeds 0-7, 350 training frames)"),
-        "minus_16x25": against_208_by_seed(SCENES_32, f"{SCENES_32_CHANGE}; against 16 scenes of 25 frames (scenes_16x25_208x368)", reference="sc16"),
-    }
+EIGHT_BY_50 = ("base208", "8 scenes of 50 frames (seeds 0-7, 350 training frames)")
+SCENE_COUNTS = {
+    "scenes_32x12_208x368": (
+        "32 scenes x 12",
+        SCENES_32,
+        scenes_change(32, 12, 200),
+        {"8x50": EIGHT_BY_50, "16x25": ("sc16", "16 scenes of 25 frames (scenes_16x25_208x368)")},
+    ),
+    "scenes_64x6_208x368": (
+        "64 scenes x 6",
+        SCENES_64,
+        scenes_change(64, 6, 300),
+        {"32x12": ("sc32", "32 scenes of 12 frames (scenes_32x12_208x368)"), "8x50": EIGHT_BY_50},
+    ),
+}  # results key -> (label, seed -> job, its change, the recipes it is compared with: label -> (reference, what it is))
 
 
-SCENES_64_CHANGE = (
-    "trained on 64 randomized scenes of 6 frames (data.synth.count=64 data.synth.frames=6 data.synth.seed=300: scene "
-    "seeds 300-363, scene 63 held out by the run, so 378 training frames); tested on scene 7 of the 8-scene recipe, which "
-    "it did not train on"
-)
-
-
-def scenes_64() -> dict:
-    """The 208 x 368 baseline on 64 scenes of 6 frames, against the 32 x 12 one and the 8 x 50 one of the same seed."""
-    return {
-        "minus_32x12": against_208_by_seed(SCENES_64, f"{SCENES_64_CHANGE}; against 32 scenes of 12 frames (scenes_32x12_208x368)", reference="sc32"),
-        "minus_8x50": against_208_by_seed(SCENES_64, f"{SCENES_64_CHANGE}; against 8 scenes of 50 frames (seeds 0-7, 350 training frames)"),
-    }
+def against_recipes(jobs: dict[str, str], change: str, recipes: dict[str, tuple[str, str]]) -> dict:
+    """The baselines ``jobs`` (seed -> job) against each recipe's model of the same seed (keys ``minus_<label>``)."""
+    return {f"minus_{label}": against_208_by_seed(jobs, f"{change}; against {what}", reference=ref) for label, (ref, what) in recipes.items()}
 
 
 MIRRORED = {"1": "flip_sc32_s1", "2": "flip_sc32_s2"}  # seed -> ensemble.py --flip on that seed's 32 x 12 model
@@ -425,8 +426,8 @@ def main() -> None:
     res["two_stage_208x368"] = two_stage_at_208()
     res["random_filter_208x368"] = random_filter()
     res["scenes_16x25_208x368"] = scenes_16()
-    res["scenes_32x12_208x368"] = scenes_32()
-    res["scenes_64x6_208x368"] = scenes_64()
+    for key, (_, jobs, change, recipes) in SCENE_COUNTS.items():
+        res[key] = against_recipes(jobs, change, recipes)
     res["mirror_tta"] = mirror_tta()
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
@@ -467,8 +468,7 @@ def main() -> None:
                 )
                 print(f"  norm_stats=frame: {per}")
     by_seed = [("random filter", res["random_filter_208x368"], "base208"), ("16 scenes x 25", res["scenes_16x25_208x368"], "base208")]
-    by_seed += [("32 scenes x 12", res["scenes_32x12_208x368"][k], ref) for k, ref in (("minus_8x50", "base208"), ("minus_16x25", "sc16"))]
-    by_seed += [("64 scenes x 6", res["scenes_64x6_208x368"][k], ref) for k, ref in (("minus_32x12", "sc32"), ("minus_8x50", "base208"))]
+    by_seed += [(name, res[key][f"minus_{label}"], ref) for key, (name, _, _, recipes) in SCENE_COUNTS.items() for label, (ref, _) in recipes.items()]
     by_seed.append(("mirror TTA, 32 x 12", res["mirror_tta"], "plain"))
     for name, entry, ref in by_seed:
         for f in FOLDERS if entry["seeds"] else ():
