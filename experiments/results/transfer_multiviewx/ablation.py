@@ -26,7 +26,8 @@ over the models (hierarchical bootstrap, paired by model). The ensemble of the 2
 and 2 (``jobs/ens208*_*``, ``ensemble.py``), of the 16-scene pair (``jobs/ens_sc16_*``) and the 32-scene pair (``jobs/ens_sc32_*``), against
 each member and either (paired frame bootstrap).
 The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested on the masks of the
-same seed's 208 x 368 baseline) against that baseline, per seed and over the seeds; with
+same seed's 208 x 368 baseline; ``jobs/pvhL32_s<seed>_*``, the same on the 32 x 12 data with the
+masks of the same seed's 32 x 12 baseline) against that baseline, per seed and over the seeds; with
 ``norm_stats=frame`` (``jobs/pvhL208_s<seed>_frame_*``) against itself and the baseline's frame test.
 The 208 x 368 baseline trained with the random filter (``jobs/base208rf_s<seed>_*``,
 ``data.photometric=strong_random_filter``) against the same seed's 208 x 368 baseline, per seed
@@ -34,11 +35,12 @@ and over the seeds, with running and with frame statistics (``jobs/base208rf_s<s
 so is the 208 x 368 baseline trained on 16 scenes of 25 frames instead of 8 of 50 (``jobs/sc16_s<seed>_*``;
 its own scenes, seeds 100-115; tested on the same scene 7 as every other row), and on 32 of 12
 (``jobs/sc32_s<seed>_*``, seeds 200-231) against both, and on 64 of 6 (``jobs/sc64_s<seed>_*``,
-seeds 300-363) against 32 x 12 and 8 x 50; each 32 x 12 model with mirror test-time
+seeds 300-363) against 32 x 12 and 8 x 50, and on the same 32 scene seeds at 25 frames each
+(``jobs/sc32x25_s<seed>_*``, 775 training frames) against 32 x 12 and 8 x 50; each 32 x 12 model with mirror test-time
 augmentation (``jobs/flip_sc32_s<seed>_*``, ``ensemble.py --flip``) against its plain test.
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
-``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``,
-``random_filter_208x368``, ``scenes_16x25_208x368``, ``scenes_32x12_208x368``, ``scenes_64x6_208x368`` and ``mirror_tta`` of ``results.json`` and prints one row per variant."""
+``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``, ``two_stage_32x12``,
+``random_filter_208x368``, ``scenes_16x25_208x368``, ``scenes_32x12_208x368``, ``scenes_64x6_208x368``, ``scenes_32x25_208x368`` and ``mirror_tta`` of ``results.json`` and prints one row per variant."""
 
 import json
 from pathlib import Path
@@ -190,13 +192,25 @@ def against_base208(mine: dict[str, str], base: dict[str, str], folder: str, bas
 TWO_STAGE_208 = {"1": "pvhL208_s1", "2": "pvhL208_s2"}  # seed -> the two-stage PVH whose masks that seed's 208 x 368 baseline drew
 
 
-def two_stage_at_208() -> dict:
-    """The two-stage PVH at 208 x 368 against the baseline of the same seed (whose head drew its
-    masks): per seed (paired frame bootstrap) and over the seeds (hierarchical, paired by seed)."""
-    seeds = with_every_test(TWO_STAGE_208)
+TWO_STAGE_32 = {"1": "pvhL32_s1", "2": "pvhL32_s2"}  # seed -> the same on 32 scenes of 12 frames, its masks drawn by sc32_s<seed>
+TWO_STAGE = {
+    "two_stage_208x368": (TWO_STAGE_208, "base208", "the 208 x 368 baseline of seed s draws masks on all 8 scenes"),
+    "two_stage_32x12": (
+        TWO_STAGE_32,
+        "sc32",
+        "the 32 x 12 baseline of seed s (scenes_32x12_208x368) draws masks on all 32 scenes of its own data",
+    ),
+}  # results key -> (seed -> two-stage job, the baseline prefix whose head drew its masks, how)
+
+
+def two_stage(jobs: dict[str, str], reference: str, drawn: str) -> dict:
+    """The two-stage PVH ``jobs`` (seed -> job) at 208 x 368 against the baseline of the same seed
+    (``<reference>_s<seed>``, whose head drew its masks as ``drawn`` says): per seed (paired frame
+    bootstrap) and over the seeds (hierarchical, paired by seed)."""
+    seeds = with_every_test(jobs)
     out: dict = {
-        "method": "two-stage PVH (Mult & Concat), data.input_size=[208,368]: the 208 x 368 baseline of seed s draws masks "
-        "on all 8 scenes (pvhdet silhouettes source=learned), a PVH model of seed s trains on them (data.silhouettes=learned "
+        "method": f"two-stage PVH (Mult & Concat), data.input_size=[208,368]: {drawn} "
+        "(pvhdet silhouettes source=learned), a PVH model of seed s trains on them (data.silhouettes=learned "
         "data.mask_errors=null) and is tested on that head's masks everywhere (scene 7 also on the renderer's exact ones, "
         "test only); minus the baseline of the same seed: paired frame bootstrap per seed, hierarchical bootstrap over "
         "the seeds paired by seed (2000 resamples; blocks of 10 frames, a realistic folder one block).",
@@ -207,7 +221,7 @@ def two_stage_at_208() -> dict:
         if not tested:
             continue
         base = FOLDERS[0] if f.endswith(FOLDERS[0]) else f
-        out[f] = against_base208(tested, {s: f"base208_s{s}" for s in tested}, f, base)
+        out[f] = against_base208(tested, {s: f"{reference}_s{s}" for s in tested}, f, base, name=reference)
         frame = {s: f"{j}_frame" for s, j in tested.items() if (J / f"{j}_frame_{f}" / "per_frame.csv").exists()}
         if frame:  # norm_stats=frame, the segmenter's masks drawn so too; against the baseline's own frame test
             mine = {s: frame_rows(tested[s], f) for s in frame}
@@ -215,7 +229,7 @@ def two_stage_at_208() -> dict:
             out[f]["norm_stats_frame"] = {
                 "moda": {s: test_metrics(f"{j}_{f}")["moda"] for s, j in frame.items()},
                 "minus_running": {s: paired_difference([framed[s]], [mine[s]]) for s in frame},
-                "minus_base208_frame": {s: paired_difference([framed[s]], [frame_rows(f"base208_s{s}_frame", base)]) for s in frame},
+                f"minus_{reference}_frame": {s: paired_difference([framed[s]], [frame_rows(f"{reference}_s{s}_frame", base)]) for s in frame},
             }
     return out
 
@@ -224,6 +238,7 @@ RANDOM_FILTER = {"1": "base208rf_s1", "2": "base208rf_s2"}  # seed -> the 208 x 
 SCENES_16 = {"1": "sc16_s1", "2": "sc16_s2"}  # seed -> the 208 x 368 baseline trained on 16 scenes of 25 frames
 SCENES_32 = {"1": "sc32_s1", "2": "sc32_s2"}  # seed -> the same on 32 scenes of 12 frames
 SCENES_64 = {"1": "sc64_s1", "2": "sc64_s2"}  # seed -> the same on 64 scenes of 6 frames
+SCENES_32x25 = {"1": "sc32x25_s1", "2": "sc32x25_s2"}  # seed -> the same on the 32 scenes at 25 frames each
 AGAINST_208 = (
     "minus the same seed's 208 x 368 baseline (experiment=transfer_multiviewx fusion=none occupancy=none "
     "data.input_size=[208,368], data.photometric=strong as the recipe): paired frame bootstrap per seed, hierarchical bootstrap over the seeds paired by seed "
@@ -289,6 +304,12 @@ SCENE_COUNTS = {
         SCENES_64,
         scenes_change(64, 6, 300),
         {"32x12": ("sc32", "32 scenes of 12 frames (scenes_32x12_208x368)"), "8x50": EIGHT_BY_50},
+    ),
+    "scenes_32x25_208x368": (
+        "32 scenes x 25",
+        SCENES_32x25,
+        scenes_change(32, 25, 200),
+        {"32x12": ("sc32", "the same 32 scene seeds at 12 frames (scenes_32x12_208x368)"), "8x50": EIGHT_BY_50},
     ),
 }  # results key -> (label, seed -> job, its change, the recipes it is compared with: label -> (reference, what it is))
 
@@ -423,7 +444,8 @@ def main() -> None:
     if (J / "pvh208_multiviewx_zichengduan" / "per_frame.csv").exists():
         res["pvh_208x368"] = pvh_at_208()
     res["ensemble"] = ensemble()
-    res["two_stage_208x368"] = two_stage_at_208()
+    for key, (jobs, reference, drawn) in TWO_STAGE.items():
+        res[key] = two_stage(jobs, reference, drawn)
     res["random_filter_208x368"] = random_filter()
     res["scenes_16x25_208x368"] = scenes_16()
     for key, (_, jobs, change, recipes) in SCENE_COUNTS.items():
@@ -453,20 +475,20 @@ def main() -> None:
             x = e[f]
             members = ", ".join(f"{m} {x['moda_members'][m]:.1f} ({interval(d)})" for m, d in x["minus_member"].items())
             print(f"{job} {f}: {x['metrics']['moda']:.1f}; minus {members}; minus either {interval(x['minus_either'])}")
-    ts = res["two_stage_208x368"]
-    for f, e in ts.items():
-        if isinstance(e, dict) and "moda" in e:
-            per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e["minus_base208"].items())
-            over = interval(e["minus_base208_over_seeds"]) if e["minus_base208_over_seeds"] else "one seed: no interval"
-            print(f"two-stage 208x368 {f}: {per}; minus base208 over seeds {over}")
-            if "norm_stats_frame" in e:
-                x = e["norm_stats_frame"]
-                per = ", ".join(
-                    f"seed {s} {x['moda'][s]:.1f} (minus running {interval(x['minus_running'][s])}, "
-                    f"minus base208 frame {interval(x['minus_base208_frame'][s])})"
-                    for s in x["moda"]
-                )
-                print(f"  norm_stats=frame: {per}")
+    for key, (_, ref, _) in TWO_STAGE.items():
+        for f, e in res[key].items():
+            if isinstance(e, dict) and "moda" in e:
+                per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e[f"minus_{ref}"].items())
+                over = interval(e[f"minus_{ref}_over_seeds"]) if e[f"minus_{ref}_over_seeds"] else "one seed: no interval"
+                print(f"{key} {f}: {per}; minus {ref} over seeds {over}")
+                if "norm_stats_frame" in e:
+                    x = e["norm_stats_frame"]
+                    per = ", ".join(
+                        f"seed {s} {x['moda'][s]:.1f} (minus running {interval(x['minus_running'][s])}, "
+                        f"minus {ref} frame {interval(x[f'minus_{ref}_frame'][s])})"
+                        for s in x["moda"]
+                    )
+                    print(f"  norm_stats=frame: {per}")
     by_seed = [("random filter", res["random_filter_208x368"], "base208"), ("16 scenes x 25", res["scenes_16x25_208x368"], "base208")]
     by_seed += [(name, res[key][f"minus_{label}"], ref) for key, (name, _, _, recipes) in SCENE_COUNTS.items() for label, (ref, _) in recipes.items()]
     by_seed.append(("mirror TTA, 32 x 12", res["mirror_tta"], "plain"))

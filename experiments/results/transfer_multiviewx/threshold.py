@@ -33,7 +33,16 @@ from pvhdet.metrics.statistics import hierarchical_difference, paired_difference
 R = Path(__file__).resolve().parent
 J = R / "jobs"
 MODELS = ["base208_s1", "base208_s2", "base272"]  # the rule is chosen on these
-LATER = ["sc16_s1", "sc16_s2", "sc32_s1", "sc32_s2", "sc64_s1", "sc64_s2"]  # models trained after the choice: tested at it, the rule unchanged
+LATER = [
+    "sc16_s1",
+    "sc16_s2",
+    "sc32_s1",
+    "sc32_s2",
+    "sc64_s1",
+    "sc64_s2",
+    "sc32x25_s1",
+    "sc32x25_s2",
+]  # models trained after the choice: tested at it, the rule unchanged
 FOLDERS = {"synthetic_heldout": "rig_007", "multiviewx_houyz_dev": "multiviewx_houyz_dev", "multiviewx_zichengduan": "multiviewx_zichengduan"}
 THRESHOLDS = [round(0.2 + 0.05 * i, 2) for i in range(11)]  # 0.20 ... 0.70
 CHECKPOINT_THRESHOLD = 0.4
