@@ -23,7 +23,8 @@ and with ``norm_stats=frame`` (``jobs/pvh208_frame_*``, its masks drawn so too) 
 baselines' checkpoints tested again with the encoder's BatchNorms on each frame's own statistics,
 against the same checkpoints' running-statistics tests: per model (paired frame bootstrap) and
 over the models (hierarchical bootstrap, paired by model). The ensemble of the 208 x 368 seeds 1
-and 2 (``jobs/ens208*_*``, ``ensemble.py``), of the 16-scene pair (``jobs/ens_sc16_*``) and the 32-scene pair (``jobs/ens_sc32_*``), against
+and 2 (``jobs/ens208*_*``, ``ensemble.py``), of the 16-scene pair (``jobs/ens_sc16_*``), the 32-scene pair (``jobs/ens_sc32_*``), the 32 x 25 pair
+(``jobs/ens_sc32x25_*``) and all four 32-scene baselines (``jobs/ens_sc32_four_*``), against
 each member and either (paired frame bootstrap).
 The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested on the masks of the
 same seed's 208 x 368 baseline; ``jobs/pvhL32_s<seed>_*``, the same on the 32 x 12 data with the
@@ -373,6 +374,8 @@ ENSEMBLE = {
     "ens_sc16": ("sc16_s1", "sc16_s2"),
     "ens_sc16_frame": ("sc16_s1_frame", "sc16_s2_frame"),
     "ens_sc32": ("sc32_s1", "sc32_s2"),
+    "ens_sc32x25": ("sc32x25_s1", "sc32x25_s2"),
+    "ens_sc32_four": ("sc32_s1", "sc32_s2", "sc32x25_s1", "sc32x25_s2"),  # the four 32-scene baselines
 }  # ensemble.py's jobs
 
 
