@@ -25,7 +25,7 @@ against the same checkpoints' running-statistics tests: per model (paired frame 
 over the models (hierarchical bootstrap, paired by model). The ensemble of the 208 x 368 seeds 1
 and 2 (``jobs/ens208*_*``, ``ensemble.py``), of the 16-scene pair (``jobs/ens_sc16_*``), the 32-scene pair (``jobs/ens_sc32_*``), the 32 x 25 pair
 (``jobs/ens_sc32x25_*``) and all four 32-scene baselines (``jobs/ens_sc32_four_*``), against
-each member and either (paired frame bootstrap).
+each member and either, the last three also at the threshold 0.45 (``jobs/<ensemble>_thr045_*``) (paired frame bootstrap).
 The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested on the masks of the
 same seed's 208 x 368 baseline; ``jobs/pvhL32_s<seed>_*``, the same on the 32 x 12 data with the
 masks of the same seed's 32 x 12 baseline) against that baseline, per seed and over the seeds; with
@@ -385,7 +385,9 @@ def ensemble() -> dict:
     out: dict = {
         "method": "ensemble.py: the mean of the members' BEV heatmap probabilities (and offsets), decoded as one model; "
         "minus_member: paired frame bootstrap against each member's own test (2000 resamples); minus_either: "
-        "both pairs pooled, i.e. against a member picked without looking.",
+        "both pairs pooled, i.e. against a member picked without looking; threshold_045: the same ensemble decoded at "
+        "the threshold 0.45 chosen on scene 7 for single models (threshold.py, the rule unchanged; jobs <job>_thr045_*), "
+        "minus itself at the checkpoint's 0.4 (paired frame bootstrap).",
     }
     for job, members in ENSEMBLE.items():
         if not all((J / f"{job}_{f}" / "per_frame.csv").exists() for f in FOLDERS):
@@ -399,6 +401,12 @@ def ensemble() -> dict:
                 "minus_member": {m: paired_difference([ens], [p]) for m, p in zip(members, parts)},
                 "minus_either": paired_difference([ens] * len(parts), parts),
             }
+            if (J / f"{job}_thr045_{f}" / "per_frame.csv").exists():  # decoded at the threshold chosen on scene 7
+                m = test_metrics(f"{job}_thr045_{f}")
+                out[job][f]["threshold_045"] = {
+                    "metrics": {k: m[k] for k in KEYS},
+                    "minus_threshold_040": paired_difference([frame_rows(f"{job}_thr045", f)], [ens]),
+                }
     return out
 
 
