@@ -1,5 +1,6 @@
-"""`pvhdet test`: a reloaded checkpoint reproduces its metrics, another BEV grid is refused, and a whole other
-dataset (`data.split=all`) is scored like `pvhdet evaluate` scores the files it writes."""
+"""`pvhdet test`: a reloaded checkpoint reproduces its metrics, another BEV grid is refused, a whole other
+dataset (`data.split=all`) is scored like `pvhdet evaluate` scores the files it writes, and several
+checkpoints test as one detector (`ensemble=`)."""
 
 from __future__ import annotations
 
@@ -116,3 +117,45 @@ def test_decode_overrides_the_checkpoints_decoding_and_is_recorded(learned, data
     assert own["threshold"] == 0.4 and low == {**own, "threshold": 0.2}
     proc = run([*common, "decode={radius: 2}", f"hydra.run.dir={tmp_path / 'bad'}"], check=False)
     assert proc.returncode == 2 and "decode must be a mapping with keys among" in proc.stderr
+
+
+def test_an_ensemble_of_one_checkpoint_twice_tests_as_that_checkpoint(learned, data_dir, tmp_path):
+    """`pvhdet test ensemble=[<ckpt>]` with that same checkpoint as `ckpt_path` averages two equal
+    models: the same scores and detections as the checkpoint alone, and metrics.json lists both
+    members; with a one-step model as the second member the heatmap is the mean of the two (other
+    detections). A missing member, one on another BEV grid or one that needs other inputs is
+    refused before testing; `fit` refuses an ensemble."""
+    trained = next((learned / "trained" / "checkpoints").glob("epoch*.ckpt"))
+    fit = ["fit", "experiment=smoke", f"paths.data_dir={data_dir}", f"data.root={data_dir}/learn_ring", *LEARN[2:]]
+    one_step = [*fit, "trainer.max_epochs=1", "+trainer.limit_train_batches=1", "test_after_fit=false"]  # members: seconds each
+    for name, kind in (("early", LEARN[:2]), ("fine", [*LEARN[:2], "grid.cell=0.2"]), ("baseline", ["occupancy=none", "fusion=none"])):
+        run([*one_step, *kind, f"hydra.run.dir={tmp_path / name}"])
+    member = {name: next((tmp_path / name / "checkpoints").glob("*.ckpt")) for name in ("early", "fine", "baseline")}
+
+    common = ["test", *fit[1:], *LEARN[:2], f"ckpt_path={trained}"]
+    run([*common, f"hydra.run.dir={tmp_path / 'alone'}"])
+    run([*common, f"ensemble=[{trained}]", f"hydra.run.dir={tmp_path / 'twice'}"])
+    run([*common, f"ensemble=[{member['early']}]", f"hydra.run.dir={tmp_path / 'mixed'}"])
+    alone, twice, mixed = (json.loads((tmp_path / d / "metrics.json").read_text()) for d in ("alone", "twice", "mixed"))
+    assert {k: twice[k] for k in SCORES} == pytest.approx({k: alone[k] for k in SCORES}, abs=1e-4)
+    assert twice["checkpoint"] == [str(trained), str(trained)] and alone["checkpoint"] == trained.name
+    assert mixed["checkpoint"] == [str(trained), str(member["early"])]
+    rows = {
+        d: sorted(csv.DictReader((tmp_path / d / "detections.csv").read_text().splitlines()), key=lambda r: (r["frame"], r["x_m"], r["y_m"]))
+        for d in ("alone", "twice", "mixed")
+    }
+    cells = lambda d: [(r["frame"], r["x_m"], r["y_m"]) for r in rows[d]]
+    assert cells("twice") == cells("alone") and cells("mixed") != cells("alone")
+    assert [float(r["score"]) for r in rows["twice"]] == pytest.approx([float(r["score"]) for r in rows["alone"]], abs=1e-4)
+
+    refusals = {
+        "missing": (tmp_path / "none.ckpt", "ensemble: checkpoint not found"),
+        "fine_test": (member["fine"], "its BEV grid or input size differs"),
+        "baseline_test": (member["baseline"], "members differ in needs_silhouettes"),
+    }
+    for name, (file, why) in refusals.items():
+        proc = run([*common, f"ensemble=[{file}]", f"hydra.run.dir={tmp_path / name}"], check=False)
+        assert proc.returncode == 2 and why in proc.stderr, proc.stderr[-2000:]
+        assert not (tmp_path / name / "metrics.json").exists()
+    proc = run([*fit, f"ensemble=[{trained}]", f"hydra.run.dir={tmp_path / 'fit'}"], check=False)
+    assert proc.returncode == 2 and "fit trains one model" in proc.stderr, proc.stderr[-2000:]

@@ -7,7 +7,8 @@ The overrides are those of the members' own ``pvhdet test`` (data, input size, `
 the first checkpoint is loaded by :func:`pvhdet.commands.build.load_module` (which checks the
 data's grid), the others must share its BEV grid and input size. Per test frame every member runs
 on the same batch; the ensemble's centre heatmap is the mean of the members' probabilities
-(sigmoid of their logits), its offsets the mean of theirs, decoded as one model's
+(sigmoid of their logits), its offsets the mean of theirs (the rule of `pvhdet test ensemble=`,
+:func:`pvhdet.models.ensemble.mean_outputs`), decoded as one model's
 (:meth:`DetectorLitModule.detections`). The rule was fixed on the synthetic held-out scene (the
 mean of logits scored within 0.1 MODA of it there). ``--flip`` (test-time augmentation) adds each
 member's run on the batch mirrored left to right (:func:`mirrored`), one checkpoint alone included. Writes the job layout of a test,
@@ -28,14 +29,7 @@ from hydra import compose, initialize_config_dir
 import pvhdet
 from pvhdet.commands.build import apply_norm_stats, load_checkpoint, load_module
 from pvhdet.metrics import MODA, write_per_frame
-
-
-def mean_outputs(outputs: list[dict]) -> dict[str, torch.Tensor]:
-    """One model's ``center`` (B x 1 x Y x X logits) and ``offset`` (B x 2 x Y x X) from several:
-    the logit of the mean probability, and the mean offset."""
-    prob = torch.stack([torch.sigmoid(o["center"].float()) for o in outputs]).mean(0)
-    offset = torch.stack([o["offset"].float() for o in outputs]).mean(0)
-    return {"center": torch.logit(prob, eps=1e-6), "offset": offset}
+from pvhdet.models.ensemble import mean_outputs
 
 
 def mirrored(batch: dict) -> dict:

@@ -183,12 +183,49 @@ def apply_decode(module: DetectorLitModule, cfg: DictConfig) -> None:
         log.info("decoding with %s (the checkpoint's, overridden by decode=%s)", module.decode_cfg, overrides)
 
 
-def load_module(cfg: DictConfig) -> tuple[DetectorLitModule, MultiviewDataModule, str]:
-    """The checkpoint's module (its BatchNorm statistics set by ``cfg.norm_stats``, its decoding
-    options overridden by ``cfg.decode``), a DataModule from ``cfg.data`` checked against its grid,
-    and the checkpoint's path."""
+def ensemble_files(cfg: DictConfig) -> list[str]:
+    """``cfg.ensemble`` (null, one checkpoint file or a list of them) as a list of existing files;
+    a ConfigError naming the first that is not a file."""
+    raw = cfg.get("ensemble")
+    files = [] if raw is None else [raw] if isinstance(raw, str) else list(raw)
+    for file in files:
+        if not isinstance(file, str) or not Path(file).is_file():
+            raise ConfigError(f"ensemble: checkpoint not found: {file}")
+    return [str(f) for f in files]
+
+
+def join_ensemble(module: DetectorLitModule, ckpt: str, files: list[str]) -> None:
+    """``module`` (loaded from ``ckpt``) joined by the checkpoints ``files`` into one detector
+    (:meth:`DetectorLitModule.join`); a ConfigError naming the file whose BEV grid, input size or
+    served inputs (silhouettes, strides) differ from ``ckpt``'s."""
+    size = (module.hparams.data or {}).get("input_size")
+    others = []
+    for file in files:
+        other = load_checkpoint(file)
+        if other.bev_grid != module.bev_grid or (other.hparams.data or {}).get("input_size") != size:
+            raise ConfigError(
+                f"ensemble: {file}: its BEV grid or input size differs from {ckpt}'s ({other.bev_grid}, {(other.hparams.data or {}).get('input_size')} against {module.bev_grid}, {size})"
+            )
+        others.append(other)
+    try:
+        module.join(others, [ckpt, *files])
+    except ValueError as exc:
+        raise ConfigError(f"ensemble of {[ckpt, *files]}: {exc}") from None
+    log.info("testing %d checkpoints as one detector (their heatmap probabilities and offsets averaged): %s", len(files) + 1, [ckpt, *files])
+
+
+def load_module(cfg: DictConfig) -> tuple[DetectorLitModule, MultiviewDataModule, str | None]:
+    """The checkpoint's module (with ``cfg.ensemble``, joined by those checkpoints into one
+    detector: :func:`join_ensemble`; its BatchNorm statistics set by ``cfg.norm_stats``, its
+    decoding options overridden by ``cfg.decode``), a DataModule from ``cfg.data`` checked against
+    its grid, and the checkpoint's path for the trainer to load (None for an ensemble, whose
+    weights are loaded already)."""
     ckpt = resolve_ckpt(cfg, required=True)
     module = load_checkpoint(ckpt)
+    files = ensemble_files(cfg)
+    if files:
+        join_ensemble(module, ckpt, files)
+        ckpt = None
     apply_norm_stats(module.net, cfg.get("norm_stats", "running"))
     apply_decode(module, cfg)
     dm = build_datamodule(cfg)

@@ -25,6 +25,7 @@ from omegaconf import DictConfig, open_dict
 from pvhdet.atomic import exclusive_lock
 from pvhdet.commands.build import build_datamodule, build_module, build_trainer, machine_of, output_dir, read_metrics, resolve_ckpt
 from pvhdet.commands.jobs import RESULT_FILES, finished, job_record, write_job
+from pvhdet.errors import ConfigError
 
 log = logging.getLogger(__name__)
 
@@ -54,6 +55,8 @@ def main(cfg: DictConfig) -> dict[str, float]:
 
 def train_and_test(cfg: DictConfig) -> dict[str, float]:
     """Train (resuming ``ckpt_path``), then test the best checkpoint; returns the test metrics."""
+    if cfg.get("ensemble"):
+        raise ConfigError("ensemble: fit trains one model; test several checkpoints as one with `pvhdet test ckpt_path=<a> ensemble=[<b>, ...]`")
     L.seed_everything(cfg.seed, workers=True)
     dm = build_datamodule(cfg)
     ckpt = resolve_ckpt(cfg, required=False)

@@ -26,5 +26,7 @@ test_after_fit: true  # fit ends with `test` on the best checkpoint, writing met
 out: null             # predict: where detections are written (default: the run's output folder)
 norm_stats: running   # test/validate/predict/track: the encoder's BatchNorm statistics, running (training's) | frame (each
                       # frame's own views': for cameras unlike the training data; README "Pixels it has never seen")
+ensemble: null        # test/validate/predict/track: more checkpoints (same grid and input size) run with ckpt_path's as one
+                      # detector, their heatmap probabilities and offsets averaged, e.g. ensemble=[runs/b/last.ckpt]
 decode: null          # test/validate/predict/track: the checkpoint's heatmap decoding overridden, e.g. decode={threshold: 0.3}
                       # (keys k, threshold, nms_kernel; null: the checkpoint's own; model.decode only applies when training)

@@ -28,7 +28,8 @@ class TestResultFiles(L.Callback):
       detections=...`` tracks), and ``frame_rate.txt`` when the data's layout knows its rate;
     - ``per_frame.csv``: each frame's TP, FP, FN, ground truth, MODP sum and predictions (what
       paired, per-frame statistics such as ``pvhdet collect``'s bootstrap intervals need);
-    - ``metrics.json``: the scores, the number of frames, the checkpoint file that was tested, and
+    - ``metrics.json``: the scores, the number of frames, the checkpoint file that was tested (an
+      ensemble's: the list of its members' paths), and
       under ``run`` the numeric precision the test ran in, why (``requested_precision`` is the
       config's ``trainer.precision``; see :func:`pvhdet.hardware.choose_precision`), the machine,
       the encoder's BatchNorm statistics (``norm_stats``: running or frame) and the heatmap decoding
@@ -52,7 +53,7 @@ class TestResultFiles(L.Callback):
         write_per_frame(out / "per_frame.csv", results.per_frame)
         predictions = [p.double().numpy() for p in results.predictions]
         write_detections(out, results.frames, predictions, [c.numpy() for c in results.confidences], grid, frame_rate=layout_frame_rate(trainer))
-        checkpoint = Path(trainer.ckpt_path).name if trainer.ckpt_path else None
+        checkpoint = pl_module.ensemble_files or (Path(trainer.ckpt_path).name if trainer.ckpt_path else None)
         device = trainer.strategy.root_device.type
         run = {
             "precision": str(trainer.precision),

@@ -31,6 +31,7 @@ from pvhdet.geometry import VoxelGrid, WorldGrid
 from pvhdet.metrics import MODA
 from pvhdet.models import build_detector
 from pvhdet.models.decode import DECODE_DEFAULTS, decode_bev
+from pvhdet.models.ensemble import DetectorEnsemble
 from pvhdet.models.losses import DetectionLoss
 from pvhdet.records import Batch, DetectorOutputs
 
@@ -98,6 +99,17 @@ class DetectorLitModule(L.LightningModule):
         self.test_results: TestResults | None = None  # the last test's, for the result-file callback
         self._test_rows: list[tuple[int, torch.Tensor, torch.Tensor, torch.Tensor]] = []  # frame, xy, score, gt
         self._forward = torch.compile(self.net) if compile else self.net
+        self.ensemble_files: list[str] | None = None  # set by join(): the members' checkpoints
+
+    def join(self, others: list[DetectorLitModule], files: list[str]) -> None:
+        """Run from now on as one detector with ``others`` (loaded modules of the same BEV grid
+        and input size, the caller's check): :attr:`net` becomes the
+        :class:`~pvhdet.models.ensemble.DetectorEnsemble` of this module's net and theirs, and
+        :attr:`ensemble_files` the checkpoints of all members (this one's first), for the test's
+        metrics.json. Its weights are then no longer one checkpoint's: test it with ``ckpt_path=None``."""
+        self.net = DetectorEnsemble([self.net, *(m.net for m in others)])
+        self._forward = self.net
+        self.ensemble_files = list(files)
 
     # --- core -----------------------------------------------------------------------------
     def forward(self, batch: Batch, image_heads: bool = True) -> DetectorOutputs:
