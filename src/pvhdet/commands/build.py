@@ -211,7 +211,7 @@ def join_ensemble(module: DetectorLitModule, ckpt: str, files: list[str]) -> Non
         module.join(others, [ckpt, *files])
     except ValueError as exc:
         raise ConfigError(f"ensemble of {[ckpt, *files]}: {exc}") from None
-    log.info("testing %d checkpoints as one detector (their heatmap probabilities and offsets averaged): %s", len(files) + 1, [ckpt, *files])
+    log.info("running %d checkpoints as one detector (their heatmap probabilities and offsets averaged): %s", len(files) + 1, [ckpt, *files])
 
 
 def load_module(cfg: DictConfig) -> tuple[DetectorLitModule, MultiviewDataModule, str | None]:
