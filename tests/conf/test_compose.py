@@ -109,3 +109,15 @@ def test_transfer_multiviewx_32x12_changes_only_the_scenes_and_the_input_size():
         assert cfg.data[key] == base.data[key], key
     assert OmegaConf.to_container(cfg.data.synth.randomize) == OmegaConf.to_container(base.data.synth.randomize)
     assert cfg.model == base.model and cfg.trainer == base.trainer and cfg.grid == base.grid
+
+
+def test_transfer_multiviewx_32x25_is_the_32x12_recipe_at_25_frames_a_scene():
+    base = compose_cfg(["experiment=transfer_multiviewx_32x12"])
+    cfg = compose_cfg(["experiment=transfer_multiviewx_32x25"])
+    # the same 32 scene seeds, each 25 frames long: 31 x 25 = 775 training frames, scene 31 held out
+    assert (cfg.data.synth.count, cfg.data.synth.frames, cfg.data.synth.seed) == (32, 25, 200)
+    assert (cfg.data.synth.count - 1) * cfg.data.synth.frames == 775 and cfg.data.root != base.data.root
+    changed = {"root", "synth"}
+    assert {k: v for k, v in cfg.data.items() if k not in changed} == {k: v for k, v in base.data.items() if k not in changed}
+    assert {k: v for k, v in cfg.data.synth.items() if k != "frames"} == {k: v for k, v in base.data.synth.items() if k != "frames"}
+    assert cfg.model == base.model and cfg.trainer == base.trainer and cfg.grid == base.grid
