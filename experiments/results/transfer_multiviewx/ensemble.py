@@ -4,8 +4,9 @@ README "Pixels it has never seen"; not a pvhdet command).
 ``python experiments/results/transfer_multiviewx/ensemble.py <out folder> [--flip] <ckpt> [<ckpt> ...] -- <pvhdet test overrides>``
 
 The overrides are those of the members' own ``pvhdet test`` (data, input size, ``norm_stats``);
-the first checkpoint is loaded by :func:`pvhdet.commands.build.load_module` (which checks the
-data's grid), the others must share its BEV grid and input size. Per test frame every member runs
+the checkpoints are loaded as ``pvhdet test ckpt_path=<first> ensemble=[<the others>]`` loads them
+(:func:`pvhdet.commands.build.load_module`: the others must share the first's BEV grid, input size
+and inputs; the data's grid is checked). Per test frame every member runs
 on the same batch; the ensemble's centre heatmap is the mean of the members' probabilities
 (sigmoid of their logits), its offsets the mean of theirs (the rule of `pvhdet test ensemble=`,
 :func:`pvhdet.models.ensemble.mean_outputs`), decoded as one model's
@@ -27,7 +28,7 @@ import torch
 from hydra import compose, initialize_config_dir
 
 import pvhdet
-from pvhdet.commands.build import apply_norm_stats, load_checkpoint, load_module
+from pvhdet.commands.build import load_module
 from pvhdet.metrics import MODA, write_per_frame
 from pvhdet.models.ensemble import mean_outputs
 
@@ -51,25 +52,19 @@ def mirrored(batch: dict) -> dict:
 def ensemble_test(ckpts: list[str], overrides: list[str], flip: bool = False) -> tuple[dict, np.ndarray]:
     """The ensemble's test scores (``MODA.compute`` as floats) and per-frame rows on the data the
     overrides name (every frame of ``data.root`` with ``data.split=all``)."""
+    joined = [f"ensemble=[{','.join(repr(c) for c in ckpts[1:])}]"] if len(ckpts) > 1 else []
     with initialize_config_dir(str(Path(pvhdet.__file__).parent / "conf"), version_base=None):
-        cfg = compose("config", overrides=[*overrides, f"ckpt_path={ckpts[0]}", "paths.output_dir=/tmp/pvhdet_ensemble"])
+        cfg = compose("config", overrides=[*overrides, f"ckpt_path={ckpts[0]}", *joined, "paths.output_dir=/tmp/pvhdet_ensemble"])
     norm_stats = cfg.get("norm_stats", "running")
-    first, dm, _ = load_module(cfg)  # norm_stats applied, the data's grid checked
-    members = [first]
-    for ckpt in ckpts[1:]:
-        m = load_checkpoint(ckpt)
-        if m.bev_grid != first.bev_grid or m.hparams.data["input_size"] != first.hparams.data["input_size"]:
-            raise ValueError(f"{ckpt}: its BEV grid or input size differs from {ckpts[0]}'s")
-        apply_norm_stats(m.net, norm_stats)
-        members.append(m)
-    for m in members:
-        m.eval()
+    module, dm, _ = load_module(cfg)  # the members joined and checked (pvhdet test ensemble=), norm_stats applied, the data's grid checked
+    module.eval()
+    members = list(module.net.members) if len(ckpts) > 1 else [module.net]
     dm.setup("test")
-    metric = MODA(threshold_m=first.hparams.threshold_m)
+    metric = MODA(threshold_m=module.hparams.threshold_m)
     for batch in dm.test_dataloader():
         views = [batch, mirrored(batch)] if flip else [batch]
-        outputs = mean_outputs([m(b, image_heads=False) for m in members for b in views])
-        metric.update([d["xy"] for d in first.detections(outputs, batch["frame"])], first.ground_truth(batch), batch["frame"])
+        outputs = mean_outputs([net(b, image_heads=False) for net in members for b in views])  # every member on every view
+        metric.update([d["xy"] for d in module.detections(outputs, batch["frame"])], module.ground_truth(batch), batch["frame"])
     scores = {k: float(v) for k, v in metric.compute().items()}
     rows = metric.frame_rows()
     return scores | {"frames": len(rows), "members": ckpts, "flip": flip, "norm_stats": norm_stats}, rows

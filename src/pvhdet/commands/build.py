@@ -202,9 +202,10 @@ def join_ensemble(module: DetectorLitModule, ckpt: str, files: list[str]) -> Non
     others = []
     for file in files:
         other = load_checkpoint(file)
-        if other.bev_grid != module.bev_grid or (other.hparams.data or {}).get("input_size") != size:
+        other_size = (other.hparams.data or {}).get("input_size")
+        if other.bev_grid != module.bev_grid or other_size != size:
             raise ConfigError(
-                f"ensemble: {file}: its BEV grid or input size differs from {ckpt}'s ({other.bev_grid}, {(other.hparams.data or {}).get('input_size')} against {module.bev_grid}, {size})"
+                f"ensemble: {file}: its BEV grid or input size differs from {ckpt}'s ({other.bev_grid}, {other_size} against {module.bev_grid}, {size})"
             )
         others.append(other)
     try:

@@ -33,6 +33,12 @@ def mean_outputs(outputs: list[DetectorOutputs]) -> DetectorOutputs:
     return mean  # type: ignore[return-value]
 
 
+def _of_first(name: str) -> property:
+    """A read-only property that is the first member's ``name`` (members agree on it, or it is
+    the same setting applied to all of them)."""
+    return property(lambda self: getattr(self.members[0], name), doc=f"The members' ``{name}``.")
+
+
 class DetectorEnsemble(nn.Module):
     """``forward(batch, image_heads) -> DetectorOutputs`` of the members' averaged outputs
     (:func:`mean_outputs`), with the properties the DataModule and the commands read of a
@@ -64,26 +70,9 @@ class DetectorEnsemble(nn.Module):
         for m in self.members:
             m.use_frame_statistics(enabled)
 
-    @property
-    def frame_statistics(self) -> bool:
-        return self.members[0].frame_statistics
-
-    @property
-    def needs_silhouettes(self) -> bool:
-        return self.members[0].needs_silhouettes
-
-    @property
-    def mask_threshold(self) -> float | None:
-        return self.members[0].mask_threshold
-
-    @property
-    def has_silhouette_head(self) -> bool:
-        return self.members[0].has_silhouette_head
-
-    @property
-    def image_stride(self) -> int:
-        return self.members[0].image_stride
-
-    @property
-    def silhouette_stride(self) -> int:
-        return self.members[0].silhouette_stride
+    frame_statistics = _of_first("frame_statistics")
+    needs_silhouettes = _of_first("needs_silhouettes")
+    mask_threshold = _of_first("mask_threshold")
+    has_silhouette_head = _of_first("has_silhouette_head")
+    image_stride = _of_first("image_stride")
+    silhouette_stride = _of_first("silhouette_stride")
