@@ -28,7 +28,8 @@ and 2 (``jobs/ens208*_*``, ``ensemble.py``), of the 16-scene pair (``jobs/ens_sc
 each member and either, the last three also at the threshold 0.45 (``jobs/<ensemble>_thr045_*``) (paired frame bootstrap).
 The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested on the masks of the
 same seed's 208 x 368 baseline; ``jobs/pvhL32_s<seed>_*``, the same on the 32 x 12 data with the
-masks of the same seed's 32 x 12 baseline) against that baseline, per seed and over the seeds; with
+masks of the same seed's 32 x 12 baseline; ``jobs/pvhL32_s<seed>_x25masks_*``, those models tested on the
+masks of the same seed's 32 x 25 baseline, whose head is better) against that baseline, per seed and over the seeds; with
 ``norm_stats=frame`` (``jobs/pvhL208_s<seed>_frame_*``) against itself and the baseline's frame test.
 The 208 x 368 baseline trained with the random filter (``jobs/base208rf_s<seed>_*``,
 ``data.photometric=strong_random_filter``) against the same seed's 208 x 368 baseline, per seed
@@ -40,7 +41,7 @@ seeds 300-363) against 32 x 12 and 8 x 50, and on the same 32 scene seeds at 25 
 (``jobs/sc32x25_s<seed>_*``, 775 training frames) against 32 x 12 and 8 x 50; each 32 x 12 model with mirror test-time
 augmentation (``jobs/flip_sc32_s<seed>_*``, ``ensemble.py --flip``) against its plain test.
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
-``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``, ``two_stage_32x12``,
+``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``, ``two_stage_32x12``, ``two_stage_32x12_x25_masks``,
 ``random_filter_208x368``, ``scenes_16x25_208x368``, ``scenes_32x12_208x368``, ``scenes_64x6_208x368``, ``scenes_32x25_208x368`` and ``mirror_tta`` of ``results.json`` and prints one row per variant."""
 
 import json
@@ -194,12 +195,19 @@ TWO_STAGE_208 = {"1": "pvhL208_s1", "2": "pvhL208_s2"}  # seed -> the two-stage 
 
 
 TWO_STAGE_32 = {"1": "pvhL32_s1", "2": "pvhL32_s2"}  # seed -> the same on 32 scenes of 12 frames, its masks drawn by sc32_s<seed>
+TWO_STAGE_32_X25_MASKS = {"1": "pvhL32_s1_x25masks", "2": "pvhL32_s2_x25masks"}  # the same models, tested on sc32x25_s<seed>'s masks
 TWO_STAGE = {
     "two_stage_208x368": (TWO_STAGE_208, "base208", "the 208 x 368 baseline of seed s draws masks on all 8 scenes"),
     "two_stage_32x12": (
         TWO_STAGE_32,
         "sc32",
         "the 32 x 12 baseline of seed s (scenes_32x12_208x368) draws masks on all 32 scenes of its own data",
+    ),
+    "two_stage_32x12_x25_masks": (
+        TWO_STAGE_32_X25_MASKS,
+        "sc32",
+        "the 32 x 12 baseline of seed s (scenes_32x12_208x368) draws masks on all 32 scenes of its own data; "
+        "tested instead on the masks of the 32 x 25 baseline of seed s (scenes_32x25_208x368, the better head)",
     ),
 }  # results key -> (seed -> two-stage job, the baseline prefix whose head drew its masks, how)
 
