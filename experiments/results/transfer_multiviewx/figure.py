@@ -57,7 +57,7 @@ def at_chosen_threshold(job: str, folder: str, curves: dict) -> float | None:
 def main() -> None:
     curves = json.loads((R / "threshold.json").read_text())["running"]
     shown = {label: jobs for label, jobs in RECIPES.items() if all(moda(j, f) is not None for j in jobs for f in PANELS)}
-    fig, axes = plt.subplots(1, len(PANELS), figsize=(6.5 * len(PANELS), 4.6), sharey=True)
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(7.8 * len(PANELS), 4.6), sharey=True)
     for ax, (folder, title) in zip(axes, PANELS.items()):
         for x, jobs in enumerate(shown.values()):
             plain = [moda(j, folder) for j in jobs]
@@ -76,7 +76,7 @@ def main() -> None:
         ax.grid(axis="y", linewidth=0.3)
     axes[0].set_ylabel("MODA (%)")
     fig.suptitle(
-        "208 x 368 baselines by training scenes x frames (bar: mean; dots: seeds at threshold 0.4; hollow: at 0.45, chosen on scene 7)",
+        "208 x 368 models, baselines unless named, by training scenes x frames (bar: mean; dots: seeds at threshold 0.4; hollow: at 0.45, chosen on scene 7)",
         fontsize=9,
     )
     fig.tight_layout()
