@@ -29,7 +29,8 @@ each member and either, the last three also at the threshold 0.45 (``jobs/<ensem
 The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested on the masks of the
 same seed's 208 x 368 baseline; ``jobs/pvhL32_s<seed>_*``, the same on the 32 x 12 data with the
 masks of the same seed's 32 x 12 baseline; ``jobs/pvhL32_s<seed>_x25masks_*``, those models tested on the
-masks of the same seed's 32 x 25 baseline, whose head is better) against that baseline, per seed and over the seeds; with
+masks of the same seed's 32 x 25 baseline, whose head is better; ``jobs/pvhC32_s<seed>_*``, a Concat PVH, ``fusion=concat``,
+trained and tested on the same masks as ``pvhL32``) against that baseline, per seed and over the seeds; with
 ``norm_stats=frame`` (``jobs/pvhL208_s<seed>_frame_*``) against itself and the baseline's frame test.
 The 208 x 368 baseline trained with the random filter (``jobs/base208rf_s<seed>_*``,
 ``data.photometric=strong_random_filter``) against the same seed's 208 x 368 baseline, per seed
@@ -41,7 +42,7 @@ seeds 300-363) against 32 x 12 and 8 x 50, and on the same 32 scene seeds at 25 
 (``jobs/sc32x25_s<seed>_*``, 775 training frames) against 32 x 12 and 8 x 50; each 32 x 12 model with mirror test-time
 augmentation (``jobs/flip_sc32_s<seed>_*``, ``ensemble.py --flip``) against its plain test.
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
-``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``, ``two_stage_32x12``, ``two_stage_32x12_x25_masks``,
+``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``, ``two_stage_32x12``, ``two_stage_32x12_x25_masks``, ``two_stage_concat_32x12``,
 ``random_filter_208x368``, ``scenes_16x25_208x368``, ``scenes_32x12_208x368``, ``scenes_64x6_208x368``, ``scenes_32x25_208x368`` and ``mirror_tta`` of ``results.json`` and prints one row per variant."""
 
 import json
@@ -196,6 +197,7 @@ TWO_STAGE_208 = {"1": "pvhL208_s1", "2": "pvhL208_s2"}  # seed -> the two-stage 
 
 TWO_STAGE_32 = {"1": "pvhL32_s1", "2": "pvhL32_s2"}  # seed -> the same on 32 scenes of 12 frames, its masks drawn by sc32_s<seed>
 TWO_STAGE_32_X25_MASKS = {"1": "pvhL32_s1_x25masks", "2": "pvhL32_s2_x25masks"}  # the same models, tested on sc32x25_s<seed>'s masks
+TWO_STAGE_CONCAT_32 = {"1": "pvhC32_s1", "2": "pvhC32_s2"}  # seed -> the Concat PVH (fusion=concat) trained and tested on those masks
 TWO_STAGE = {
     "two_stage_208x368": (TWO_STAGE_208, "base208", "the 208 x 368 baseline of seed s draws masks on all 8 scenes"),
     "two_stage_32x12": (
@@ -209,16 +211,22 @@ TWO_STAGE = {
         "the 32 x 12 baseline of seed s (scenes_32x12_208x368) draws masks on all 32 scenes of its own data; "
         "tested instead on the masks of the 32 x 25 baseline of seed s (scenes_32x25_208x368, the better head)",
     ),
-}  # results key -> (seed -> two-stage job, the baseline prefix whose head drew its masks, how)
+    "two_stage_concat_32x12": (
+        TWO_STAGE_CONCAT_32,
+        "sc32",
+        "the 32 x 12 baseline of seed s (scenes_32x12_208x368) draws masks on all 32 scenes of its own data (those of two_stage_32x12)",
+        "Concat, fusion=concat: [F, O], the hull one more channel beside the unweighted features",
+    ),
+}  # results key -> (seed -> two-stage job, the baseline prefix whose head drew its masks, how[, the fusion])
 
 
-def two_stage(jobs: dict[str, str], reference: str, drawn: str) -> dict:
-    """The two-stage PVH ``jobs`` (seed -> job) at 208 x 368 against the baseline of the same seed
-    (``<reference>_s<seed>``, whose head drew its masks as ``drawn`` says): per seed (paired frame
-    bootstrap) and over the seeds (hierarchical, paired by seed)."""
+def two_stage(jobs: dict[str, str], reference: str, drawn: str, fusion: str = "Mult & Concat") -> dict:
+    """The two-stage PVH ``jobs`` (seed -> job; its ``fusion``) at 208 x 368 against the baseline of
+    the same seed (``<reference>_s<seed>``, whose head drew its masks as ``drawn`` says): per seed
+    (paired frame bootstrap) and over the seeds (hierarchical, paired by seed)."""
     seeds = with_every_test(jobs)
     out: dict = {
-        "method": f"two-stage PVH (Mult & Concat), data.input_size=[208,368]: {drawn} "
+        "method": f"two-stage PVH ({fusion}), data.input_size=[208,368]: {drawn} "
         "(pvhdet silhouettes source=learned), a PVH model of seed s trains on them (data.silhouettes=learned "
         "data.mask_errors=null) and is tested on that head's masks everywhere (scene 7 also on the renderer's exact ones, "
         "test only); minus the baseline of the same seed: paired frame bootstrap per seed, hierarchical bootstrap over "
@@ -463,8 +471,8 @@ def main() -> None:
     if (J / "pvh208_multiviewx_zichengduan" / "per_frame.csv").exists():
         res["pvh_208x368"] = pvh_at_208()
     res["ensemble"] = ensemble()
-    for key, (jobs, reference, drawn) in TWO_STAGE.items():
-        res[key] = two_stage(jobs, reference, drawn)
+    for key, (jobs, reference, *how) in TWO_STAGE.items():
+        res[key] = two_stage(jobs, reference, *how)
     res["random_filter_208x368"] = random_filter()
     res["scenes_16x25_208x368"] = scenes_16()
     for key, (_, jobs, change, recipes) in SCENE_COUNTS.items():
@@ -494,7 +502,7 @@ def main() -> None:
             x = e[f]
             members = ", ".join(f"{m} {x['moda_members'][m]:.1f} ({interval(d)})" for m, d in x["minus_member"].items())
             print(f"{job} {f}: {x['metrics']['moda']:.1f}; minus {members}; minus either {interval(x['minus_either'])}")
-    for key, (_, ref, _) in TWO_STAGE.items():
+    for key, (_, ref, *_) in TWO_STAGE.items():
         for f, e in res[key].items():
             if isinstance(e, dict) and "moda" in e:
                 per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e[f"minus_{ref}"].items())

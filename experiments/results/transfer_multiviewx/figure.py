@@ -29,6 +29,7 @@ RECIPES = {
     "64 x 6": ("sc64_s1", "sc64_s2"),
     "32 x 25": ("sc32x25_s1", "sc32x25_s2"),
     "two-stage PVH\n32 x 12": ("pvhL32_s1", "pvhL32_s2"),
+    "two-stage Concat\nPVH 32 x 12": ("pvhC32_s1", "pvhC32_s2"),
     "ensemble\n32 x 12 pair": ("ens_sc32",),
     "ensemble\n32 x 25 pair": ("ens_sc32x25",),
     "ensemble\nall four 32-scene": ("ens_sc32_four",),
