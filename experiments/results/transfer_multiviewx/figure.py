@@ -28,11 +28,11 @@ RECIPES = {
     "32 x 12": ("sc32_s1", "sc32_s2"),
     "64 x 6": ("sc64_s1", "sc64_s2"),
     "32 x 25": ("sc32x25_s1", "sc32x25_s2"),
-    "two-stage PVH\n32 x 12": ("pvhL32_s1", "pvhL32_s2"),
-    "two-stage Concat\nPVH 32 x 12": ("pvhC32_s1", "pvhC32_s2"),
+    "2-stage PVH\nM&C, 32 x 12": ("pvhL32_s1", "pvhL32_s2"),
+    "2-stage PVH\nConcat, 32 x 12": ("pvhC32_s1", "pvhC32_s2"),
     "ensemble\n32 x 12 pair": ("ens_sc32",),
     "ensemble\n32 x 25 pair": ("ens_sc32x25",),
-    "ensemble\nall four 32-scene": ("ens_sc32_four",),
+    "ensemble\nall four": ("ens_sc32_four",),
 }  # label -> the jobs (seeds, or one ensemble) of that recipe; every one a 208 x 368 model
 GOAL = 80.0  # issue 23's goal on multiviewx_houyz_dev, no oracle input
 
@@ -58,7 +58,7 @@ def at_chosen_threshold(job: str, folder: str, curves: dict) -> float | None:
 def main() -> None:
     curves = json.loads((R / "threshold.json").read_text())["running"]
     shown = {label: jobs for label, jobs in RECIPES.items() if all(moda(j, f) is not None for j in jobs for f in PANELS)}
-    fig, axes = plt.subplots(1, len(PANELS), figsize=(7.8 * len(PANELS), 4.6), sharey=True)
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(8.4 * len(PANELS), 4.6), sharey=True)
     for ax, (folder, title) in zip(axes, PANELS.items()):
         for x, jobs in enumerate(shown.values()):
             plain = [moda(j, folder) for j in jobs]
