@@ -198,38 +198,44 @@ TWO_STAGE_208 = {"1": "pvhL208_s1", "2": "pvhL208_s2"}  # seed -> the two-stage 
 TWO_STAGE_32 = {"1": "pvhL32_s1", "2": "pvhL32_s2"}  # seed -> the same on 32 scenes of 12 frames, its masks drawn by sc32_s<seed>
 TWO_STAGE_32_X25_MASKS = {"1": "pvhL32_s1_x25masks", "2": "pvhL32_s2_x25masks"}  # the same models, tested on sc32x25_s<seed>'s masks
 TWO_STAGE_CONCAT_32 = {"1": "pvhC32_s1", "2": "pvhC32_s2"}  # seed -> the Concat PVH (fusion=concat) trained and tested on those masks
+DRAWN_32 = "the 32 x 12 baseline of seed s (scenes_32x12_208x368) draws masks on all 32 scenes of its own data"
 TWO_STAGE = {
-    "two_stage_208x368": (TWO_STAGE_208, "base208", "the 208 x 368 baseline of seed s draws masks on all 8 scenes"),
-    "two_stage_32x12": (
-        TWO_STAGE_32,
-        "sc32",
-        "the 32 x 12 baseline of seed s (scenes_32x12_208x368) draws masks on all 32 scenes of its own data",
-    ),
+    "two_stage_208x368": (TWO_STAGE_208, "base208", {"drawn": "the 208 x 368 baseline of seed s draws masks on all 8 scenes"}),
+    "two_stage_32x12": (TWO_STAGE_32, "sc32", {"drawn": DRAWN_32}),
     "two_stage_32x12_x25_masks": (
         TWO_STAGE_32_X25_MASKS,
         "sc32",
-        "the 32 x 12 baseline of seed s (scenes_32x12_208x368) draws masks on all 32 scenes of its own data; "
-        "tested instead on the masks of the 32 x 25 baseline of seed s (scenes_32x25_208x368, the better head)",
+        {
+            "drawn": DRAWN_32,
+            "tested": "the masks of the 32 x 25 baseline of seed s (scenes_32x25_208x368, the better head) on scene 7 and both realistic folders",
+        },
     ),
     "two_stage_concat_32x12": (
         TWO_STAGE_CONCAT_32,
         "sc32",
-        "the 32 x 12 baseline of seed s (scenes_32x12_208x368) draws masks on all 32 scenes of its own data (those of two_stage_32x12)",
-        "Concat, fusion=concat: [F, O], the hull one more channel beside the unweighted features",
+        {
+            "drawn": f"{DRAWN_32} (those of two_stage_32x12)",
+            "fusion": "Concat, fusion=concat: [F, O], the hull one more channel beside the unweighted features",
+        },
     ),
-}  # results key -> (seed -> two-stage job, the baseline prefix whose head drew its masks, how[, the fusion])
+}  # results key -> (seed -> two-stage job, the baseline prefix whose head drew its masks, two_stage's descriptions)
 
 
-def two_stage(jobs: dict[str, str], reference: str, drawn: str, fusion: str = "Mult & Concat") -> dict:
+def two_stage(
+    jobs: dict[str, str],
+    reference: str,
+    drawn: str,
+    fusion: str = "Mult & Concat",
+    tested: str = "that head's masks everywhere (scene 7 also on the renderer's exact ones, test only)",
+) -> dict:
     """The two-stage PVH ``jobs`` (seed -> job; its ``fusion``) at 208 x 368 against the baseline of
-    the same seed (``<reference>_s<seed>``, whose head drew its masks as ``drawn`` says): per seed
-    (paired frame bootstrap) and over the seeds (hierarchical, paired by seed)."""
+    the same seed (``<reference>_s<seed>``, whose head drew its training masks as ``drawn`` says;
+    tested on ``tested``): per seed (paired frame bootstrap) and over the seeds (hierarchical, paired by seed)."""
     seeds = with_every_test(jobs)
     out: dict = {
         "method": f"two-stage PVH ({fusion}), data.input_size=[208,368]: {drawn} "
         "(pvhdet silhouettes source=learned), a PVH model of seed s trains on them (data.silhouettes=learned "
-        "data.mask_errors=null) and is tested on that head's masks everywhere (scene 7 also on the renderer's exact ones, "
-        "test only); minus the baseline of the same seed: paired frame bootstrap per seed, hierarchical bootstrap over "
+        f"data.mask_errors=null) and is tested on {tested}; minus the baseline of the same seed: paired frame bootstrap per seed, hierarchical bootstrap over "
         "the seeds paired by seed (2000 resamples; blocks of 10 frames, a realistic folder one block).",
         "seeds": sorted(seeds),
     }
@@ -471,8 +477,8 @@ def main() -> None:
     if (J / "pvh208_multiviewx_zichengduan" / "per_frame.csv").exists():
         res["pvh_208x368"] = pvh_at_208()
     res["ensemble"] = ensemble()
-    for key, (jobs, reference, *how) in TWO_STAGE.items():
-        res[key] = two_stage(jobs, reference, *how)
+    for key, (jobs, reference, how) in TWO_STAGE.items():
+        res[key] = two_stage(jobs, reference, **how)
     res["random_filter_208x368"] = random_filter()
     res["scenes_16x25_208x368"] = scenes_16()
     for key, (_, jobs, change, recipes) in SCENE_COUNTS.items():
@@ -502,7 +508,7 @@ def main() -> None:
             x = e[f]
             members = ", ".join(f"{m} {x['moda_members'][m]:.1f} ({interval(d)})" for m, d in x["minus_member"].items())
             print(f"{job} {f}: {x['metrics']['moda']:.1f}; minus {members}; minus either {interval(x['minus_either'])}")
-    for key, (_, ref, *_) in TWO_STAGE.items():
+    for key, (_, ref, _) in TWO_STAGE.items():
         for f, e in res[key].items():
             if isinstance(e, dict) and "moda" in e:
                 per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e[f"minus_{ref}"].items())
