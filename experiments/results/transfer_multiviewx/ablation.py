@@ -198,6 +198,12 @@ TWO_STAGE_208 = {"1": "pvhL208_s1", "2": "pvhL208_s2"}  # seed -> the two-stage 
 TWO_STAGE_32 = {"1": "pvhL32_s1", "2": "pvhL32_s2"}  # seed -> the same on 32 scenes of 12 frames, its masks drawn by sc32_s<seed>
 TWO_STAGE_32_X25_MASKS = {"1": "pvhL32_s1_x25masks", "2": "pvhL32_s2_x25masks"}  # the same models, tested on sc32x25_s<seed>'s masks
 TWO_STAGE_CONCAT_32 = {"1": "pvhC32_s1", "2": "pvhC32_s2"}  # seed -> the Concat PVH (fusion=concat) trained and tested on those masks
+TWO_STAGE_32_THR01 = {"1": "pvhL32t_s1", "2": "pvhL32t_s2"}  # seed -> the two-stage PVH on sc32_s<seed>'s masks drawn at threshold 0.1
+TWO_STAGE_32_TEST_THR01 = {"1": "pvhL32_s1_thr01masks", "2": "pvhL32_s2_thr01masks"}  # two_stage_32x12's models, tested on masks at 0.1
+THR01 = (
+    "at options.threshold=0.1 instead of 0.5: the threshold of the highest hull IoU against the exact masks' hull (hull_iou.py), "
+    "mean of the two heads, on the training scene rig_000 (jobs/sc32_s<s>_hull_iou_train_rig000.json)"
+)
 DRAWN_32 = "the 32 x 12 baseline of seed s (scenes_32x12_208x368) draws masks on all 32 scenes of its own data"
 TWO_STAGE = {
     "two_stage_208x368": (TWO_STAGE_208, "base208", {"drawn": "the 208 x 368 baseline of seed s draws masks on all 8 scenes"}),
@@ -216,6 +222,22 @@ TWO_STAGE = {
         {
             "drawn": f"{DRAWN_32} (those of two_stage_32x12)",
             "fusion": "Concat, fusion=concat: [F, O], the hull one more channel beside the unweighted features",
+        },
+    ),
+    "two_stage_32x12_thr01": (
+        TWO_STAGE_32_THR01,
+        "sc32",
+        {
+            "drawn": f"{DRAWN_32}, {THR01}",
+            "tested": "that head's masks at threshold 0.1 everywhere (scene 7 also on the renderer's exact ones, test only)",
+        },
+    ),
+    "two_stage_32x12_test_thr01": (
+        TWO_STAGE_32_TEST_THR01,
+        "sc32",
+        {
+            "drawn": f"{DRAWN_32} (those of two_stage_32x12, at 0.5)",
+            "tested": f"that head's masks drawn {THR01}, on scene 7 and both realistic folders",
         },
     ),
 }  # results key -> (seed -> two-stage job, the baseline prefix whose head drew its masks, two_stage's descriptions)
