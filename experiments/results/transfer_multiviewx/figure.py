@@ -28,8 +28,9 @@ RECIPES = {
     "32 x 12": ("sc32_s1", "sc32_s2"),
     "64 x 6": ("sc64_s1", "sc64_s2"),
     "32 x 25": ("sc32x25_s1", "sc32x25_s2"),
-    "2-stage PVH\nM&C, 32 x 12": ("pvhL32_s1", "pvhL32_s2"),
-    "2-stage PVH\nConcat, 32 x 12": ("pvhC32_s1", "pvhC32_s2"),
+    "2-stage\nM&C": ("pvhL32_s1", "pvhL32_s2"),
+    "2-stage\nConcat": ("pvhC32_s1", "pvhC32_s2"),
+    "2-stage M&C\nmasks at 0.1": ("pvhL32t_s1", "pvhL32t_s2"),
     "ensemble\n32 x 12 pair": ("ens_sc32",),
     "ensemble\n32 x 25 pair": ("ens_sc32x25",),
     "ensemble\nall four": ("ens_sc32_four",),
@@ -77,7 +78,7 @@ def main() -> None:
         ax.grid(axis="y", linewidth=0.3)
     axes[0].set_ylabel("MODA (%)")
     fig.suptitle(
-        "208 x 368 models, baselines unless named, by training scenes x frames (bar: mean; dots: seeds at threshold 0.4; hollow: at 0.45, chosen on scene 7)",
+        "208 x 368 models, baselines unless named, by training scenes x frames; 2-stage: PVH on 32 x 12, learned masks (bar: mean; dots: seeds at threshold 0.4; hollow: at 0.45, chosen on scene 7)",
         fontsize=9,
     )
     fig.tight_layout()
