@@ -43,6 +43,7 @@ seeds 300-363) against 32 x 12 and 8 x 50, and on the same 32 scene seeds at 25 
 augmentation (``jobs/flip_sc32_s<seed>_*``, ``ensemble.py --flip``) against its plain test.
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
 ``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``, ``two_stage_32x12``, ``two_stage_32x12_x25_masks``, ``two_stage_concat_32x12``,
+``two_stage_32x12_thr01``, ``two_stage_32x12_test_thr01``, ``dense_crowd_80``,
 ``random_filter_208x368``, ``scenes_16x25_208x368``, ``scenes_32x12_208x368``, ``scenes_64x6_208x368``, ``scenes_32x25_208x368`` and ``mirror_tta`` of ``results.json`` and prints one row per variant."""
 
 import json
@@ -384,6 +385,30 @@ def mirror_tta() -> dict:
     return out
 
 
+DENSE = "dense80_synthetic_heldout"  # a held-out scene of 80 walkers (scene 7's seed and randomization, 50 frames)
+DENSE_MODELS = {"masks at 0.5": TWO_STAGE_32, "masks at 0.1": TWO_STAGE_32_THR01}  # the two-stage PVHs, each against sc32
+
+
+def dense_crowd() -> dict:
+    """The two-stage PVHs against the 32 x 12 baseline of the same seed on a denser held-out scene
+    than any they trained on: per seed (paired frame bootstrap) and over the seeds (hierarchical)."""
+    out: dict = {
+        "method": "a held-out synthetic scene of the MultiviewX rig with 80 walkers, twice the training scenes' 40 (pvhdet synth "
+        "rig=multiviewx randomize=full num_people=80 frames=50 image_scale=0.25 seed=7: scene 7's seed and randomization, "
+        "rendered for this test only); the two-stage PVHs (two_stage_32x12, two_stage_32x12_thr01) on their head's learned "
+        "masks at their own threshold, and on the renderer's exact masks, minus the 32 x 12 baseline of the same seed: paired "
+        "frame bootstrap per seed, hierarchical bootstrap over the seeds paired by seed (2000 resamples; blocks of 10 frames).",
+    }
+    base = {s: SCENES_32[s] for s in SCENES_32 if (J / f"{SCENES_32[s]}_{DENSE}" / "per_frame.csv").exists()}
+    out["baseline_moda"] = {s: test_metrics(f"{j}_{DENSE}")["moda"] for s, j in base.items()}
+    for label, jobs in DENSE_MODELS.items():
+        for folder in (DENSE, f"rendered_{DENSE}"):
+            tested = {s: j for s, j in jobs.items() if s in base and (J / f"{j}_{folder}" / "per_frame.csv").exists()}
+            if tested:
+                out.setdefault(label, {})[folder] = against_base208(tested, base, folder, DENSE, name="sc32")
+    return out
+
+
 FRAME_MODELS = ("base208_s1", "base208_s2", "base272")  # the larger-input checkpoints kept on this machine
 
 
@@ -506,6 +531,7 @@ def main() -> None:
     for key, (_, jobs, change, recipes) in SCENE_COUNTS.items():
         res[key] = against_recipes(jobs, change, recipes)
     res["mirror_tta"] = mirror_tta()
+    res["dense_crowd_80"] = dense_crowd()
     (R / "results.json").write_text(json.dumps(res, indent=2) + "\n")
     print("base seeds:", {f: (round(v["mean"], 1), round(v["std"], 1)) for f, v in seeds.items()})
     for g, entry in ablation["groups"].items():
@@ -544,6 +570,13 @@ def main() -> None:
                         for s in x["moda"]
                     )
                     print(f"  norm_stats=frame: {per}")
+    dense = res["dense_crowd_80"]
+    print("dense crowd (80 walkers): baseline", {s: round(m, 1) for s, m in dense["baseline_moda"].items()})
+    for label in DENSE_MODELS:
+        for folder, e in dense.get(label, {}).items():
+            per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e["minus_sc32"].items())
+            over = interval(e["minus_sc32_over_seeds"]) if e["minus_sc32_over_seeds"] else "one seed: no interval"
+            print(f"  two-stage, {label}, {folder}: {per}; minus sc32 over seeds {over}")
     by_seed = [("random filter", res["random_filter_208x368"], "base208"), ("16 scenes x 25", res["scenes_16x25_208x368"], "base208")]
     by_seed += [(name, res[key][f"minus_{label}"], ref) for key, (name, _, _, recipes) in SCENE_COUNTS.items() for label, (ref, _) in recipes.items()]
     by_seed.append(("mirror TTA, 32 x 12", res["mirror_tta"], "plain"))
