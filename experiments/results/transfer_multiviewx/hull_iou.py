@@ -13,7 +13,9 @@ occupancy module and sampling plan build both hulls. Pooled over all frames:
 
 - ``hull_iou``: IoU of the two binary hulls (voxels where the occupancy is > 0);
 - ``bev_recall``: of the ground cells the exact hull covers (any height), the fraction the learned
-  one covers too; ``bev_extra``: of the cells the learned hull covers, the fraction the exact one does not.
+  one covers too; ``bev_extra``: of the cells the learned hull covers, the fraction the exact one does not;
+- ``people_in_exact_hull`` / ``people_in_learned_hull``: of the annotated people on the grid, the
+  fraction whose ground cell (the BEV cell nearest their position) either hull covers at some height.
 
 The masks are binary, so a hull is the intersection of the views' silhouette cones: a pixel a
 view misses removes a voxel whatever the other views say, and one it adds is kept only where
@@ -29,19 +31,21 @@ import shutil
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import torch
 from hydra import compose, initialize_config_dir
 
 from pvhdet.commands.build import load_module
 from pvhdet.data.formats import load_index, resolve_layout
+from pvhdet.lit.module import DetectorLitModule
 from pvhdet.silhouettes.compute import compute_silhouettes
 
 THRESHOLDS = (0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5)
 CONF = Path(__file__).resolve().parents[3] / "src" / "pvhdet" / "conf"
 
 
-def test_batches(root: Path, ckpt: Path, source: str) -> tuple[torch.nn.Module, list[dict]]:
-    """The PVH checkpoint's detector and every batch of ``root`` with ``source`` silhouettes, as ``pvhdet test`` reads them."""
+def test_batches(root: Path, ckpt: Path, source: str) -> tuple[DetectorLitModule, list[dict]]:
+    """The PVH checkpoint's module and every batch of ``root`` with ``source`` silhouettes, as ``pvhdet test`` reads them."""
     overrides = [
         "task_name=hull_iou",
         "experiment=ablation_multiviewx",
@@ -59,13 +63,14 @@ def test_batches(root: Path, ckpt: Path, source: str) -> tuple[torch.nn.Module, 
         cfg = compose("config", overrides=overrides)
     module, dm, _ = load_module(cfg)
     dm.setup("test")
-    return module.net.eval(), list(dm.test_dataloader())
+    return module.eval(), list(dm.test_dataloader())
 
 
 @torch.no_grad()
-def hull_agreement(net: torch.nn.Module, exact: list[dict], learned: list[dict]) -> dict:
-    """The module docstring's three numbers for two aligned lists of batches (same frames, same order)."""
-    inter = union = both_cells = exact_cells = learned_cells = extra_cells = 0
+def hull_agreement(module: DetectorLitModule, exact: list[dict], learned: list[dict]) -> dict:
+    """The module docstring's numbers for two aligned lists of batches (same frames, same order)."""
+    net, grid = module.net, module.bev_grid
+    inter = union = both_cells = exact_cells = learned_cells = extra_cells = people = in_exact = in_learned = 0
     for a, b in zip(exact, learned, strict=True):
         images = a["images"]  # B x V x 3 x H x W
         plan = net.plan(a, (images.shape[-2] // net.image_stride, images.shape[-1] // net.image_stride))
@@ -78,18 +83,28 @@ def hull_agreement(net: torch.nn.Module, exact: list[dict], learned: list[dict])
         exact_cells += int(ca.sum())
         learned_cells += int(cb.sum())
         extra_cells += int((cb & ~ca).sum())
+        for k in range(len(images)):  # each frame's annotated people on the grid
+            xy = a["world_xy"][k][a["world_mask"][k]].numpy()  # N x 2 metres
+            ij = np.rint(grid.cell_from_world(xy[grid.contains(xy)])).astype(np.int64)
+            ij = ij[(ij[:, 0] < grid.nx) & (ij[:, 1] < grid.ny)]  # (ix, iy); the last node rounds up off the grid
+            people += len(ij)
+            in_exact += int(ca[k, ij[:, 1], ij[:, 0]].sum())
+            in_learned += int(cb[k, ij[:, 1], ij[:, 0]].sum())
     return {
         "hull_iou": inter / union,
         "bev_recall": both_cells / exact_cells,
         "bev_extra": extra_cells / max(learned_cells, 1),
         "exact_cells": exact_cells,
         "learned_cells": learned_cells,
+        "people": people,
+        "people_in_exact_hull": in_exact / people,
+        "people_in_learned_hull": in_learned / people,
     }
 
 
 def hull_iou(root: Path, head: Path, pvh: Path) -> dict:
     """``{"frames": n, "by_threshold": {t: hull_agreement}}`` over every frame of ``root``."""
-    net, exact = test_batches(root, pvh, "rendered")
+    module, exact = test_batches(root, pvh, "rendered")
     out: dict = {"frames": sum(len(b["images"]) for b in exact), "by_threshold": {}}
     with tempfile.TemporaryDirectory() as tmp:
         for t in THRESHOLDS:
@@ -97,7 +112,7 @@ def hull_iou(root: Path, head: Path, pvh: Path) -> dict:
             shutil.copytree(root, copy, ignore=shutil.ignore_patterns("learned"))
             index = load_index(copy, resolve_layout(copy, "auto"))
             compute_silhouettes(index, "learned", progress=False, ckpt_path=str(head), threshold=t)
-            out["by_threshold"][t] = hull_agreement(net, exact, test_batches(copy, pvh, "learned")[1])
+            out["by_threshold"][t] = hull_agreement(module, exact, test_batches(copy, pvh, "learned")[1])
             shutil.rmtree(copy)
             print(t, {k: round(v, 4) for k, v in out["by_threshold"][t].items()}, flush=True)
     return out
