@@ -24,8 +24,9 @@ baselines' checkpoints tested again with the encoder's BatchNorms on each frame'
 against the same checkpoints' running-statistics tests: per model (paired frame bootstrap) and
 over the models (hierarchical bootstrap, paired by model). The ensemble of the 208 x 368 seeds 1
 and 2 (``jobs/ens208*_*``, ``ensemble.py``), of the 16-scene pair (``jobs/ens_sc16_*``), the 32-scene pair (``jobs/ens_sc32_*``), the 32 x 25 pair
-(``jobs/ens_sc32x25_*``) and all four 32-scene baselines (``jobs/ens_sc32_four_*``), against
-each member and either, the last three also at the threshold 0.45 (``jobs/<ensemble>_thr045_*``) (paired frame bootstrap).
+(``jobs/ens_sc32x25_*``), all four 32-scene baselines (``jobs/ens_sc32_four_*``) and six (the four and the 32 x 12
+recipe's seeds 3 and 4, trained for it: ``jobs/ens_sc32_six_*``), against
+each member and either, the last four also at the threshold 0.45 (``jobs/<ensemble>_thr045_*``) (paired frame bootstrap).
 The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested on the masks of the
 same seed's 208 x 368 baseline; ``jobs/pvhL32_s<seed>_*``, the same on the 32 x 12 data with the
 masks of the same seed's 32 x 12 baseline; ``jobs/pvhL32_s<seed>_x25masks_*``, those models tested on the
@@ -445,6 +446,7 @@ ENSEMBLE = {
     "ens_sc32": ("sc32_s1", "sc32_s2"),
     "ens_sc32x25": ("sc32x25_s1", "sc32x25_s2"),
     "ens_sc32_four": ("sc32_s1", "sc32_s2", "sc32x25_s1", "sc32x25_s2"),  # the four 32-scene baselines
+    "ens_sc32_six": ("sc32_s1", "sc32_s2", "sc32_s3", "sc32_s4", "sc32x25_s1", "sc32x25_s2"),  # and the 32 x 12 seeds 3, 4
 }  # ensemble.py's jobs
 
 
