@@ -448,6 +448,7 @@ ENSEMBLE = {
     "ens_sc32_four": ("sc32_s1", "sc32_s2", "sc32x25_s1", "sc32x25_s2"),  # the four 32-scene baselines
     "ens_sc32_six": ("sc32_s1", "sc32_s2", "sc32_s3", "sc32_s4", "sc32x25_s1", "sc32x25_s2"),  # and the 32 x 12 seeds 3, 4
 }  # ensemble.py's jobs
+GROWN = {"ens_sc32_six": "ens_sc32_four"}  # an ensemble -> the smaller one whose members it holds, compared at both thresholds
 
 
 def ensemble() -> dict:
@@ -458,7 +459,8 @@ def ensemble() -> dict:
         "minus_member: paired frame bootstrap against each member's own test (2000 resamples); minus_either: "
         "both pairs pooled, i.e. against a member picked without looking; threshold_045: the same ensemble decoded at "
         "the threshold 0.45 chosen on scene 7 for single models (threshold.py, the rule unchanged; jobs <job>_thr045_*), "
-        "minus itself at the checkpoint's 0.4 (paired frame bootstrap).",
+        "minus itself at the checkpoint's 0.4 (paired frame bootstrap); minus_<ensemble>: against the ensemble of fewer "
+        "members it grew from, at the same threshold (paired frame bootstrap).",
     }
     for job, members in ENSEMBLE.items():
         if not all((J / f"{job}_{f}" / "per_frame.csv").exists() for f in FOLDERS):
@@ -478,6 +480,12 @@ def ensemble() -> dict:
                     "metrics": {k: m[k] for k in KEYS},
                     "minus_threshold_040": paired_difference([frame_rows(f"{job}_thr045", f)], [ens]),
                 }
+            if job in GROWN:  # against the ensemble of fewer members, at each threshold
+                small = GROWN[job]
+                out[job][f][f"minus_{small}"] = paired_difference([ens], [frame_rows(small, f)])
+                if "threshold_045" in out[job][f]:
+                    grown = paired_difference([frame_rows(f"{job}_thr045", f)], [frame_rows(f"{small}_thr045", f)])
+                    out[job][f]["threshold_045"][f"minus_{small}"] = grown
     return out
 
 

@@ -25,15 +25,16 @@ PANELS = {
 RECIPES = {
     "8 x 50": ("base208", "base208_s1", "base208_s2"),
     "16 x 25": ("sc16_s1", "sc16_s2"),
-    "32 x 12": ("sc32_s1", "sc32_s2"),
+    "32 x 12": ("sc32_s1", "sc32_s2", "sc32_s3", "sc32_s4"),
     "64 x 6": ("sc64_s1", "sc64_s2"),
     "32 x 25": ("sc32x25_s1", "sc32x25_s2"),
     "2-stage\nM&C": ("pvhL32_s1", "pvhL32_s2"),
     "2-stage\nConcat": ("pvhC32_s1", "pvhC32_s2"),
-    "2-stage M&C\nmasks at 0.1": ("pvhL32t_s1", "pvhL32t_s2"),
+    "2-stage M&C\nmasks 0.1": ("pvhL32t_s1", "pvhL32t_s2"),
     "ensemble\n32 x 12 pair": ("ens_sc32",),
     "ensemble\n32 x 25 pair": ("ens_sc32x25",),
     "ensemble\nall four": ("ens_sc32_four",),
+    "ensemble\nsix": ("ens_sc32_six",),
 }  # label -> the jobs (seeds, or one ensemble) of that recipe; every one a 208 x 368 model
 GOAL = 80.0  # issue 23's goal on multiviewx_houyz_dev, no oracle input
 
@@ -59,7 +60,7 @@ def at_chosen_threshold(job: str, folder: str, curves: dict) -> float | None:
 def main() -> None:
     curves = json.loads((R / "threshold.json").read_text())["running"]
     shown = {label: jobs for label, jobs in RECIPES.items() if all(moda(j, f) is not None for j in jobs for f in PANELS)}
-    fig, axes = plt.subplots(1, len(PANELS), figsize=(8.4 * len(PANELS), 4.6), sharey=True)
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(max(8.4, 0.8 * len(shown)) * len(PANELS), 4.6), sharey=True)
     for ax, (folder, title) in zip(axes, PANELS.items()):
         for x, jobs in enumerate(shown.values()):
             plain = [moda(j, folder) for j in jobs]
