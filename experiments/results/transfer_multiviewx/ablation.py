@@ -499,6 +499,14 @@ def interval(d: dict) -> str:
     return f"{d['difference']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]"
 
 
+def against_by_seed(e: dict, ref: str) -> str:
+    """An entry of :func:`against_base208` (keys ``moda``, ``minus_<ref>``, ``minus_<ref>_over_seeds``)
+    as one line: each seed's MODA and difference, then the difference over the seeds."""
+    per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e[f"minus_{ref}"].items())
+    over = interval(e[f"minus_{ref}_over_seeds"]) if e[f"minus_{ref}_over_seeds"] else "one seed: no interval"
+    return f"{per}; minus {ref} over seeds {over}"
+
+
 def show(name: str, entry: dict) -> None:
     cells = []
     for f, e in entry.items():
@@ -569,9 +577,7 @@ def main() -> None:
     for key, (_, ref, _) in TWO_STAGE.items():
         for f, e in res[key].items():
             if isinstance(e, dict) and "moda" in e:
-                per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e[f"minus_{ref}"].items())
-                over = interval(e[f"minus_{ref}_over_seeds"]) if e[f"minus_{ref}_over_seeds"] else "one seed: no interval"
-                print(f"{key} {f}: {per}; minus {ref} over seeds {over}")
+                print(f"{key} {f}: {against_by_seed(e, ref)}")
                 if "norm_stats_frame" in e:
                     x = e["norm_stats_frame"]
                     per = ", ".join(
@@ -584,9 +590,7 @@ def main() -> None:
     print("dense crowd (80 walkers): baseline", {s: round(m, 1) for s, m in dense["baseline_moda"].items()})
     for label in DENSE_MODELS:
         for folder, e in dense.get(label, {}).items():
-            per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e["minus_sc32"].items())
-            over = interval(e["minus_sc32_over_seeds"]) if e["minus_sc32_over_seeds"] else "one seed: no interval"
-            print(f"  two-stage, {label}, {folder}: {per}; minus sc32 over seeds {over}")
+            print(f"  two-stage, {label}, {folder}: {against_by_seed(e, 'sc32')}")
     by_seed = [("random filter", res["random_filter_208x368"], "base208"), ("16 scenes x 25", res["scenes_16x25_208x368"], "base208")]
     by_seed += [(name, res[key][f"minus_{label}"], ref) for key, (name, _, _, recipes) in SCENE_COUNTS.items() for label, (ref, _) in recipes.items()]
     by_seed.append(("mirror TTA, 32 x 12", res["mirror_tta"], "plain"))
@@ -594,9 +598,7 @@ def main() -> None:
         for f in FOLDERS if entry["seeds"] else ():
             for label, e in (("running", entry[f]), ("frame", entry[f].get("norm_stats_frame"))):
                 if e:
-                    per = ", ".join(f"seed {s} {e['moda'][s]:.1f} ({interval(d)})" for s, d in e[f"minus_{ref}"].items())
-                    over = interval(e[f"minus_{ref}_over_seeds"]) if e[f"minus_{ref}_over_seeds"] else "one seed: no interval"
-                    print(f"{name} 208x368 {f} ({label} statistics): {per}; minus {ref} over seeds {over}")
+                    print(f"{name} 208x368 {f} ({label} statistics): {against_by_seed(e, ref)}")
     fs = res["frame_statistics"]
     print("norm_stats=frame, models", fs["models"], "mask IoU", {m: round(v, 3) for m, v in fs["mask_iou_frame"].items()})
     for f in FOLDERS:
