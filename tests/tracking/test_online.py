@@ -164,3 +164,44 @@ def test_a_walking_track_refuses_a_detection_off_its_motion():
     assert online[5] == pytest.approx((2.5, 0.0), abs=0.05)
     floor = {p.frame: (p.x_m, p.y_m) for p in NearestNeighbourTracker().track(sequence(*frames)) if p.track_id == 1}
     assert floor[5] == pytest.approx((2.4, 0.85))
+
+
+def test_a_new_track_on_a_refused_detection_takes_over_the_coasting_id():
+    # P walks +x at 1 m/s along y = 0 for 5 frames, then (from frame 5 on) 1.2 m to the side at
+    # the same pace: the walking track's Mahalanobis gate refuses the side step, so a new track
+    # is born there at frame 5 while P's track coasts. Confirmed at frame 6, 1.2 m from the
+    # coasting track's prediction (within handover_m 2 m), it continues P's id; without the
+    # hand-over it is a second id.
+    frames = [[(0.5 * f, 0.0)] for f in range(5)] + [[(0.5 * f, 1.2)] for f in range(5, 9)]
+    points = OnlineTracker().track(sequence(*frames))
+    assert [(p.frame, p.track_id) for p in points] == [(f, 1) for f in range(9)]
+    assert ids_by_frame(points)[5][1] == pytest.approx((2.5, 1.2), abs=0.02)
+    off = OnlineTracker(handover_m=0.0).track(sequence(*frames))
+    assert [(p.frame, p.track_id) for p in off] == [(f, 1) for f in range(5)] + [(f, 2) for f in range(5, 9)]
+
+
+def test_a_hand_over_fills_the_frames_missed_before_the_new_track():
+    # As above, but P is missed at frame 5 and then seen 1.8 m to the side, beyond what the
+    # coasting track can reach (gate_m 1.5 m): the new track born at frame 6 takes P's id at its
+    # confirmation (frame 7), and frame 5 is filled halfway between (2, 0) at t = 2 s and the new
+    # track's first point (3, 1.8) at t = 3 s, score 0.
+    frames = [[(0.5 * f, 0.0)] for f in range(5)] + [[]] + [[(0.5 * f, 1.8)] for f in range(6, 9)]
+    tracker = OnlineTracker()
+    emitted = [[(p.frame, p.track_id) for p in tracker.step(d)] for d in sequence(*frames)]
+    assert emitted[5:] == [[], [], [(5, 1), (6, 1), (7, 1)], [(8, 1)]]
+    points = OnlineTracker().track(sequence(*frames))
+    filled = next(p for p in points if p.frame == 5)
+    assert filled.score == 0.0 and (filled.x_m, filled.y_m) == pytest.approx((2.5, 0.9), abs=0.02)
+
+
+def test_no_hand_over_beyond_handover_m_or_to_a_track_seen_since():
+    # A new track 2.5 m beside P's coasting track (beyond 2 m) gets its own id; so does Q, born
+    # 1.2 m beside P at frame 5, where P is still detected, and confirmed at frame 6, where P is
+    # missed: P's track has not coasted since Q's birth, so Q is someone else.
+    beside = [[(0.5 * f, 0.0)] for f in range(5)] + [[(0.5 * f, 2.5)] for f in range(5, 9)]
+    points = OnlineTracker().track(sequence(*beside))
+    assert {p.track_id for p in points if p.frame >= 5} == {2}
+    both = [[(0.5 * f, 0.0)] for f in range(5)] + [[(2.5, 0.0), (2.5, 1.2)], [(3.0, 1.2)], [(3.5, 0.0), (3.5, 1.2)]]
+    points = ids_by_frame(OnlineTracker().track(sequence(*both)))
+    assert all(points[f][2] == pytest.approx((0.5 * f, 1.2), abs=0.05) for f in (5, 6, 7))
+    assert points[7][1] == pytest.approx((3.5, 0.0), abs=0.05)

@@ -2,7 +2,7 @@
 all 400 frames, 313 people, 10 cm noise, 10 % dropped, one false positive per frame.
 
 Measured on seeds 0-4 (the README's table has the per-seed numbers): offline IDF1 0.942-0.951,
-MOTA 0.960-0.964, 61-74 ID switches; online IDF1 0.907-0.923, MOTA 0.936-0.945, 144-178; the
+MOTA 0.960-0.964, 61-74 ID switches; online IDF1 0.909-0.935, MOTA 0.939-0.947, 127-153; the
 nearest-neighbour floor IDF1 0.62-0.68, MOTA 0.79-0.80, 639-681. The floors below leave ~0.01 of margin under the worst seed and are failed by a
 tracker that does not associate and by the right positions with identities shuffled.
 """
@@ -18,7 +18,7 @@ from tests.tracking.perturbed import GOAL_SEEDS, perturbed_like_a_detector, wild
 # tracker: (IDF1 >=, MOTA >=, IDSW <) on every seed
 FLOORS = {
     OfflineTracker: (0.93, 0.95, 85),
-    OnlineTracker: (0.90, 0.92, 200),
+    OnlineTracker: (0.90, 0.93, 165),
     NearestNeighbourTracker: (0.58, 0.75, 800),
 }
 
@@ -69,7 +69,7 @@ def test_the_floors_fail_trackers_that_do_not_track(truth, seed_0):
     """A new id per detection (no association; first 100 frames, as all 400 make the identity
     matching slow) and the offline tracks with identities shuffled within each frame."""
     detections = perturbed_like_a_detector(truth, 0)
-    unassociated = OnlineTracker(gate=0.0, gate_m=0.0, min_hits=1).track(detections[:100])
+    unassociated = OnlineTracker(gate=0.0, gate_m=0.0, min_hits=1, handover_m=0.0).track(detections[:100])
     m = mot_metrics(truth, frame_tracks(unassociated), frames=sorted(truth)[:100])
     assert m["IDF1"] < 0.8 and m["IDSW"] > 250
     rng = np.random.default_rng(0)

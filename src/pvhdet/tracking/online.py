@@ -4,7 +4,8 @@ Tracking by detection with one constant-velocity Kalman filter per track
 (:mod:`pvhdet.tracking.kalman`), gated by what each filter knows (:func:`associate`: its own
 Mahalanobis gate, capped in metres) and assigned by the Hungarian algorithm; detections
 associated in two stages by score (ByteTrack, Y. Zhang et al. 2022): low-score detections only
-extend existing tracks, never start one.
+extend existing tracks, never start one; a new track confirmed where a track has coasted since
+the new one's birth continues that track's id (a hand-over).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pvhdet.tracking.association import associate
+from pvhdet.tracking.association import assign, associate
 from pvhdet.tracking.kalman import ConstantVelocityKalman, MotionModel
 from pvhdet.tracking.tracker import Detections, Tracker, TrackPoint
 
@@ -54,6 +55,14 @@ class OnlineTracker(Tracker):
        prediction and is deleted at its ``max_misses``-th consecutive miss.
     6. Every unassigned high detection starts a tentative track at its position with zero
        velocity; unassigned low detections are dropped.
+    7. **Hand-over**: a tentative track reaching its ``min_hits``-th hit is matched (the
+       Hungarian method on ground distance, the most pairs first) to the confirmed tracks that
+       have coasted since before its first frame, whose predicted position is within
+       ``handover_m`` of its position. A matched one takes the coasting track's id, which is
+       ended, and returns the missed frames before its own first on the straight line (with
+       ``fill_gaps``); the others get new ids. This is the person whose next detection the
+       coasting track refused (it lies off the track's motion, beyond its Mahalanobis gate, and
+       a new track was born on it); ``handover_m`` 0 turns it off.
 
     A point's position is the filter's mean after the update (metres), its score its
     detection's (0 for a filled gap).
@@ -65,7 +74,10 @@ class OnlineTracker(Tracker):
     without the Mahalanobis gate, 1.5 m loses 0.09 in the crowd); ``accel_std`` 0.3 m/s^2
     (people walk at nearly constant velocity); ``min_hits`` 2 (an isolated false positive never
     gets an id); ``max_misses`` 4 (1.5 s of coasting); ``min_score`` 0.4, pvhdet's decoder
-    threshold, and ``high_score`` 0.5.
+    threshold, and ``high_score`` 0.5. ``handover_m`` 2 m, chosen on seeds 0 and 1 (1 / 1.5 / 2 /
+    3 m: IDF1 +0.0 / +0.5 / +1.1 / +0.9 over both), then checked on seeds 2-4: over seeds 0-4
+    IDF1 +0.0072 [+0.0025, +0.0119] (paired t), 127-153 ID switches instead of 144-178, MOTA
+    +0.003; at 15 cm noise +0.023 (seeds 0, 1); noise-free +0.002; with 20 % dropped -0.001.
     """
 
     def __init__(
@@ -77,12 +89,13 @@ class OnlineTracker(Tracker):
         min_score: float = 0.4,
         high_score: float = 0.5,
         fill_gaps: bool = True,
+        handover_m: float = 2.0,
         accel_std: float = 0.3,
         measurement_std: float = 0.1,
         velocity_std: float = 1.5,
     ) -> None:
-        if not (gate >= 0 and gate_m >= 0):
-            raise ValueError(f"gate and gate_m must be >= 0, got {gate} and {gate_m}")
+        if not (gate >= 0 and gate_m >= 0 and handover_m >= 0):
+            raise ValueError(f"gate, gate_m and handover_m must be >= 0, got {gate}, {gate_m} and {handover_m}")
         if min_hits < 1 or max_misses < 1:
             raise ValueError(f"min_hits and max_misses must be >= 1, got {min_hits} and {max_misses}")
         if not min_score <= high_score:
@@ -94,6 +107,7 @@ class OnlineTracker(Tracker):
         self.min_score = min_score
         self.high_score = high_score
         self.fill_gaps = fill_gaps
+        self.handover_m = handover_m
         self.motion = MotionModel(accel_std, measurement_std, velocity_std)
         self.reset()
 
@@ -136,30 +150,63 @@ class OnlineTracker(Tracker):
             track = _Track(self.motion.filter(xy[d]))
             points += self._record(track, detections, float(scores[d]))
             survivors.append(track)
-        self._tracks = survivors
+        confirming = [t for t in survivors if t.track_id is None and t.hits >= self.min_hits]  # in order of birth
+        ended = self._hand_over(confirming, [t for t in survivors if t.track_id is not None and t.coasted])
+        for track in confirming:
+            points += self._confirm(track, ended.get(id(track)))
+        gone = {id(t) for t in ended.values()}
+        self._tracks = [t for t in survivors if id(t) not in gone]
         return sorted(points, key=lambda p: (p.frame, p.track_id))
 
     def _record(self, track: _Track, detections: Detections, score: float) -> list[TrackPoint]:
-        """Add ``track``'s point at this frame; confirm it on its ``min_hits``-th hit. Returns the
-        points now known: none while tentative, all its points at confirmation, then one per hit
-        (with the filled gap before it)."""
+        """Add ``track``'s point at this frame. Returns the points now known: none while tentative
+        (kept for :meth:`_confirm`), then one per hit, with the filled gap before it."""
         x, y = (float(v) for v in track.filter.xy)
         frame = detections.frame
         gap, track.coasted = track.coasted, []
         previous, track.last = track.last, (frame, detections.time_s, x, y)
         if track.track_id is None:
             track.points.append((frame, x, y, score))
-            if track.hits < self.min_hits:
-                return []
-            track.track_id = self._next_id
-            self._next_id += 1
-            points = [TrackPoint(f, track.track_id, px, py, s) for f, px, py, s in track.points]
-            track.points = []
-            return points
+            return []
+        return [*self._filled(track.track_id, previous, gap, detections.time_s, (x, y)), TrackPoint(frame, track.track_id, x, y, score)]
+
+    def _filled(
+        self, track_id: int, previous: tuple | None, gap: list[tuple[int, float]], time_s: float, xy: tuple[float, float]
+    ) -> list[TrackPoint]:
+        """With ``fill_gaps``, points for the missed frames ``gap`` ((frame, time s) each) on the straight
+        line from ``previous`` (frame, time s, x, y) to ``xy`` at ``time_s``."""
+        if not (self.fill_gaps and gap and previous is not None):
+            return []
+        _, t0, x0, y0 = previous
+        weights = [(t - t0) / (time_s - t0) for _, t in gap]
+        return [TrackPoint(f, track_id, x0 + w * (xy[0] - x0), y0 + w * (xy[1] - y0), 0.0) for (f, _), w in zip(gap, weights)]
+
+    def _hand_over(self, confirming: list[_Track], coasting: list[_Track]) -> dict[int, _Track]:
+        """Which coasting confirmed track each track confirmed now continues (by ``id()`` of the
+        confirmed one): a coasting track missed at every frame since the new one's first, its
+        prediction within ``handover_m`` of the new one's position; the most pairs, then the least
+        summed distance (the Hungarian method)."""
+        if not (self.handover_m > 0 and confirming and coasting):
+            return {}
+        now = np.array([t.filter.xy for t in confirming])  # N x 2 metres
+        predicted = np.array([t.filter.xy for t in coasting])  # C x 2 metres
+        dist = np.linalg.norm(now[:, None] - predicted[None], axis=-1)  # N x C
+        before = np.array([[c.last[0] < t.points[0][0] for c in coasting] for t in confirming])  # N x C
+        return {id(confirming[r]): coasting[c] for r, c in assign(dist, before & (dist <= self.handover_m))}
+
+    def _confirm(self, track: _Track, ended: _Track | None) -> list[TrackPoint]:
+        """Give a track at its ``min_hits``-th hit its id (the ``ended`` track's, which it
+        continues, or the next one) and return its tentative points (after those of the ended
+        track's missed frames before them)."""
+        first = track.points[0]
         filled = []
-        if self.fill_gaps and gap and previous is not None:
-            _, t0, x0, y0 = previous
-            for f, t in gap:
-                w = (t - t0) / (detections.time_s - t0)
-                filled.append(TrackPoint(f, track.track_id, x0 + w * (x - x0), y0 + w * (y - y0), 0.0))
-        return [*filled, TrackPoint(frame, track.track_id, x, y, score)]
+        if ended is None:
+            track.track_id, self._next_id = self._next_id, self._next_id + 1
+        else:
+            track.track_id = ended.track_id
+            missed = dict(ended.coasted)  # frame -> time s, the new track's first frame among them
+            before = [(f, t) for f, t in ended.coasted if f < first[0]]
+            filled = self._filled(track.track_id, ended.last, before, missed[first[0]], first[1:3])
+        points = [TrackPoint(f, track.track_id, px, py, s) for f, px, py, s in track.points]
+        track.points = []
+        return filled + points

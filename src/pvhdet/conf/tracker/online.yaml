@@ -10,6 +10,7 @@ max_misses: 4         # and deleted after this many consecutive misses
 min_score: 0.4        # detections scoring lower are ignored
 high_score: 0.5       # detections scoring lower only extend confirmed tracks (ByteTrack's second stage)
 fill_gaps: true       # a track found again returns points for the frames it missed (interpolated)
+handover_m: 2.0       # a new track confirmed within this of a track coasting since its birth takes that id, m (0: off)
 accel_std: 0.3        # process noise, m/s^2
 measurement_std: 0.1  # detection noise, m
 velocity_std: 1.5     # a new track's velocity uncertainty, m/s
