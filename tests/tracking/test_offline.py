@@ -115,10 +115,31 @@ def test_a_link_is_refused_beyond_link_gate_m():
     # so only linking can bridge it); someone stands at (dx, 0) for frames 8-10. Both velocities
     # are ~0, so the two sides moved to the middle of the gap are dx apart, and with three
     # detections each the velocity is too uncertain for the Mahalanobis gate to refuse: the
-    # metre gate decides (1.5 m by default).
+    # metre gate decides (2.5 m by default, where the link's own cost already refuses 2.4 m).
     def tracks(dx: float, **kwargs) -> int:
         frames = [[(0.0, 0.0)]] * 3 + [[]] * 5 + [[(dx, 0.0)]] * 3
         return len({p.track_id for p in OfflineTracker(**kwargs).track(sequence(*frames))})
 
-    assert tracks(1.4) == 1 and tracks(1.6) == 2
+    assert tracks(1.6) == 1
+    assert tracks(1.4, link_gate_m=1.5) == 1 and tracks(1.6, link_gate_m=1.5) == 2
     assert tracks(0.9, link_gate_m=1.0) == 1 and tracks(1.1, link_gate_m=1.0) == 2
+
+
+def test_the_link_cost_is_a_student_t_likelihood():
+    # Two candidate links between hand-made states, dt ~ 0 so that predicting to the middle of the
+    # gap changes nothing: the difference is end - start and its covariance the sum of the two.
+    # The difference of the two links' costs is -2 x the difference of their log-densities under
+    # scipy's multivariate t with link_nu degrees of freedom (the constants cancel); a very large
+    # link_nu gives the Gaussian's.
+    from scipy.stats import multivariate_normal, multivariate_t
+
+    m_end = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 1.0, 0.0]])
+    m_start = np.array([[0.1, 0.05, 1.0, 0.1], [0.3, 0.4, 0.2, 1.0]])  # near the line; a sharp turn
+    p = np.diag([0.01, 0.01, 0.05, 0.05])
+    p_end, p_start, dt = np.stack([p, 2 * p]), np.stack([p, p]), np.array([1e-9, 1e-9])
+    delta, cov = m_end - m_start, p_end + p_start
+    for nu, density in ((30.0, lambda k: multivariate_t(np.zeros(4), cov[k], df=30.0)), (1e12, lambda k: multivariate_normal(np.zeros(4), cov[k]))):
+        d2, cost = OfflineTracker(link_nu=nu)._link_costs(m_end, p_end, m_start, p_start, dt)
+        logpdf = [density(k).logpdf(delta[k]) for k in range(2)]
+        assert d2 == pytest.approx([delta[k] @ np.linalg.solve(cov[k], delta[k]) for k in range(2)], rel=1e-6)
+        assert cost[1] - cost[0] == pytest.approx(-2 * (logpdf[1] - logpdf[0]), rel=1e-6)

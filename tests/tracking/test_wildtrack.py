@@ -1,8 +1,8 @@
 """The trackers on Wildtrack's real annotations perturbed like a detector (tests/tracking/perturbed.py):
 all 400 frames, 313 people, 10 cm noise, 10 % dropped, one false positive per frame.
 
-Measured on seeds 0-4 (the README's table has the per-seed numbers): offline IDF1 0.942-0.951,
-MOTA 0.960-0.964, 61-74 ID switches; online IDF1 0.909-0.935, MOTA 0.939-0.947, 127-153; the
+Measured on seeds 0-4 (the README's table has the per-seed numbers): offline IDF1 0.945-0.955,
+MOTA 0.961-0.964, 58-69 ID switches; online IDF1 0.909-0.935, MOTA 0.939-0.947, 127-153; the
 nearest-neighbour floor IDF1 0.62-0.68, MOTA 0.79-0.80, 639-681. The floors below leave ~0.01 of margin under the worst seed and are failed by a
 tracker that does not associate and by the right positions with identities shuffled.
 """
@@ -57,8 +57,8 @@ def test_motion_beats_the_floor(seed_0):
 
 def test_offline_on_the_noise_free_annotations(truth):
     """The annotations themselves, nothing dropped, moved or added: what the offline tracker loses
-    here is the annotations' own identity changes and jumps (README, Tracking; measured IDF1 0.966,
-    MOTA 0.984, deterministic). A link cost of 1.0 per missing frame instead of 2.3 joined people
+    here is the annotations' own identity changes and jumps (README, Tracking; measured IDF1 0.963,
+    MOTA 0.983, deterministic). A link cost of 1.0 per missing frame instead of 2.3 joined people
     who left to others who came in near that spot later: IDF1 0.949."""
     exact = perturbed_like_a_detector(truth, 0, drop=0.0, noise_m=0.0, false_per_frame=0)
     m = mot_metrics(truth, frame_tracks(OfflineTracker().track(exact)), frames=sorted(truth))
@@ -90,7 +90,8 @@ def test_floors_on_every_goal_seed(truth, tracker):
 
 @pytest.mark.slow
 @pytest.mark.xfail(
-    strict=True, reason="issue 25's goal for the offline tracker (IDF1 >= 0.95, < 40 ID switches) is not reached: IDF1 0.942-0.951, 61-74"
+    strict=True,
+    reason="issue 25's goal for the offline tracker (IDF1 >= 0.95 on every seed, < 40 ID switches) is not reached: IDF1 0.945-0.955, 58-69",
 )
 def test_offline_reaches_the_issue_goal(truth):
     for seed in GOAL_SEEDS:

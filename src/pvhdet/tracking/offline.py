@@ -17,7 +17,10 @@ Three passes over the whole sequence (:class:`OfflineTracker`):
    (filtered backward over the whole second one), both predicted to the middle of the gap.
    Position and velocity together give a squared Mahalanobis distance ``d2`` under their summed
    covariance (gated at ``link_gate``, and the positions at ``link_gate_m`` metres apart); its
-   cost is the negative log-likelihood ``d2 + ln det``, plus ``gap_cost`` per missing frame. The
+   cost is the negative log-likelihood (twice it, constants left out) of a multivariate Student t
+   with ``link_nu`` degrees of freedom, ``(link_nu + 4) ln(1 + d2 / link_nu) + ln det`` (people's
+   motion is heavy-tailed: a Gaussian's ``d2 + ln det`` makes one sharp turn cost more than two
+   wrong links), plus ``gap_cost`` per missing frame. The
    assignment takes the links of least summed ``cost - link_cost`` (only links cheaper than
    ``link_cost``). Tracklets shorter than
    ``min_tracklet`` (isolated false positives, mostly) are dropped before linking.
@@ -74,8 +77,13 @@ class OfflineTracker(Tracker):
     other. ``link_gate`` 50 is far looser than a chi-square level (18.47 keeps 99.9 %): the
     annotations' motion is heavy-tailed (a median |acceleration| of 0.5 m/s^2, 1 % above
     3.7 m/s^2): 18.47 with ``link_cost`` 10 (the first defaults) refused true links, -0.005
-    IDF1 and 12 more ID switches. ``link_cost`` 20 (10: -0.004; 30-50: -0.001 to -0.003),
-    ``link_gate_m`` 1.5 m (2.5 m: -0.009). 1 m depends on the noise: at 10 cm detection noise
+    IDF1 and 12 more ID switches. ``link_cost`` 20 (10: -0.004; 30-50: -0.001 to -0.003).
+    ``link_nu`` 30 with ``link_gate_m`` 2.5 m (the Gaussian cost with 1.5 m before): +0.0037
+    [+0.0005, +0.0070] IDF1 over seeds 0-4 (paired t; chosen on 0 and 1, where ``link_nu`` 20-50
+    and a cap of 2.5-3 m are within 0.0013 of each other; +0.003 to +0.004 on each of seeds 2-4),
+    5 fewer ID switches a seed; at 15 cm noise +0.000 / +0.007 (seeds 0, 1); noise-free -0.003.
+    With the Gaussian cost, 2.5 m gave -0.009 (the README's first measure) to +0.001 (seeds 0 and 1,
+    the current other defaults). Before, with the Gaussian cost, a cap of 1 m depended on the noise: at 10 cm detection noise
     +0.0045 +- 0.0039 IDF1 over seeds 0-4 (chosen on 0 and 1; +0.009, 0.000, +0.001 on the other
     three), but at 15 cm -0.004 and -0.007 (seeds 0, 1) with more ID switches, and -0.008 (seed 0)
     with ``measurement_std`` 0.15; 0.75 m: -0.011 at 10 cm (seed 0). ``gap_cost`` 2.3 is
@@ -110,7 +118,8 @@ class OfflineTracker(Tracker):
         max_coast_frames: int = 3,
         max_gap_frames: int = 8,
         link_gate: float = 50.0,
-        link_gate_m: float = 1.5,
+        link_gate_m: float = 2.5,
+        link_nu: float = 30.0,
         link_cost: float = 20.0,
         gap_cost: float = 2.3,
         min_tracklet: int = 2,
@@ -121,8 +130,8 @@ class OfflineTracker(Tracker):
         measurement_std: float = 0.1,
         velocity_std: float = 1.5,
     ) -> None:
-        if not (gate >= 0 and gate_m >= 0 and link_gate >= 0 and link_gate_m >= 0 and gap_cost >= 0):
-            raise ValueError("gate, gate_m, link_gate, link_gate_m and gap_cost must be >= 0")
+        if not (gate >= 0 and gate_m >= 0 and link_gate >= 0 and link_gate_m >= 0 and gap_cost >= 0 and link_nu > 0):
+            raise ValueError("gate, gate_m, link_gate, link_gate_m and gap_cost must be >= 0, link_nu > 0")
         if min(max_coast_frames, max_gap_frames, attach_frames) < 0 or min(min_tracklet, min_detections) < 1:
             raise ValueError("max_coast_frames, max_gap_frames and attach_frames must be >= 0, min_tracklet and min_detections >= 1")
         self.min_score = min_score
@@ -132,6 +141,7 @@ class OfflineTracker(Tracker):
         self.max_gap_frames = max_gap_frames
         self.link_gate = link_gate
         self.link_gate_m = link_gate_m
+        self.link_nu = link_nu
         self.link_cost = link_cost
         self.gap_cost = gap_cost
         self.min_tracklet = min_tracklet
@@ -335,15 +345,16 @@ class OfflineTracker(Tracker):
         return REVERSE_VELOCITY @ kf.mean, REVERSE_VELOCITY @ kf.cov @ REVERSE_VELOCITY
 
     def _link_costs(self, m_end: np.ndarray, p_end: np.ndarray, m_start: np.ndarray, p_start: np.ndarray, dt: np.ndarray) -> np.ndarray:
-        """Per candidate link (K of them): the negative log-likelihood (``d2 + ln det``, 4 dof) that
-        the end state (K x 4, K x 4 x 4) and the start state, ``dt`` (K,) seconds later, are one
-        person, both predicted to the middle of the gap."""
+        """Per candidate link (K of them): (``d2``, the Student t negative log-likelihood
+        ``(link_nu + 4) ln(1 + d2 / link_nu) + ln det``, 4 dof) that the end state (K x 4, K x 4 x 4)
+        and the start state, ``dt`` (K,) seconds later, are one person, both predicted to the
+        middle of the gap. ``link_nu`` -> inf gives the Gaussian's ``d2 + ln det``."""
         f1, q1 = batch_transition(dt / 2, self.motion.accel_std)
         f2, q2 = batch_transition(-dt / 2, self.motion.accel_std)
         delta = np.einsum("kij,kj->ki", f1, m_end) - np.einsum("kij,kj->ki", f2, m_start)  # K x 4
         cov = f1 @ p_end @ f1.transpose(0, 2, 1) + q1 + f2 @ p_start @ f2.transpose(0, 2, 1) + q2  # K x 4 x 4
         d2 = np.einsum("ki,ki->k", delta, np.linalg.solve(cov, delta[..., None])[..., 0])
-        return d2, d2 + np.linalg.slogdet(cov)[1]
+        return d2, (self.link_nu + 4) * np.log1p(d2 / self.link_nu) + np.linalg.slogdet(cov)[1]
 
     # -- pass 3 ---------------------------------------------------------------------------------
 

@@ -9,7 +9,8 @@ gate_m: 1.5           # and at most this ground distance, m
 max_coast_frames: 3   # a tracklet coasts through this many missed frames
 max_gap_frames: 8     # linking bridges at most this many missing frames
 link_gate: 50.0       # squared Mahalanobis gate of a link, position and velocity (4 dof; loose: annotated motion is heavy-tailed)
-link_gate_m: 1.5      # the two sides' positions, moved to the middle of the gap, at most this far apart, m
+link_gate_m: 2.5      # the two sides' positions, moved to the middle of the gap, at most this far apart, m
+link_nu: 30.0         # degrees of freedom of the link cost's Student t likelihood (heavy-tailed motion; large: Gaussian)
 link_cost: 20.0       # a link is made only where its cost (negative log-likelihood) is lower
 gap_cost: 2.3         # added to a link's cost per missing frame (-ln 0.1: a 10 % miss rate)
 min_tracklet: 2       # shorter tracklets are dropped before linking (isolated false positives)
