@@ -46,9 +46,9 @@ class OnlineTracker(Tracker):
        ``<= gate_m``; the most pairs, then the least summed distance. Confirmed tracks going
        first means a new hypothesis never takes a detection an established track could explain.
     4. An assigned track's filter is updated with its detection. A tentative track is confirmed
-       by its ``min_hits``-th consecutive hit and then gets the next id (ids 1, 2, ... in order
-       of confirmation; tracks confirmed at the same frame in order of birth); its tentative
-       points are returned with the confirming frame's. A confirmed track found again after
+       by its ``min_hits``-th consecutive hit and then gets an id: a coasting track's (step 7)
+       or the next new one (1, 2, ... in order of confirmation; tracks confirmed at the same
+       frame in order of birth); its tentative points are returned with the confirming frame's. A confirmed track found again after
        missed frames also returns points for those frames (``fill_gaps``), on the straight line
        between its positions before and after the gap, at the frames' times.
     5. An unassigned tentative track is deleted; an unassigned confirmed track coasts on its
