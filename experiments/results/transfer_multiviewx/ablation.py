@@ -31,7 +31,8 @@ The two-stage PVH at 208 x 368 (``jobs/pvhL208_s<seed>_*``, trained and tested o
 same seed's 208 x 368 baseline; ``jobs/pvhL32_s<seed>_*``, the same on the 32 x 12 data with the
 masks of the same seed's 32 x 12 baseline; ``jobs/pvhL32_s<seed>_x25masks_*``, those models tested on the
 masks of the same seed's 32 x 25 baseline, whose head is better; ``jobs/pvhC32_s<seed>_*``, a Concat PVH, ``fusion=concat``,
-trained and tested on the same masks as ``pvhL32``) against that baseline, per seed and over the seeds; with
+trained and tested on the same masks as ``pvhL32``; ``jobs/pvhS32_s<seed>_*``, trained and tested on the masks of
+segnet_probe.py's separate U-Net) against that baseline, per seed and over the seeds; with
 ``norm_stats=frame`` (``jobs/pvhL208_s<seed>_frame_*``) against itself and the baseline's frame test.
 The 208 x 368 baseline trained with the random filter (``jobs/base208rf_s<seed>_*``,
 ``data.photometric=strong_random_filter``) against the same seed's 208 x 368 baseline, per seed
@@ -44,7 +45,7 @@ seeds 300-363) against 32 x 12 and 8 x 50, and on the same 32 scene seeds at 25 
 augmentation (``jobs/flip_sc32_s<seed>_*``, ``ensemble.py --flip``) against its plain test.
 Writes the keys ``randomization_ablation``, ``finer_silhouette_head``, ``larger_input``,
 ``pvh_208x368``, ``frame_statistics``, ``ensemble``, ``two_stage_208x368``, ``two_stage_32x12``, ``two_stage_32x12_x25_masks``, ``two_stage_concat_32x12``,
-``two_stage_32x12_thr01``, ``two_stage_32x12_test_thr01``, ``dense_crowd_80``,
+``two_stage_32x12_thr01``, ``two_stage_32x12_test_thr01``, ``two_stage_32x12_segnet``, ``dense_crowd_80``,
 ``random_filter_208x368``, ``scenes_16x25_208x368``, ``scenes_32x12_208x368``, ``scenes_64x6_208x368``, ``scenes_32x25_208x368`` and ``mirror_tta`` of ``results.json`` and prints one row per variant."""
 
 import json
@@ -202,6 +203,7 @@ TWO_STAGE_32_X25_MASKS = {"1": "pvhL32_s1_x25masks", "2": "pvhL32_s2_x25masks"} 
 TWO_STAGE_CONCAT_32 = {"1": "pvhC32_s1", "2": "pvhC32_s2"}  # seed -> the Concat PVH (fusion=concat) trained and tested on those masks
 TWO_STAGE_32_THR01 = {"1": "pvhL32t_s1", "2": "pvhL32t_s2"}  # seed -> the two-stage PVH on sc32_s<seed>'s masks drawn at threshold 0.1
 TWO_STAGE_32_TEST_THR01 = {"1": "pvhL32_s1_thr01masks", "2": "pvhL32_s2_thr01masks"}  # two_stage_32x12's models, tested on masks at 0.1
+TWO_STAGE_32_SEGNET = {"1": "pvhS32_s1", "2": "pvhS32_s2"}  # seed -> the two-stage PVH on segnet_probe.py's U-Net masks
 THR01 = (
     "at options.threshold=0.1 instead of 0.5: the threshold of the highest hull IoU against the exact masks' hull (hull_iou.py), "
     "mean of the two heads, on the training scene rig_000 (jobs/sc32_s<s>_hull_iou_train_rig000.json)"
@@ -242,6 +244,22 @@ TWO_STAGE = {
             "tested": f"that head's masks drawn {THR01}, on scene 7 and both realistic folders",
         },
     ),
+    "two_stage_32x12_segnet": (
+        TWO_STAGE_32_SEGNET,
+        "sc32",
+        {
+            "drawn": (
+                "segnet_probe.py's separate U-Net (seed 0, 16.6 min on 2 cores, the exact masks of scenes 0-30; "
+                "mask IoU 0.724 on scene 7 against the 32 x 12 heads' 0.613 / 0.616: jobs/segnet_probe.json) draws masks "
+                "at 0.5 on all 32 scenes of a copy of the 32 x 12 data"
+            ),
+            "tested": (
+                "that net's masks at 0.5 on scene 7 and both realistic folders (scene 7 also on the renderer's exact ones, "
+                "test only), against the same seed's 32 x 12 baseline (scenes_32x12_208x368)"
+            ),
+            "writer": "segnet_probe.py --write",
+        },
+    ),
 }  # results key -> (seed -> two-stage job, the baseline prefix whose head drew its masks, two_stage's descriptions)
 
 
@@ -251,6 +269,7 @@ def two_stage(
     drawn: str,
     fusion: str = "Mult & Concat",
     tested: str = "that head's masks everywhere (scene 7 also on the renderer's exact ones, test only)",
+    writer: str = "pvhdet silhouettes source=learned",
 ) -> dict:
     """The two-stage PVH ``jobs`` (seed -> job; its ``fusion``) at 208 x 368 against the baseline of
     the same seed (``<reference>_s<seed>``, whose head drew its training masks as ``drawn`` says;
@@ -258,7 +277,7 @@ def two_stage(
     seeds = with_every_test(jobs)
     out: dict = {
         "method": f"two-stage PVH ({fusion}), data.input_size=[208,368]: {drawn} "
-        "(pvhdet silhouettes source=learned), a PVH model of seed s trains on them (data.silhouettes=learned "
+        f"({writer}), a PVH model of seed s trains on them (data.silhouettes=learned "
         f"data.mask_errors=null) and is tested on {tested}; minus the baseline of the same seed: paired frame bootstrap per seed, hierarchical bootstrap over "
         "the seeds paired by seed (2000 resamples; blocks of 10 frames, a realistic folder one block).",
         "seeds": sorted(seeds),

@@ -1,7 +1,8 @@
 """Can a separate small network draw better person masks than the detector's silhouette head?
 (a diagnostic for README "Pixels it has never seen"; not a test, not part of the package).
 
-``python experiments/results/transfer_multiviewx/segnet_probe.py <training folder> <held-out folder> [--minutes M] [--out F]``
+``python experiments/results/transfer_multiviewx/segnet_probe.py <training folder> <held-out folder> [--minutes M] [--out F] [--save NET]``
+(``--load NET --write FOLDER ...`` then writes its masks into folders as ``silhouettes/learned``)
 
 Every PVH variant with learned masks is behind the baseline, and the masks are the blocker: the
 32 x 12 recipe's heads score a mask IoU of 0.613 / 0.616 on held-out scene 7 and the same on a
@@ -38,10 +39,11 @@ import torch.nn.functional as F
 from torch import nn
 
 from pvhdet.data.formats import load_index, resolve_layout
-from pvhdet.data.masks import mask_size, read_mask, silhouette_path
+from pvhdet.data.masks import mask_size, read_mask, silhouette_path, write_manifest, write_mask_atomic
 
 THRESHOLDS = (0.2, 0.3, 0.4, 0.5, 0.6)
 CHANNELS = (16, 32, 64, 128)
+RENDER = (270, 480)  # (H, W) of the renders it trains on
 CROP = (144, 256)  # training windows (H, W) of the 270 x 480 renders; scored on whole views
 
 
@@ -167,15 +169,50 @@ def iou(net: UNet, images: np.ndarray, masks: np.ndarray) -> dict[float, float]:
     return {t: float(i / u) for t, i, u in zip(THRESHOLDS, inter, union)}
 
 
+@torch.no_grad()
+def write_masks(net: UNet, root: Path, threshold: float = 0.5, size: tuple[int, int] = RENDER) -> int:
+    """The net's binary masks (person where p >= ``threshold``) of every view of every frame of
+    ``root`` (a folder, or each ``rig_*`` folder under it), as ``silhouettes/learned`` with its
+    manifest, so that ``data.silhouettes=learned`` reads them. Each view is resized to ``size``
+    (H, W; the renders it trained on) and its probabilities back to the stored size. Returns the
+    number of masks written."""
+    net.eval()
+    written = 0
+    for folder in sorted(root.glob("rig_*")) or [root]:
+        index = load_index(folder, resolve_layout(folder, "auto"))
+        h, w = mask_size(index)
+        for frame in index.frames:
+            views = [cv2.imread(str(path), cv2.IMREAD_COLOR) for path in index.image_paths[frame]]
+            rgb = [cv2.cvtColor(cv2.resize(v, size[::-1], interpolation=cv2.INTER_AREA), cv2.COLOR_BGR2RGB).transpose(2, 0, 1) for v in views]
+            p = torch.sigmoid(net(torch.from_numpy(np.stack(rgb)).float() / 255))[:, 0].numpy()  # V x size
+            for view, prob in enumerate(p):
+                prob = cv2.resize(prob, (w, h), interpolation=cv2.INTER_LINEAR)
+                write_mask_atomic(
+                    silhouette_path(folder, index.layout, "learned", view, frame), np.where(prob >= threshold, 255, 0).astype(np.uint8), durable=False
+                )
+                written += 1
+        write_manifest(folder, "learned", {"net": "segnet_probe.UNet", "threshold": threshold, "size": list(size)})
+    return written
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("train_root", type=Path, help="rendered training folder(s): rig_* under it, the last one left out")
-    parser.add_argument("test_root", type=Path, help="a rendered held-out folder")
+    parser.add_argument("train_root", type=Path, nargs="?", help="rendered training folder(s): rig_* under it, the last one left out")
+    parser.add_argument("test_root", type=Path, nargs="?", help="a rendered held-out folder")
     parser.add_argument("--minutes", type=float, default=20.0)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--out", type=Path)
+    parser.add_argument("--save", type=Path, help="write the trained net's state_dict here")
+    parser.add_argument("--load", type=Path, help="skip training: this saved state_dict, for --write")
+    parser.add_argument("--write", type=Path, nargs="*", default=[], help="folders to write the net's masks into (silhouettes/learned)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
+    if args.load:
+        net = UNet()
+        net.load_state_dict(torch.load(args.load, weights_only=True))
+        for root in args.write:
+            print(root, write_masks(net, root), "masks", flush=True)
+        return
     images, masks = pairs(args.train_root)
     print(f"{len(images)} training views, {masks.mean():.3f} of their pixels person", flush=True)
     net, run = train(images, masks, args.minutes)
@@ -190,6 +227,8 @@ def main() -> None:
     print(json.dumps(result, indent=1))
     if args.out:
         args.out.write_text(json.dumps(result, indent=1) + "\n")
+    if args.save:
+        torch.save(net.state_dict(), args.save)
 
 
 if __name__ == "__main__":
