@@ -203,7 +203,8 @@ TWO_STAGE_32_X25_MASKS = {"1": "pvhL32_s1_x25masks", "2": "pvhL32_s2_x25masks"} 
 TWO_STAGE_CONCAT_32 = {"1": "pvhC32_s1", "2": "pvhC32_s2"}  # seed -> the Concat PVH (fusion=concat) trained and tested on those masks
 TWO_STAGE_32_THR01 = {"1": "pvhL32t_s1", "2": "pvhL32t_s2"}  # seed -> the two-stage PVH on sc32_s<seed>'s masks drawn at threshold 0.1
 TWO_STAGE_32_TEST_THR01 = {"1": "pvhL32_s1_thr01masks", "2": "pvhL32_s2_thr01masks"}  # two_stage_32x12's models, tested on masks at 0.1
-TWO_STAGE_32_SEGNET = {"1": "pvhS32_s1", "2": "pvhS32_s2"}  # seed -> the two-stage PVH on segnet_probe.py's U-Net masks
+TWO_STAGE_32_SEGNET = {s: f"pvhS32_s{s}" for s in "1234"}  # seed -> the two-stage PVH on segnet_probe.py's U-Net masks
+# (seeds 3 and 4 added after seeds 1 and 2 were seen, committed before they ran; the README reports both)
 THR01 = (
     "at options.threshold=0.1 instead of 0.5: the threshold of the highest hull IoU against the exact masks' hull (hull_iou.py), "
     "mean of the two heads, on the training scene rig_000 (jobs/sc32_s<s>_hull_iou_train_rig000.json)"
