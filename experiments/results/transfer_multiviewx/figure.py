@@ -31,6 +31,7 @@ RECIPES = {
     "2-stage\nM&C": ("pvhL32_s1", "pvhL32_s2"),
     "2-stage\nConcat": ("pvhC32_s1", "pvhC32_s2"),
     "2-stage M&C\nmasks 0.1": ("pvhL32t_s1", "pvhL32t_s2"),
+    "2-stage M&C\nU-Net masks": ("pvhS32_s1", "pvhS32_s2", "pvhS32_s3", "pvhS32_s4"),
     "ensemble\n32 x 12 pair": ("ens_sc32",),
     "ensemble\n32 x 25 pair": ("ens_sc32x25",),
     "ensemble\nall four": ("ens_sc32_four",),
