@@ -47,6 +47,14 @@ RENDER = (270, 480)  # (H, W) of the renders it trains on
 CROP = (144, 256)  # training windows (H, W) of the 270 x 480 renders; scored on whole views
 
 
+def read_rgb(path: Path, size: tuple[int, int] | None = None) -> np.ndarray:
+    """An image as 3 x H x W uint8 RGB, resized to ``size`` (H, W; area interpolation) if given."""
+    bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    if size is not None:
+        bgr = cv2.resize(bgr, size[::-1], interpolation=cv2.INTER_AREA)
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB).transpose(2, 0, 1)
+
+
 def pairs(root: Path, frames: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(images N x 3 x H x W uint8 RGB, masks N x H x W bool) of every view of every frame of a
     rendered folder, or of every ``rig_*`` folder under ``root`` but the last (a recipe's held-out
@@ -59,8 +67,7 @@ def pairs(root: Path, frames: int | None = None) -> tuple[np.ndarray, np.ndarray
         chosen = index.frames if frames is None else index.frames[:: max(1, len(index.frames) // frames)][:frames]
         for frame in chosen:
             for view in range(index.num_views):
-                bgr = cv2.imread(str(index.image_paths[frame][view]), cv2.IMREAD_COLOR)
-                images.append(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB).transpose(2, 0, 1))
+                images.append(read_rgb(index.image_paths[frame][view]))
                 masks.append(read_mask(silhouette_path(folder, index.layout, "rendered", view, frame), size) >= 0.5)
     return np.stack(images), np.stack(masks)
 
@@ -141,7 +148,7 @@ def train(images: np.ndarray, masks: np.ndarray, minutes: float, batch: int = 8,
         opt.zero_grad()
         loss.backward()
         opt.step()
-        losses.append(float(loss))
+        losses.append(loss.item())
         step += 1
         if step == 10:
             steps = max(10, int(minutes * 60 / ((time.perf_counter() - start) / 10)))
@@ -156,12 +163,17 @@ def train(images: np.ndarray, masks: np.ndarray, minutes: float, batch: int = 8,
     }
 
 
+def probabilities(net: UNet, images: np.ndarray) -> np.ndarray:
+    """The net's person probabilities, B x H x W, of B x 3 x H x W uint8 RGB images."""
+    return torch.sigmoid(net(torch.from_numpy(images).float() / 255))[:, 0].numpy()
+
+
 @torch.no_grad()
 def iou(net: UNet, images: np.ndarray, masks: np.ndarray) -> dict[float, float]:
     net.eval()
     inter, union = np.zeros(len(THRESHOLDS)), np.zeros(len(THRESHOLDS))
     for k in range(0, len(images), 8):
-        p = torch.sigmoid(net(torch.from_numpy(images[k : k + 8]).float() / 255))[:, 0].numpy()
+        p = probabilities(net, images[k : k + 8])
         truth = masks[k : k + 8]
         for j, t in enumerate(THRESHOLDS):
             inter[j] += (truth & (p >= t)).sum()
@@ -182,9 +194,7 @@ def write_masks(net: UNet, root: Path, threshold: float = 0.5, size: tuple[int, 
         index = load_index(folder, resolve_layout(folder, "auto"))
         h, w = mask_size(index)
         for frame in index.frames:
-            views = [cv2.imread(str(path), cv2.IMREAD_COLOR) for path in index.image_paths[frame]]
-            rgb = [cv2.cvtColor(cv2.resize(v, size[::-1], interpolation=cv2.INTER_AREA), cv2.COLOR_BGR2RGB).transpose(2, 0, 1) for v in views]
-            p = torch.sigmoid(net(torch.from_numpy(np.stack(rgb)).float() / 255))[:, 0].numpy()  # V x size
+            p = probabilities(net, np.stack([read_rgb(path, size) for path in index.image_paths[frame]]))  # V x size
             for view, prob in enumerate(p):
                 prob = cv2.resize(prob, (w, h), interpolation=cv2.INTER_LINEAR)
                 write_mask_atomic(

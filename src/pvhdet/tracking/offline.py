@@ -82,9 +82,9 @@ class OfflineTracker(Tracker):
     [+0.0005, +0.0070] IDF1 over seeds 0-4 (paired t; chosen on 0 and 1, where ``link_nu`` 20-50
     and a cap of 2.5-3 m are within 0.0013 of each other; +0.003 to +0.004 on each of seeds 2-4),
     5 fewer ID switches a seed; at 15 cm noise +0.000 / +0.007 (seeds 0, 1); noise-free -0.003.
-    With the Gaussian cost, 2.5 m gave -0.009 (the README's first measure) to +0.001 (seeds 0 and 1,
-    the current other defaults). Before, with the Gaussian cost, a cap of 1 m depended on the noise: at 10 cm detection noise
-    +0.0045 +- 0.0039 IDF1 over seeds 0-4 (chosen on 0 and 1; +0.009, 0.000, +0.001 on the other
+    With the Gaussian cost, 2.5 m gave -0.009 (the README's first measure) to +0.001 (seeds 0
+    and 1, the current other defaults). Before, with the Gaussian cost, a cap of 1 m depended on
+    the noise: at 10 cm detection noise +0.0045 +- 0.0039 IDF1 over seeds 0-4 (chosen on 0 and 1; +0.009, 0.000, +0.001 on the other
     three), but at 15 cm -0.004 and -0.007 (seeds 0, 1) with more ID switches, and -0.008 (seed 0)
     with ``measurement_std`` 0.15; 0.75 m: -0.011 at 10 cm (seed 0). ``gap_cost`` 2.3 is
     ``-ln 0.1``: each missing frame costs what a 10 % miss rate makes it unlikely. The first

@@ -48,9 +48,10 @@ class OnlineTracker(Tracker):
     4. An assigned track's filter is updated with its detection. A tentative track is confirmed
        by its ``min_hits``-th consecutive hit and then gets an id: a coasting track's (step 7)
        or the next new one (1, 2, ... in order of confirmation; tracks confirmed at the same
-       frame in order of birth); its tentative points are returned with the confirming frame's. A confirmed track found again after
-       missed frames also returns points for those frames (``fill_gaps``), on the straight line
-       between its positions before and after the gap, at the frames' times.
+       frame in order of birth); its tentative points are returned with the confirming frame's.
+       A confirmed track found again after missed frames also returns points for those frames
+       (``fill_gaps``), on the straight line between its positions before and after the gap, at
+       the frames' times.
     5. An unassigned tentative track is deleted; an unassigned confirmed track coasts on its
        prediction and is deleted at its ``max_misses``-th consecutive miss.
     6. Every unassigned high detection starts a tentative track at its position with zero
@@ -204,9 +205,9 @@ class OnlineTracker(Tracker):
             track.track_id, self._next_id = self._next_id, self._next_id + 1
         else:
             track.track_id = ended.track_id
-            missed = dict(ended.coasted)  # frame -> time s, the new track's first frame among them
             before = [(f, t) for f, t in ended.coasted if f < first[0]]
-            filled = self._filled(track.track_id, ended.last, before, missed[first[0]], first[1:3])
+            first_time = dict(ended.coasted)[first[0]]  # the ended track coasted at the new one's first frame
+            filled = self._filled(track.track_id, ended.last, before, first_time, first[1:3])
         points = [TrackPoint(f, track.track_id, px, py, s) for f, px, py, s in track.points]
         track.points = []
         return filled + points
